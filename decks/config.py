@@ -1,0 +1,119 @@
+"""Load and validate `config.yaml`.
+
+The file holds the paper's parameters (cgs units) plus named presets that
+override any subset of them.  `load_config` returns the merged parameters of
+one preset as a plain nested dict, after checking it against
+`schemas/config.schema.yaml`.  Physical consistency (geometry, time step) is
+checked by :func:`decks.params.derive`, which is where every derived quantity
+is computed.
+"""
+
+from __future__ import annotations
+
+import copy
+from pathlib import Path
+from typing import Any
+
+import jsonschema
+import yaml
+
+REPO = Path(__file__).resolve().parent.parent
+SCHEMA_PATH = REPO / "schemas" / "config.schema.yaml"
+SECTIONS = ("disks", "contact", "silo", "time", "protocol", "sweep", "output", "analysis")
+
+
+class ConfigError(ValueError):
+    """A configuration value is missing, misspelt, of the wrong type or impossible."""
+
+
+def load_schema() -> dict:
+    with open(SCHEMA_PATH, encoding="utf-8") as fh:
+        return yaml.safe_load(fh)
+
+
+def _path(prefix: str, error: jsonschema.ValidationError) -> str:
+    parts = [prefix] if prefix else []
+    parts += [str(p) for p in error.absolute_path]
+    return ".".join(parts) or "<top level>"
+
+
+def _describe(error: jsonschema.ValidationError, prefix: str) -> str:
+    where = _path(prefix, error)
+    if error.validator == "additionalProperties":
+        allowed = sorted(error.schema.get("properties", {}))
+        extra = sorted(set(error.instance) - set(allowed))
+        return f"unknown key(s) {', '.join(repr(e) for e in extra)} in {where} (allowed: {', '.join(allowed)})"
+    if error.validator == "required":
+        return f"{where}: {error.message}"
+    return f"{where} = {error.instance!r}: {error.message}"
+
+
+def _validate(instance: Any, schema: dict, prefix: str = "") -> None:
+    validator = jsonschema.Draft202012Validator(schema)
+    errors = sorted(validator.iter_errors(instance), key=lambda e: list(e.absolute_path))
+    if errors:
+        raise ConfigError("invalid configuration: " + "; ".join(_describe(e, prefix) for e in errors))
+
+
+def _fill_defaults(instance: dict, schema: dict) -> dict:
+    """Missing keys of each section take the schema's `default`."""
+    out = copy.deepcopy(instance)
+    for name, sub in schema.get("properties", {}).items():
+        if name not in out and "default" in sub:
+            out[name] = copy.deepcopy(sub["default"])
+        if sub.get("type") == "object" and "properties" in sub:
+            out[name] = _fill_defaults(out.get(name, {}), sub)
+    return out
+
+
+def deep_merge(base: dict, override: dict) -> dict:
+    out = copy.deepcopy(base)
+    for key, value in override.items():
+        if isinstance(value, dict) and isinstance(out.get(key), dict):
+            out[key] = deep_merge(out[key], value)
+        else:
+            out[key] = copy.deepcopy(value)
+    return out
+
+
+def resolve(raw: dict, preset: str | None = None) -> dict:
+    """Validate a raw config mapping and return the merged parameters of `preset`.
+
+    The result has the sections of SECTIONS plus `preset` (its name)."""
+    if not isinstance(raw, dict):
+        raise ConfigError("invalid configuration: the top level must be a mapping")
+    schema = load_schema()
+    top = {k: v for k, v in raw.items()}
+    if preset is not None:
+        top["preset"] = preset
+    # Snakemake's --config may deliver the preset name as a non-string.
+    if "preset" in top and not isinstance(top["preset"], str):
+        top["preset"] = str(top["preset"])
+    _validate(top, schema)
+    filled = _fill_defaults(top, schema)
+    name = filled["preset"]
+    presets = filled["presets"]
+    if name not in presets:
+        raise ConfigError(
+            f"invalid configuration: preset = {name!r} is not an entry of presets "
+            f"(have: {', '.join(sorted(presets))})"
+        )
+    base = {k: filled[k] for k in SECTIONS}
+    merged = deep_merge(base, presets[name] or {})
+    merged_full = dict(merged, preset=name, presets={})
+    _validate(merged_full, schema, prefix=f"presets.{name} ->" if presets[name] else "")
+    merged["preset"] = name
+    return merged
+
+
+def load_config(path: str | Path = REPO / "config.yaml", preset: str | None = None) -> dict:
+    """Read a YAML config file and return the merged parameters of one preset."""
+    path = Path(path)
+    try:
+        with open(path, encoding="utf-8") as fh:
+            raw = yaml.safe_load(fh)
+    except FileNotFoundError as exc:
+        raise ConfigError(f"config file {path} does not exist") from exc
+    except yaml.YAMLError as exc:
+        raise ConfigError(f"config file {path} is not valid YAML: {exc}") from exc
+    return resolve(raw, preset)

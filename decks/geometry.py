@@ -1,0 +1,86 @@
+"""Generated geometry: the silo's wall panels and the initial packing.
+
+Walls are 2-D segments in the x-y plane (y up, the bottom at y = 0), extruded
+over z in [-0.4, 0.4] cm into two triangles per segment for `fix mesh/surface`.
+Long panels are cut into segments of `RunParams.mesh_segment`: LIGGGHTS' mesh
+neighbour binning aborts when a triangle is long compared with the box's
+thickness in z.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .params import RunParams
+
+Z_HALF = 0.4  # half-thickness of the wall triangles in z [cm]; disks sit at z = 0
+
+
+@dataclass(frozen=True)
+class Packing:
+    """The initial state: disks on a regular grid with random velocities (cgs)."""
+
+    ids: np.ndarray
+    types: np.ndarray
+    diameters: np.ndarray
+    x: np.ndarray
+    y: np.ndarray
+    vx: np.ndarray
+    vy: np.ndarray
+
+
+def segments_to_triangles(segments):
+    """[(x0, y0, x1, y1), ...] -> list of triangles ((x, y, z) * 3), two per segment."""
+    tris = []
+    for x0, y0, x1, y1 in segments:
+        a, b = (x0, y0, -Z_HALF), (x1, y1, -Z_HALF)
+        c, d = (x1, y1, Z_HALF), (x0, y0, Z_HALF)
+        tris.append((a, b, c))
+        tris.append((a, c, d))
+    return tris
+
+
+def split_panel(x0, y0, x1, y1, max_len):
+    n = max(1, int(math.ceil(math.hypot(x1 - x0, y1 - y0) / max_len - 1e-9)))
+    return [
+        (x0 + (x1 - x0) * k / n, y0 + (y1 - y0) * k / n, x0 + (x1 - x0) * (k + 1) / n, y0 + (y1 - y0) * (k + 1) / n)
+        for k in range(n)
+    ]
+
+
+def silo_segments(p: RunParams):
+    """Bottom with a central opening of width d_h, and the two side walls."""
+    half, h = 0.5 * p.width, 0.5 * p.hole
+    panels = [(-half, 0.0, -h, 0.0), (h, 0.0, half, 0.0), (-half, 0.0, -half, p.wall_height), (half, 0.0, half, p.wall_height)]
+    return [s for panel in panels for s in split_panel(*panel, p.mesh_segment)]
+
+
+def lid_segments(p: RunParams):
+    """The panel that closes the opening until the packing has relaxed."""
+    return split_panel(-0.5 * p.hole, 0.0, 0.5 * p.hole, 0.0, p.mesh_segment)
+
+
+def count_plane_segments(p: RunParams):
+    """A horizontal plane below the opening: crossing it downwards is an exit."""
+    return split_panel(-0.5 * p.width, p.y_count, 0.5 * p.width, p.y_count, p.mesh_segment)
+
+
+def initial_packing(p: RunParams) -> Packing:
+    """N disks d_i = d_ave + x Δd (x ~ U[-1, 1]) on a grid, velocities ~ N(0, initial_speed)."""
+    rng = np.random.default_rng(p.seed)
+    n = p.n
+    diam = p.d_ave + p.delta_d * rng.uniform(-1.0, 1.0, n)
+    types = np.clip(np.searchsorted(p.class_edges, diam, side="right"), 1, p.n_classes)
+    ncols = p.grid["ncols"]
+    spacing = p.grid["spacing"]
+    col = np.arange(n) % ncols
+    row = np.arange(n) // ncols
+    cell = p.width / ncols
+    x = -0.5 * p.width + (col + 0.5) * cell
+    y = 0.5 * p.d_max + 0.5 * spacing + row * spacing
+    vx = rng.normal(0.0, p.grid["initial_speed"], n)
+    vy = rng.normal(0.0, p.grid["initial_speed"], n)
+    return Packing(ids=np.arange(1, n + 1), types=types.astype(int), diameters=diam, x=x, y=y, vx=vx, vy=vy)

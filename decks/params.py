@@ -1,0 +1,280 @@
+"""Every derived quantity of a run, computed once, from the merged config.
+
+All values are cgs.  `derive(cfg, R, seed)` returns a frozen `RunParams`;
+`RunParams.to_dict()` is written as `params.json` beside each rendered deck, and
+the post-processing reads what it needs from there (never recomputing it).
+
+Contact law (LIGGGHTS `hooke/stiffness`, absolute_damping off):
+    F_n = κ δ_n − m_eff γ_n v_n,   F_t = −k_t ξ − m_eff γ_t v_t  (Coulomb-capped).
+For a pair of effective mass m_eff the damped oscillator gives
+    ω_0 = sqrt(κ/m_eff),  ζ = −ln ε / sqrt(π² + ln² ε),  γ_n = 2 ζ ω_0,
+    t_c = π / (ω_0 sqrt(1 − ζ²)),  restitution = exp(−ζ ω_0 t_c) = ε.
+γ_n depends on m_eff, so the diameters are binned into `size_classes` atom types
+and each type pair (and each type against the wall, m_eff = m_i) gets the γ_n of
+its class-centre masses: ε holds exactly at the class centres and within a few
+1e-3 inside a class (reported as `restitution_spread`).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from .config import ConfigError
+
+SKIN_D = 0.2            # neighbour skin, in d_ave
+THERMO_CHECKS = 100     # thermo line every this many checks
+GRID_GAP = 1.10          # grid spacing of the initial packing, in d_max
+PACKING_FRACTION = 0.80  # guess of the settled 2-D packing fraction, for the wall height only
+MESH_SEGMENT_D = 2.0     # wall panels are cut into segments of this many d_ave
+BOX_Z_SEGMENTS = 4.0     # half-thickness of the box in z, in mesh segments (see notes: a thin box aborts)
+R_DECIMALS = 2           # R is written with this many decimals in file names
+
+
+def format_R(R: float) -> str:
+    """Canonical text of a hole size in paths and tables, e.g. 3.6 -> '3.60'."""
+    return f"{R:.{R_DECIMALS}f}"
+
+
+def disk_mass(d, density):
+    """Mass [g] of a disk of diameter d [cm] and area density [g/cm^2]."""
+    return density * math.pi * np.asarray(d, dtype=float) ** 2 / 4.0
+
+
+def damping_ratio(restitution: float) -> float:
+    """ζ of a linear spring-dashpot whose normal restitution is `restitution`."""
+    ln_e = math.log(restitution)
+    return -ln_e / math.sqrt(math.pi**2 + ln_e**2)
+
+
+@dataclass(frozen=True)
+class RunParams:
+    """Parameters of one (R, seed) run, all cgs."""
+
+    R: float
+    seed: int
+    preset: str
+    # disks
+    n: int
+    d_ave: float
+    delta_d: float
+    d_min: float
+    d_max: float
+    density: float
+    m_ave: float
+    # contact
+    kn: float
+    kt: float
+    friction: float
+    restitution: float
+    n_classes: int
+    class_edges: list
+    class_diameters: list
+    wall_type: int
+    n_types: int
+    gamman: list           # (n_types x n_types) damping rates [1/s]
+    gammat: list
+    restitution_spread: list  # [min, max] restitution over all possible disk pairs and disk-wall
+    contact_time_disk: float  # t_c of two average disks [s]
+    # time
+    t_coll: float
+    dt: float
+    dt_stable: float       # velocity-Verlet limit 2/ω_max of the stiffest contact
+    t0: float
+    v0: float
+    gravity: float
+    # geometry
+    width: float
+    hole: float
+    wall_height: float
+    mesh_segment: float
+    box: dict
+    y_count: float         # height of the exit-counting plane
+    y_reinject: float      # disks below this are re-injected
+    reinject_gap: float    # re-injection height above the packing surface
+    slot_width: float
+    n_slots: int
+    slot_stride: int
+    # protocol
+    jam_c: float
+    v_jam: float
+    jam_quiet_time: float  # c t0
+    v_relax: float
+    v_slow: float          # disks slower than this belong to the packing (surface detection)
+    tap_amplitude: float
+    tap_frequency: float
+    tap_period: float
+    tap_steps: int
+    check_steps: int
+    max_relax_steps: int
+    relax_chunks: int      # relaxation checks before giving up
+    skin: float            # neighbour skin [cm]
+    thermo_every: int      # thermo output interval [steps]
+    surface0: float        # first guess of the packing surface (before any disk is slow)
+    ys_max: float          # re-injection above this height means the silo is overfull
+    max_time: float
+    avalanches: int
+    jam_dump_every: int
+    grid: dict = field(default_factory=dict)
+
+    def to_dict(self) -> dict[str, Any]:
+        return dataclasses.asdict(self)
+
+    def to_json(self) -> str:
+        return json.dumps(self.to_dict(), indent=2, sort_keys=True)
+
+
+def _coprime_stride(n: int) -> int:
+    """A stride near n/φ coprime to n: stepping slots by it visits all of them, spread out."""
+    if n <= 2:
+        return 1
+    target = int(round(n / 1.6180339887))
+    for offset in range(n):
+        for s in (target + offset, target - offset):
+            if 1 <= s < n and math.gcd(s, n) == 1:
+                return s
+    return 1
+
+
+def derive(cfg: dict, R: float, seed: int) -> RunParams:
+    """All derived quantities of one run; raises ConfigError naming the key at fault."""
+    dk, ct, si, tm, pr, sw = (cfg[k] for k in ("disks", "contact", "silo", "time", "protocol", "sweep"))
+    n, d_ave, delta_d, sigma = dk["n"], dk["d_ave"], dk["delta_d"], dk["density"]
+    if delta_d >= d_ave:
+        raise ConfigError(f"disks.delta_d = {delta_d} must be smaller than disks.d_ave = {d_ave} (diameters must stay positive)")
+    d_min, d_max = d_ave - delta_d, d_ave + delta_d
+    g = si["gravity"]
+    width = si["width"]
+    hole = R * d_ave
+    if R <= 0:
+        raise ConfigError(f"sweep.R = {R}: the hole size must be positive")
+    if hole >= width - 2.0 * d_max:
+        raise ConfigError(
+            f"sweep.R = {R}: the hole d_h = R d_ave = {hole:g} cm does not fit in silo.width = {width:g} cm "
+            f"(it must leave at least one disk diameter d_max = {d_max:g} cm of bottom on each side)"
+        )
+    if hole <= d_min:
+        raise ConfigError(f"sweep.R = {R}: the hole d_h = {hole:g} cm is narrower than the smallest disk ({d_min:g} cm); nothing can flow")
+
+    # masses, collision time, time step
+    m_ave = float(disk_mass(d_ave, sigma))
+    kn = ct["kn"]
+    kt = ct["kt_over_kn"] * kn
+    t_coll = math.pi * math.sqrt(m_ave / kn)
+    dt = tm["dt_over_tcoll"] * t_coll
+    m_min = float(disk_mass(d_min, sigma))
+    meff_min = m_min / 2.0
+    # normal: ω² = κ/m_eff; tangential with rolling disks (I = m r²/2): ω² = 3 k_t/m_eff
+    omega_max = math.sqrt(max(kn, 3.0 * kt) / meff_min)
+    dt_stable = 2.0 / omega_max
+    if dt >= dt_stable:
+        raise ConfigError(
+            f"time.dt_over_tcoll = {tm['dt_over_tcoll']}: dt = {dt:.3e} s is beyond the velocity-Verlet stability "
+            f"limit 2/ω_max = {dt_stable:.3e} s of the stiffest contact (two smallest disks, κ = {kn:g}); "
+            f"use dt_over_tcoll < {dt_stable / t_coll:.4f}"
+        )
+
+    # size classes and per-pair damping
+    n_classes = dk["size_classes"] if delta_d > 0 else 1
+    edges = np.linspace(d_min, d_max, n_classes + 1)
+    centres = 0.5 * (edges[:-1] + edges[1:])
+    m_c = disk_mass(centres, sigma)
+    wall_type = n_classes + 1
+    n_types = n_classes + 1
+    zeta = damping_ratio(ct["restitution"])
+    gamman = np.zeros((n_types, n_types))
+    for a in range(n_types):
+        for b in range(n_types):
+            if a < n_classes and b < n_classes:
+                meff = m_c[a] * m_c[b] / (m_c[a] + m_c[b])
+            elif a < n_classes or b < n_classes:
+                meff = m_c[min(a, b)]
+            else:
+                meff = float(m_c.mean())  # wall-wall: never used
+            gamman[a, b] = 2.0 * zeta * math.sqrt(kn / meff)
+    gammat = ct["gammat_over_gamman"] * gamman
+
+    def restitution_of(meff, gam):
+        w0 = math.sqrt(kn / meff)
+        z = gam / (2.0 * w0)
+        return math.exp(-math.pi * z / math.sqrt(1.0 - z * z))
+
+    spread = []
+    for a in range(n_classes):
+        lo, hi = edges[a], edges[a + 1]
+        for dd in (lo, hi):
+            m_i = float(disk_mass(dd, sigma))
+            spread.append(restitution_of(m_i, gamman[a, wall_type - 1]))
+            for b in range(n_classes):
+                for dd2 in (edges[b], edges[b + 1]):
+                    m_j = float(disk_mass(dd2, sigma))
+                    spread.append(restitution_of(m_i * m_j / (m_i + m_j), gamman[a, b]))
+    meff_ave = m_ave / 2.0
+    w0 = math.sqrt(kn / meff_ave)
+    contact_time_disk = math.pi / (w0 * math.sqrt(1.0 - zeta**2))
+
+    # scales and protocol
+    t0 = math.sqrt(d_ave / g)
+    v0 = g * t0
+    c = pr["jam_c"]
+    check_steps = max(1, int(round(pr["check_every"] * t0 / dt)))
+    tap_period = 1.0 / pr["tap_frequency"]
+    # fix move/mesh wiggle: N-1 steps of a half period return the mesh to where it started
+    tap_steps = max(1, int(round(0.5 * tap_period / dt)) - 1)
+    max_relax_steps = int(math.ceil(pr["max_relax_time"] / dt))
+    relax_chunks = int(math.ceil(max_relax_steps / check_steps))
+
+    # initial grid and walls
+    spacing = GRID_GAP * d_max
+    ncols = int(math.floor(width / spacing))
+    if ncols < 1:
+        raise ConfigError(f"silo.width = {width:g} cm is narrower than one grid cell ({spacing:g} cm)")
+    if n < ncols:
+        raise ConfigError(f"disks.n = {n} does not fill one layer of the silo bottom ({ncols} disks); there is nothing to jam")
+    nrows = int(math.ceil(n / ncols))
+    grid_top = d_max + nrows * spacing
+    packed_height = n * math.pi * d_ave**2 / 4.0 / (PACKING_FRACTION * width)
+    reinject_gap = pr["reinject_above"] * d_ave
+    wall_height = max(grid_top + d_max, packed_height + reinject_gap + 20.0 * d_max)
+    mesh_segment = MESH_SEGMENT_D * d_ave
+    t_fall = 0.5 * tap_period + 2.0 * check_steps * dt
+    fall = 5.0 * v0 * t_fall + 0.5 * g * t_fall**2
+    y_reinject = -pr["reinject_below"] * d_ave
+    y_count = -min(d_ave, 0.75 * pr["reinject_below"] * d_ave)
+    box = {
+        # disks shot sideways out of the opening fly below the bottom until re-injected
+        "xlo": -0.5 * width - 2.0 * d_max - fall,
+        "xhi": 0.5 * width + 2.0 * d_max + fall,
+        "ylo": y_reinject - fall - 4.0 * d_max,
+        "yhi": wall_height + pr["tap_amplitude"] + 4.0 * d_max,
+        "zlo": -BOX_Z_SEGMENTS * mesh_segment,
+        "zhi": BOX_Z_SEGMENTS * mesh_segment,
+    }
+    slot_width = 1.05 * d_max
+    n_slots = int(math.floor(width / slot_width))
+
+    return RunParams(
+        R=float(R), seed=int(seed), preset=cfg.get("preset", ""),
+        n=n, d_ave=d_ave, delta_d=delta_d, d_min=d_min, d_max=d_max, density=sigma, m_ave=m_ave,
+        kn=kn, kt=kt, friction=ct["friction"], restitution=ct["restitution"],
+        n_classes=n_classes, class_edges=edges.tolist(), class_diameters=centres.tolist(),
+        wall_type=wall_type, n_types=n_types, gamman=gamman.tolist(), gammat=gammat.tolist(),
+        restitution_spread=[min(spread), max(spread)], contact_time_disk=contact_time_disk,
+        t_coll=t_coll, dt=dt, dt_stable=dt_stable, t0=t0, v0=v0, gravity=g,
+        width=width, hole=hole, wall_height=wall_height, mesh_segment=mesh_segment, box=box,
+        y_count=y_count, y_reinject=y_reinject, reinject_gap=reinject_gap,
+        slot_width=slot_width, n_slots=n_slots, slot_stride=_coprime_stride(n_slots),
+        jam_c=c, v_jam=v0 / c, jam_quiet_time=c * t0, v_relax=pr["relax_speed"] * v0, v_slow=v0,
+        tap_amplitude=pr["tap_amplitude"], tap_frequency=pr["tap_frequency"], tap_period=tap_period,
+        tap_steps=tap_steps, check_steps=check_steps, max_relax_steps=max_relax_steps,
+        relax_chunks=relax_chunks, skin=SKIN_D * d_ave, thermo_every=THERMO_CHECKS * check_steps,
+        surface0=packed_height, ys_max=wall_height - d_max,
+        max_time=pr["max_time"], avalanches=sw["avalanches"], jam_dump_every=cfg["output"]["jam_dump_every"],
+        grid={"spacing": spacing, "ncols": ncols, "nrows": nrows, "top": grid_top,
+              "initial_speed": pr["initial_speed"] * v0},
+    )

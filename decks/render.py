@@ -1,0 +1,99 @@
+"""Render one self-contained LIGGGHTS deck folder from the templates.
+
+    python -m decks.render --config config.yaml [--preset NAME] --R 3.6 --seed 1 --out DIR
+
+writes DIR/in.silo, DIR/inject.in, DIR/data.silo, DIR/{silo,lid,count}.stl and
+DIR/params.json.  `liggghts -in in.silo` inside DIR reproduces the run.
+The folder is written next to DIR and renamed into place, so a half-rendered
+deck is never taken as finished.
+"""
+
+from __future__ import annotations
+
+import argparse
+import shutil
+import sys
+import tempfile
+from pathlib import Path
+
+from jinja2 import Environment, FileSystemLoader, StrictUndefined
+
+from . import geometry
+from .config import REPO, ConfigError, load_config
+from .params import RunParams, derive
+
+TEMPLATES = REPO / "templates"
+
+
+def fmt_number(value) -> str:
+    """Numbers in decks: 12 significant digits, no locale, integers stay integers."""
+    if isinstance(value, bool):
+        raise TypeError("booleans are not numbers in a deck")
+    if isinstance(value, int):
+        return str(value)
+    return f"{float(value):.12g}"
+
+
+def environment() -> Environment:
+    env = Environment(
+        loader=FileSystemLoader(str(TEMPLATES)),
+        undefined=StrictUndefined,
+        keep_trailing_newline=True,
+        autoescape=False,
+    )
+    env.filters["g"] = fmt_number
+    return env
+
+
+def render_files(p: RunParams) -> dict[str, str]:
+    """File name -> text of every file of the deck folder."""
+    env = environment()
+    packing = geometry.initial_packing(p)
+    mesh = env.get_template("mesh.stl.j2")
+    return {
+        "in.silo": env.get_template("in.silo.j2").render(p=p),
+        "inject.in": env.get_template("inject.in.j2").render(p=p),
+        "data.silo": env.get_template("data.silo.j2").render(p=p, packing=packing),
+        "silo.stl": mesh.render(name="silo", triangles=geometry.segments_to_triangles(geometry.silo_segments(p))),
+        "lid.stl": mesh.render(name="lid", triangles=geometry.segments_to_triangles(geometry.lid_segments(p))),
+        "count.stl": mesh.render(name="count", triangles=geometry.segments_to_triangles(geometry.count_plane_segments(p))),
+        "params.json": p.to_json() + "\n",
+    }
+
+
+def write_deck(p: RunParams, out: Path) -> Path:
+    out = Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
+    try:
+        for name, text in render_files(p).items():
+            (tmp / name).write_text(text, encoding="utf-8")
+        if out.exists():
+            shutil.rmtree(out)
+        tmp.rename(out)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    return out
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--config", default=str(REPO / "config.yaml"))
+    ap.add_argument("--preset", default=None, help="override the config's `preset`")
+    ap.add_argument("--R", type=float, required=True, help="hole size d_h/d_ave")
+    ap.add_argument("--seed", type=int, required=True)
+    ap.add_argument("--out", required=True, help="deck folder to write")
+    args = ap.parse_args(argv)
+    try:
+        cfg = load_config(args.config, args.preset)
+        p = derive(cfg, args.R, args.seed)
+    except ConfigError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    write_deck(p, Path(args.out))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,103 @@
+$schema: "https://json-schema.org/draft/2020-12/schema"
+title: silo-jamming configuration
+description: >
+  Parameters of the 2-D silo discharge of G. Pérez, in cgs units. A preset
+  (an entry of `presets`) overrides any subset of the sections; the merged
+  result must satisfy this schema too.
+type: object
+additionalProperties: false
+required: [preset, disks, contact, silo, time, protocol, sweep, output, analysis, presets]
+properties:
+  preset:
+    type: string
+    description: Name of the entry of `presets` the sweep runs.
+    default: quick
+  disks:
+    type: object
+    additionalProperties: false
+    properties:
+      n: {type: integer, minimum: 1, default: 2000, description: "Number of disks N."}
+      d_ave: {type: number, exclusiveMinimum: 0, default: 0.5, description: "Mean diameter d_ave [cm]."}
+      delta_d: {type: number, minimum: 0, default: 0.05, description: "Maximum diameter deviation Δd [cm]; d = d_ave + xΔd, x ~ U[-1,1]."}
+      density: {type: number, exclusiveMinimum: 0, default: 0.8, description: "Area density σ [g/cm^2]."}
+      size_classes: {type: integer, minimum: 1, maximum: 64, default: 8, description: "Atom types the diameters are binned into for per-pair damping."}
+  contact:
+    type: object
+    additionalProperties: false
+    properties:
+      kn: {type: number, exclusiveMinimum: 0, default: 4.0e+6, description: "Normal stiffness κ [dyn/cm]."}
+      kt_over_kn: {type: number, exclusiveMinimum: 0, default: 0.333333, description: "Tangential stiffness k_t/κ (dimensionless)."}
+      gammat_over_gamman: {type: number, minimum: 0, default: 0.5, description: "Tangential/normal damping rate ratio (dimensionless)."}
+      friction: {type: number, minimum: 0, default: 0.5, description: "Coulomb friction coefficient μ."}
+      restitution: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.9, description: "Normal restitution coefficient ε."}
+  silo:
+    type: object
+    additionalProperties: false
+    properties:
+      width: {type: number, exclusiveMinimum: 0, default: 15.0, description: "Silo bottom size D [cm]."}
+      gravity: {type: number, exclusiveMinimum: 0, default: 981.0, description: "Gravitational acceleration g [cm/s^2]."}
+  time:
+    type: object
+    additionalProperties: false
+    properties:
+      dt_over_tcoll: {type: number, exclusiveMinimum: 0, default: 0.01, description: "Time step / t_coll, t_coll = π sqrt(m_ave/κ)."}
+  protocol:
+    type: object
+    additionalProperties: false
+    properties:
+      jam_c: {type: number, exclusiveMinimum: 0, default: 8.0, description: "c of the jam criterion v_max < v_0/c and no exit for c t_0."}
+      tap_amplitude: {type: number, exclusiveMinimum: 0, default: 0.6, description: "Tap amplitude A [cm]."}
+      tap_frequency: {type: number, exclusiveMinimum: 0, default: 8.0, description: "Tap frequency ν [Hz]; the tap lasts half a period."}
+      reinject_below: {type: number, exclusiveMinimum: 0, default: 1.3, description: "Re-injection depth below the bottom, in d_ave."}
+      reinject_above: {type: number, exclusiveMinimum: 0, default: 5.5, description: "Re-injection height above the packing surface, in d_ave."}
+      relax_speed: {type: number, exclusiveMinimum: 0, default: 0.05, description: "Initial relaxation ends when v_max < relax_speed v_0."}
+      initial_speed: {type: number, minimum: 0, default: 0.5, description: "R.m.s. initial velocity component on the grid, in v_0."}
+      check_every: {type: number, exclusiveMinimum: 0, default: 0.1, description: "Interval of jam and re-injection checks, in t_0."}
+      max_relax_time: {type: number, exclusiveMinimum: 0, default: 20.0, description: "Simulated time [s] allowed for the initial relaxation."}
+      max_time: {type: number, exclusiveMinimum: 0, default: 20000.0, description: "Simulated time limit [s] of one run."}
+  sweep:
+    type: object
+    additionalProperties: false
+    properties:
+      R:
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {type: number, exclusiveMinimum: 0}
+        default: [3.4, 3.5, 3.6, 3.7, 3.8, 3.9, 4.0, 4.1, 4.2, 4.3, 4.4, 4.5]
+        description: "Hole sizes d_h/d_ave swept (two decimals at most)."
+      seeds:
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {type: integer, minimum: 1}
+        default: [1, 2, 3, 4]
+        description: "Seeds; one run per seed and R."
+      avalanches: {type: integer, minimum: 1, default: 250, description: "Avalanches each run collects after the first discharge."}
+  output:
+    type: object
+    additionalProperties: false
+    properties:
+      jam_dump_every: {type: integer, minimum: 1, default: 1, description: "Dump every k-th jammed configuration."}
+  analysis:
+    type: object
+    additionalProperties: false
+    properties:
+      histogram_bin: {type: integer, minimum: 1, default: 4, description: "Bin width of n(s) [disks]."}
+      figure_R: {type: number, exclusiveMinimum: 0, default: 3.6, description: "R shown in the histogram and cumulative figures."}
+  presets:
+    type: object
+    description: "Named overrides of the sections above."
+    default: {paper: {}}
+    additionalProperties:
+      type: object
+      additionalProperties: false
+      properties:
+        disks: {type: object}
+        contact: {type: object}
+        silo: {type: object}
+        time: {type: object}
+        protocol: {type: object}
+        sweep: {type: object}
+        output: {type: object}
+        analysis: {type: object}
