@@ -101,7 +101,7 @@ def resolve(raw: dict, preset: str | None = None) -> dict:
     base = {k: filled[k] for k in SECTIONS}
     merged = deep_merge(base, presets[name] or {})
     merged_full = dict(merged, preset=name, presets={})
-    _validate(merged_full, schema, prefix=f"presets.{name} ->" if presets[name] else "")
+    _validate(merged_full, schema, prefix=f"presets.{name}" if presets[name] else "")
     merged["preset"] = name
     return merged
 

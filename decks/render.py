@@ -11,6 +11,7 @@ deck is never taken as finished.
 from __future__ import annotations
 
 import argparse
+import json
 import shutil
 import sys
 import tempfile
@@ -80,13 +81,15 @@ def write_deck(p: RunParams, out: Path) -> Path:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--config", default=str(REPO / "config.yaml"))
+    ap.add_argument("--config-json", default=None,
+                    help="already resolved parameters as JSON (what the Snakefile passes) instead of --config")
     ap.add_argument("--preset", default=None, help="override the config's `preset`")
     ap.add_argument("--R", type=float, required=True, help="hole size d_h/d_ave")
     ap.add_argument("--seed", type=int, required=True)
     ap.add_argument("--out", required=True, help="deck folder to write")
     args = ap.parse_args(argv)
     try:
-        cfg = load_config(args.config, args.preset)
+        cfg = json.loads(args.config_json) if args.config_json else load_config(args.config, args.preset)
         p = derive(cfg, args.R, args.seed)
     except ConfigError as exc:
         print(f"error: {exc}", file=sys.stderr)

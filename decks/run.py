@@ -10,7 +10,8 @@ RUN_DIR is never overwritten by a failed attempt.
 
 LIGGGHTS prints a thermo block for every check interval; the log given by
 --log receives only the lines worth reading (the deck's `silo:` progress lines,
-one per avalanche, and every ERROR/WARNING), plus the last screen lines when a
+one per avalanche, each stamped with the wall time since the start, and every
+ERROR/WARNING), plus the last screen lines when a
 run fails.
 """
 
@@ -22,6 +23,7 @@ import os
 import shutil
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 DECK_FILES = ("in.silo", "inject.in", "data.silo", "silo.stl", "lid.stl", "count.stl", "params.json")
@@ -76,11 +78,12 @@ def run_deck(deck: Path, out: Path, log=sys.stderr, np_: int = 1) -> Path:
     proc = subprocess.Popen(liggghts_command(np_), cwd=partial, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                             text=True, errors="replace")
     assert proc.stdout is not None
+    start = time.monotonic()
     for line in proc.stdout:
         line = line.rstrip("\n")
         tail.append(line)
         if _interesting(line):
-            print(line, file=log, flush=True)
+            print(f"[{time.monotonic() - start:9.1f} s wall] {line}", file=log, flush=True)
             if "ERROR" in line:
                 errors.append(line)
     status = proc.wait()

@@ -1,0 +1,175 @@
+# silo-jamming sweep: render decks -> run LIGGGHTS -> avalanches -> fits -> figures -> report.
+# `snakemake --cores 2` runs the preset named in config.yaml; `--config preset=paper` another.
+import json
+
+from snakemake.utils import min_version, validate
+
+from decks.config import resolve
+from decks.params import format_R
+
+min_version("9.0")
+
+
+configfile: "config.yaml"
+
+
+validate(config, schema="schemas/config.schema.yaml")
+CFG = resolve(config)
+PRESET = CFG["preset"]
+RS = [format_R(r) for r in CFG["sweep"]["R"]]
+SEEDS = [str(s) for s in CFG["sweep"]["seeds"]]
+OUT = f"results/{PRESET}"
+
+
+wildcard_constraints:
+    preset=r"[A-Za-z0-9_-]+",
+    R=r"\d+\.\d{2}",
+    seed=r"\d+",
+
+
+def deck_config():
+    """The parameters a deck depends on (a change re-renders and reruns the runs)."""
+    keep = ("disks", "contact", "silo", "time", "protocol", "output")
+    cfg = {k: CFG[k] for k in keep}
+    cfg["sweep"] = {"avalanches": CFG["sweep"]["avalanches"]}
+    cfg["preset"] = PRESET
+    return json.dumps(cfg, sort_keys=True)
+
+
+def run_tables(wildcards):
+    return expand(
+        "results/{preset}/avalanches/R{R}/seed{seed}.csv",
+        preset=wildcards.preset,
+        R=RS,
+        seed=SEEDS,
+    )
+
+
+def figure_run(wildcards):
+    target = CFG["analysis"]["figure_R"]
+    R = min(RS, key=lambda r: abs(float(r) - target))
+    return f"results/{wildcards.preset}/runs/R{R}/seed{SEEDS[0]}"
+
+
+rule all:
+    input:
+        f"{OUT}/report.md",
+        f"{OUT}/fits.json",
+        f"{OUT}/stats.csv",
+        f"{OUT}/avalanches.csv",
+
+
+rule render:
+    output:
+        directory("results/{preset}/decks/R{R}/seed{seed}"),
+    log:
+        "logs/render/{preset}/R{R}_seed{seed}.log",
+    conda:
+        "envs/silo.yaml"
+    params:
+        cfg=deck_config(),
+    shell:
+        "python -m decks.render --config-json '{params.cfg}' --R {wildcards.R} --seed {wildcards.seed}"
+        " --out {output} > {log} 2>&1"
+
+
+rule simulate:
+    input:
+        "results/{preset}/decks/R{R}/seed{seed}",
+    output:
+        directory("results/{preset}/runs/R{R}/seed{seed}"),
+    log:
+        "logs/simulate/{preset}/R{R}_seed{seed}.log",
+    benchmark:
+        "benchmarks/simulate/{preset}/R{R}_seed{seed}.tsv"
+    conda:
+        "envs/silo.yaml"
+    resources:
+        runtime=24 * 60,
+        mem_mb=1000,
+    shell:
+        "python -m decks.run {input} {output} --log {log}"
+
+
+rule avalanches:
+    input:
+        "results/{preset}/runs/R{R}/seed{seed}",
+    output:
+        "results/{preset}/avalanches/R{R}/seed{seed}.csv",
+    log:
+        "logs/avalanches/{preset}/R{R}_seed{seed}.log",
+    conda:
+        "envs/silo.yaml"
+    shell:
+        "python -m postproc.avalanches {input} --out {output} > {log} 2>&1"
+
+
+rule combine:
+    input:
+        run_tables,
+    output:
+        "results/{preset}/avalanches.csv",
+    log:
+        "logs/combine/{preset}.log",
+    conda:
+        "envs/silo.yaml"
+    shell:
+        "python -m postproc.combine {input} --out {output} > {log} 2>&1"
+
+
+rule fit:
+    input:
+        "results/{preset}/avalanches.csv",
+    output:
+        fits="results/{preset}/fits.json",
+        stats="results/{preset}/stats.csv",
+    log:
+        "logs/fit/{preset}.log",
+    conda:
+        "envs/silo.yaml"
+    shell:
+        "python -m postproc.fit {input} --out-json {output.fits} --out-csv {output.stats} > {log} 2>&1"
+
+
+rule figures:
+    input:
+        table="results/{preset}/avalanches.csv",
+        fits="results/{preset}/fits.json",
+        jam=figure_run,
+    output:
+        report(
+            multiext(
+                "results/{preset}/figures/",
+                "histogram.png",
+                "cumulative.png",
+                "collapse.png",
+                "mean_vs_R.png",
+                "jammed.png",
+            ),
+            category="figures",
+        ),
+    log:
+        "logs/figures/{preset}.log",
+    conda:
+        "envs/silo.yaml"
+    params:
+        bin=CFG["analysis"]["histogram_bin"],
+        figure_R=CFG["analysis"]["figure_R"],
+    shell:
+        "python -m postproc.figures --tables {input.table} --fits {input.fits} --jam-run {input.jam}"
+        " --bin {params.bin} --figure-R {params.figure_R} --outdir results/{wildcards.preset}/figures > {log} 2>&1"
+
+
+rule report:
+    input:
+        fits="results/{preset}/fits.json",
+        figures=rules.figures.output,
+    output:
+        "results/{preset}/report.md",
+    log:
+        "logs/report/{preset}.log",
+    conda:
+        "envs/silo.yaml"
+    shell:
+        "python -m postproc.report --fits {input.fits} --preset {wildcards.preset}"
+        " --figures results/{wildcards.preset}/figures --out {output} > {log} 2>&1"

@@ -1,0 +1,34 @@
+"""Concatenate per-run avalanche tables into one, refusing duplicated runs.
+
+    python -m postproc.combine A.csv B.csv ... --out ALL.csv
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from .statistics import TableError, read_tables, write_csv
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("tables", nargs="+")
+    ap.add_argument("--out", required=True)
+    args = ap.parse_args(argv)
+    try:
+        table = read_tables(args.tables)
+        dup = table.duplicated(["R", "seed", "index"])
+        if dup.any():
+            r = table[dup].iloc[0]
+            raise TableError(f"avalanche R = {r.R}, seed = {r.seed}, index = {r['index']} appears twice")
+    except TableError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 1
+    write_csv(table, args.out)
+    print(f"{len(table)} avalanches from {table.groupby(['R', 'seed']).ngroups} runs")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,203 @@
+"""Fits of the mean avalanche size ⟨s⟩(R), weighted by its standard errors.
+
+    power law     ⟨s⟩ = s0 / (R_c - R)^γ
+    exponential   ⟨s⟩ = s0 exp(R / R_0)
+
+Both are least-squares fits of ⟨s⟩ itself with σ = standard error of the mean
+(`scipy.optimize.curve_fit`, absolute_sigma=True); parameter errors are the
+square roots of the covariance diagonal; χ²/dof = Σ((⟨s⟩ − model)/σ)² / (n − p).
+
+    python -m postproc.fit AVALANCHES.csv... [--json] [--out-json F] [--out-csv F]
+
+prints the per-R statistics and both fits beside the paper's values.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+from scipy.optimize import curve_fit
+
+from .statistics import TableError, per_R, read_tables, write_csv
+
+PAPER = {
+    "power_law": {"R_c": 6.7, "R_c_err": 0.4, "gamma": 8.16, "gamma_err": 1.10, "chi2_dof": 0.41},
+    "exponential": {"R_0": 0.768, "chi2_dof": 1.61},
+    "null_prob": {"R=3.4": 0.20, "R=4.4": 0.019},
+}
+
+
+class FitError(ValueError):
+    pass
+
+
+@dataclass
+class FitResult:
+    model: str
+    params: dict
+    errors: dict
+    covariance: list
+    n: int
+    dof: int
+    chi2: float
+    chi2_dof: float
+    extra: dict = field(default_factory=dict)
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+
+def _clean(R, s, sigma):
+    R, s, sigma = (np.asarray(a, dtype=float) for a in (R, s, sigma))
+    ok = np.isfinite(R) & np.isfinite(s) & np.isfinite(sigma) & (sigma > 0) & (s > 0)
+    return R[ok], s[ok], sigma[ok]
+
+
+def _chi2(model, R, s, sigma, p):
+    return float(np.sum(((s - model(R, *p)) / sigma) ** 2))
+
+
+def _power(R, ln_s0, Rc, gamma):
+    return np.exp(ln_s0 - gamma * np.log(np.clip(Rc - R, 1e-12, None)))
+
+
+def _exponential(R, ln_s0, inv_R0):
+    return np.exp(ln_s0 + inv_R0 * R)
+
+
+def _weighted_line(x, y, w):
+    A = np.vstack([np.ones_like(x), x]).T * np.sqrt(w)[:, None]
+    coef, *_ = np.linalg.lstsq(A, y * np.sqrt(w), rcond=None)
+    return coef
+
+
+def fit_power_law(R, s, sigma) -> FitResult:
+    R, s, sigma = _clean(R, s, sigma)
+    if len(R) < 3:
+        raise FitError(f"the power law has 3 parameters; {len(R)} usable values of R")
+    w_log = (s / sigma) ** 2  # weights of ln s
+    best = None
+    for Rc in R.max() + np.geomspace(0.01, 50.0, 400):
+        b0, b1 = _weighted_line(np.log(Rc - R), np.log(s), w_log)
+        p = (b0, Rc, -b1)
+        c2 = _chi2(_power, R, s, sigma, p)
+        if best is None or c2 < best[0]:
+            best = (c2, p)
+    lower, upper = [-np.inf, R.max() + 1e-6, -np.inf], [np.inf, np.inf, np.inf]
+    p, cov = curve_fit(_power, R, s, p0=best[1], sigma=sigma, absolute_sigma=True, bounds=(lower, upper), maxfev=20000)
+    err = np.sqrt(np.diag(cov))
+    chi2 = _chi2(_power, R, s, sigma, p)
+    dof = len(R) - 3
+    return FitResult(
+        model="power_law",
+        params={"s0": float(math.exp(p[0])), "R_c": float(p[1]), "gamma": float(p[2])},
+        errors={"s0": float(math.exp(p[0]) * err[0]), "R_c": float(err[1]), "gamma": float(err[2])},
+        covariance=cov.tolist(), n=len(R), dof=dof, chi2=chi2,
+        chi2_dof=chi2 / dof if dof > 0 else float("nan"),
+        extra={"parametrisation": "ln_s0, R_c, gamma"},
+    )
+
+
+def fit_exponential(R, s, sigma) -> FitResult:
+    R, s, sigma = _clean(R, s, sigma)
+    if len(R) < 2:
+        raise FitError(f"the exponential has 2 parameters; {len(R)} usable values of R")
+    b0, b1 = _weighted_line(R, np.log(s), (s / sigma) ** 2)
+    p, cov = curve_fit(_exponential, R, s, p0=(b0, b1), sigma=sigma, absolute_sigma=True, maxfev=20000)
+    err = np.sqrt(np.diag(cov))
+    chi2 = _chi2(_exponential, R, s, sigma, p)
+    dof = len(R) - 2
+    R0 = 1.0 / p[1]
+    return FitResult(
+        model="exponential",
+        params={"s0": float(math.exp(p[0])), "R_0": float(R0)},
+        errors={"s0": float(math.exp(p[0]) * err[0]), "R_0": float(err[1] / p[1] ** 2)},
+        covariance=cov.tolist(), n=len(R), dof=dof, chi2=chi2,
+        chi2_dof=chi2 / dof if dof > 0 else float("nan"),
+        extra={"parametrisation": "ln_s0, 1/R_0"},
+    )
+
+
+def power_law_curve(fit: FitResult, R):
+    p = fit.params
+    return p["s0"] / (p["R_c"] - np.asarray(R)) ** p["gamma"]
+
+
+def exponential_curve(fit: FitResult, R):
+    p = fit.params
+    return p["s0"] * np.exp(np.asarray(R) / p["R_0"])
+
+
+def analyse(table) -> dict:
+    """Per-R statistics and both fits as plain data (what --json prints)."""
+    stats = per_R(table)
+    out = {"per_R": json.loads(stats.to_json(orient="records")), "fits": {}, "paper": PAPER}
+    for name, fn in (("power_law", fit_power_law), ("exponential", fit_exponential)):
+        try:
+            out["fits"][name] = fn(stats["R"], stats["mean"], stats["sem"]).to_dict()
+        except (FitError, RuntimeError, ValueError) as exc:
+            out["fits"][name] = {"model": name, "error": str(exc)}
+    return out
+
+
+def _fmt(v, e=None):
+    if v is None or (isinstance(v, float) and not math.isfinite(v)):
+        return "n/a"
+    return f"{v:.4g} ± {e:.2g}" if e is not None and math.isfinite(e) else f"{v:.4g}"
+
+
+def text_summary(result: dict) -> str:
+    lines = ["R      n    null   <s> ± sem"]
+    for r in result["per_R"]:
+        lines.append(f"{r['R']:<5.2f} {r['n']:>4d}  {r['null_prob']:.3f}  {_fmt(r['mean'], r['sem'])}")
+    pl, ex = result["fits"]["power_law"], result["fits"]["exponential"]
+    lines.append("")
+    lines.append("fit            this run                               paper")
+    if "error" in pl:
+        lines.append(f"power law      {pl['error']}")
+    else:
+        lines.append(f"power law R_c  {_fmt(pl['params']['R_c'], pl['errors']['R_c']):<38} 6.7 ± 0.4")
+        lines.append(f"          γ    {_fmt(pl['params']['gamma'], pl['errors']['gamma']):<38} 8.16 ± 1.10")
+        lines.append(f"      χ²/dof   {_fmt(pl['chi2_dof']):<38} 0.41")
+    if "error" in ex:
+        lines.append(f"exponential    {ex['error']}")
+    else:
+        lines.append(f"exponential R0 {_fmt(ex['params']['R_0'], ex['errors']['R_0']):<38} 0.768")
+        lines.append(f"      χ²/dof   {_fmt(ex['chi2_dof']):<38} 1.61")
+    return "\n".join(lines)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("tables", nargs="+", help="avalanche CSVs (postproc.avalanches --out)")
+    ap.add_argument("--json", action="store_true", help="print JSON instead of a text table")
+    ap.add_argument("--out-json", help="also write the JSON here")
+    ap.add_argument("--out-csv", help="also write the per-R statistics here")
+    args = ap.parse_args(argv)
+    try:
+        table = read_tables(args.tables)
+    except TableError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 1
+    result = analyse(table)
+    text = json.dumps(result, indent=2, allow_nan=True)
+    if args.out_json:
+        path = Path(args.out_json)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_name(path.name + ".tmp")
+        tmp.write_text(text + "\n", encoding="utf-8")
+        tmp.replace(path)
+    if args.out_csv:
+        write_csv(per_R(table), args.out_csv)
+    print(text if args.json else text_summary(result))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

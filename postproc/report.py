@@ -1,0 +1,67 @@
+"""A short Markdown report of a sweep: per-R statistics, fits beside the paper, figures.
+
+    python -m postproc.report --fits fits.json --preset NAME --figures DIR --out report.md
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import sys
+from pathlib import Path
+
+from .figures import FIGURES
+
+
+def _f(v, digits=4):
+    return "n/a" if v is None or (isinstance(v, float) and not math.isfinite(v)) else f"{v:.{digits}g}"
+
+
+def render(result: dict, preset: str, figures_rel: str) -> str:
+    out = [f"# silo-jamming report (preset `{preset}`)", "",
+           "Avalanche statistics per hole size R = d_h/d_ave; ⟨s⟩ over non-null avalanches, "
+           "standard error std/√n.", "",
+           "| R | avalanches | runs | null prob. | ⟨s⟩ | s.e. |", "|---|---|---|---|---|---|"]
+    for r in result["per_R"]:
+        out.append(f"| {r['R']:.2f} | {r['n']} | {r['n_runs']} | {_f(r['null_prob'], 3)} | {_f(r['mean'])} | {_f(r['sem'], 3)} |")
+    out += ["", "## Fits of ⟨s⟩(R)", "", "| quantity | this sweep | paper |", "|---|---|---|"]
+    pl, ex, paper = result["fits"]["power_law"], result["fits"]["exponential"], result["paper"]
+    if "params" in pl:
+        out.append(f"| power law R_c | {_f(pl['params']['R_c'])} ± {_f(pl['errors']['R_c'], 2)} | {paper['power_law']['R_c']} ± {paper['power_law']['R_c_err']} |")
+        out.append(f"| power law γ | {_f(pl['params']['gamma'])} ± {_f(pl['errors']['gamma'], 2)} | {paper['power_law']['gamma']} ± {paper['power_law']['gamma_err']} |")
+        out.append(f"| power law χ²/dof | {_f(pl['chi2_dof'], 3)} | {paper['power_law']['chi2_dof']} |")
+    else:
+        out.append(f"| power law | {pl.get('error')} | |")
+    if "params" in ex:
+        out.append(f"| exponential R_0 | {_f(ex['params']['R_0'])} ± {_f(ex['errors']['R_0'], 2)} | {paper['exponential']['R_0']} |")
+        out.append(f"| exponential χ²/dof | {_f(ex['chi2_dof'], 3)} | {paper['exponential']['chi2_dof']} |")
+    else:
+        out.append(f"| exponential | {ex.get('error')} | |")
+    out += ["", "## Figures", ""]
+    for name in FIGURES:
+        out.append(f"![{name}]({figures_rel}/{name})")
+        out.append("")
+    return "\n".join(out)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--fits", required=True)
+    ap.add_argument("--preset", required=True)
+    ap.add_argument("--figures", required=True, help="folder with the PNGs")
+    ap.add_argument("--out", required=True)
+    args = ap.parse_args(argv)
+    with open(args.fits, encoding="utf-8") as fh:
+        result = json.load(fh)
+    out = Path(args.out)
+    rel = os.path.relpath(args.figures, out.parent)
+    tmp = out.with_name(out.name + ".tmp")
+    tmp.write_text(render(result, args.preset, rel) + "\n", encoding="utf-8")
+    tmp.replace(out)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,113 @@
+import copy
+
+import pytest
+import yaml
+
+from decks.config import ConfigError, load_config, resolve
+from decks.params import derive
+
+from conftest import REPO, TINY_CONFIG
+
+
+@pytest.fixture
+def raw():
+    with open(REPO / "config.yaml") as fh:
+        return yaml.safe_load(fh)
+
+
+@pytest.mark.parametrize("preset", ["paper", "quick"])
+def test_shipped_presets_are_valid(preset):
+    cfg = load_config(REPO / "config.yaml", preset)
+    for R in cfg["sweep"]["R"]:
+        derive(cfg, R, 1)
+
+
+def test_paper_preset_has_the_papers_parameters():
+    cfg = load_config(REPO / "config.yaml", "paper")
+    assert cfg["disks"] == {"n": 2000, "d_ave": 0.5, "delta_d": 0.05, "density": 0.8, "size_classes": 8}
+    assert cfg["contact"]["kn"] == 4e6 and cfg["contact"]["friction"] == 0.5 and cfg["contact"]["restitution"] == 0.9
+    assert cfg["silo"] == {"width": 15.0, "gravity": 981.0}
+    assert cfg["time"]["dt_over_tcoll"] == 0.01
+    p = cfg["protocol"]
+    assert (p["jam_c"], p["tap_amplitude"], p["tap_frequency"], p["reinject_below"], p["reinject_above"]) == (8, 0.6, 8.0, 1.3, 5.5)
+    assert cfg["sweep"]["R"][0] == 3.4 and cfg["sweep"]["R"][-1] == 4.5 and len(cfg["sweep"]["R"]) == 12
+
+
+def test_test_config_is_valid():
+    assert load_config(TINY_CONFIG)["preset"] == "tiny"
+
+
+def test_typo_in_a_section_names_the_key(raw):
+    raw["contact"]["frition"] = 0.5
+    with pytest.raises(ConfigError, match=r"unknown key\(s\) 'frition' in contact"):
+        resolve(raw)
+
+
+def test_typo_in_a_preset_names_the_preset(raw):
+    raw["presets"]["quick"]["disks"]["nn"] = 3
+    with pytest.raises(ConfigError, match=r"unknown key\(s\) 'nn' in presets.quick.disks"):
+        resolve(raw, "quick")
+
+
+def test_unknown_top_level_key(raw):
+    raw["sweeep"] = {}
+    with pytest.raises(ConfigError, match="sweeep"):
+        resolve(raw)
+
+
+def test_wrong_type(raw):
+    raw["disks"]["n"] = "many"
+    with pytest.raises(ConfigError, match=r"disks.n = 'many'.*not of type 'integer'"):
+        resolve(raw)
+
+
+def test_non_positive_value(raw):
+    raw["contact"]["kn"] = -1.0
+    with pytest.raises(ConfigError, match=r"contact.kn = -1.0"):
+        resolve(raw)
+
+
+def test_unknown_preset(raw):
+    with pytest.raises(ConfigError, match="preset = 'fastest' is not an entry of presets"):
+        resolve(raw, "fastest")
+
+
+def test_missing_keys_take_schema_defaults(raw):
+    del raw["disks"]["size_classes"]
+    assert resolve(raw, "paper")["disks"]["size_classes"] == 8
+
+
+def test_hole_wider_than_silo_is_refused():
+    cfg = load_config(REPO / "config.yaml", "paper")
+    with pytest.raises(ConfigError, match=r"sweep.R = 29.*does not fit in silo.width = 15"):
+        derive(cfg, 29.0, 1)
+
+
+def test_hole_narrower_than_a_disk_is_refused():
+    cfg = load_config(REPO / "config.yaml", "paper")
+    with pytest.raises(ConfigError, match="narrower than the smallest disk"):
+        derive(cfg, 0.5, 1)
+
+
+def test_too_few_disks_for_one_layer():
+    cfg = load_config(REPO / "config.yaml", "paper")
+    cfg = copy.deepcopy(cfg)
+    cfg["disks"]["n"] = 5
+    with pytest.raises(ConfigError, match=r"disks.n = 5 does not fill one layer"):
+        derive(cfg, 3.6, 1)
+
+
+def test_polydispersity_beyond_the_mean_is_refused():
+    cfg = copy.deepcopy(load_config(REPO / "config.yaml", "paper"))
+    cfg["disks"]["delta_d"] = 0.6
+    with pytest.raises(ConfigError, match="disks.delta_d"):
+        derive(cfg, 3.6, 1)
+
+
+def test_unstable_time_step_is_refused():
+    cfg = copy.deepcopy(load_config(REPO / "config.yaml", "paper"))
+    cfg["time"]["dt_over_tcoll"] = 0.5
+    with pytest.raises(ConfigError, match=r"time.dt_over_tcoll = 0.5: .*stability limit"):
+        derive(cfg, 3.6, 1)
+    cfg["time"]["dt_over_tcoll"] = 0.3  # below 2/omega_max = 0.36 t_coll for these disks
+    derive(cfg, 3.6, 1)
