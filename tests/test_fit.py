@@ -1,0 +1,96 @@
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from postproc.fit import FitError, analyse, fit_exponential, fit_power_law
+from postproc.statistics import cumulative, histogram, per_R
+
+from conftest import REPO
+
+
+def noisy(model, R, rel, seed):
+    rng = np.random.default_rng(seed)
+    s = model(R)
+    sigma = rel * s
+    return s + rng.normal(0, sigma), sigma
+
+
+def test_power_law_parameters_are_recovered():
+    R = np.arange(3.4, 4.55, 0.1)
+    s, sigma = noisy(lambda r: 1e5 / (6.7 - r) ** 8.16, R, 0.03, 1)
+    fit = fit_power_law(R, s, sigma)
+    assert abs(fit.params["R_c"] - 6.7) < 3 * fit.errors["R_c"]
+    assert abs(fit.params["gamma"] - 8.16) < 3 * fit.errors["gamma"]
+    assert fit.dof == len(R) - 3 and 0.2 < fit.chi2_dof < 3
+
+
+def test_exact_power_law_gives_zero_chi2():
+    R = np.array([2.6, 2.8, 3.0, 3.2, 3.4])
+    s = 40.0 / (4.0 - R) ** 2.0
+    fit = fit_power_law(R, s, 0.05 * s)
+    assert fit.params["R_c"] == pytest.approx(4.0, rel=1e-4)
+    assert fit.params["gamma"] == pytest.approx(2.0, rel=1e-3)
+    assert fit.chi2 < 1e-6
+
+
+def test_exponential_parameters_are_recovered():
+    R = np.arange(3.4, 4.55, 0.1)
+    s, sigma = noisy(lambda r: 2e-2 * np.exp(r / 0.768), R, 0.03, 2)
+    fit = fit_exponential(R, s, sigma)
+    assert abs(fit.params["R_0"] - 0.768) < 3 * fit.errors["R_0"]
+    assert fit.errors["R_0"] < 0.05
+
+
+def test_too_few_points():
+    with pytest.raises(FitError, match="3 parameters; 2 usable"):
+        fit_power_law([3.4, 3.5], [10.0, 12.0], [1.0, 1.0])
+
+
+def test_statistics_of_a_known_table():
+    tab = pd.DataFrame({"R": [3.4] * 5 + [3.6] * 3, "seed": 1, "index": range(8),
+                        "size": [0, 2, 4, 0, 6, 10, 20, 30], "start": 0.0, "end": 1.0})
+    tab["null"] = tab["size"] == 0
+    st = per_R(tab).set_index("R")
+    assert st.loc[3.4, "null_prob"] == pytest.approx(0.4)
+    assert st.loc[3.4, "mean"] == pytest.approx(4.0)
+    assert st.loc[3.4, "sem"] == pytest.approx(2.0 / np.sqrt(3))
+    assert st.loc[3.4, "mean_all"] == pytest.approx(2.4)
+    assert st.loc[3.6, "mean"] == pytest.approx(20.0)
+
+
+def test_cumulative_and_histogram():
+    s, w = cumulative([0, 1, 1, 2, 5])
+    assert list(s) == [1, 2, 5] and list(w) == [1.0, 0.5, 0.25]
+    edges, counts = histogram([0, 1, 4, 5, 9], 4)
+    assert list(edges) == [1, 5, 9] and list(counts) == [2, 1, 1]
+
+
+def test_fit_cli_json(tmp_path):
+    rng = np.random.default_rng(3)
+    rows = []
+    for R in (2.6, 2.8, 3.0, 3.2, 3.4):
+        mean = 40.0 / (4.0 - R) ** 2
+        for i, s in enumerate(rng.geometric(1 / mean, 400)):
+            rows.append((R, 1, i + 1, int(s), 0.0, 1.0, False))
+    path = tmp_path / "a.csv"
+    pd.DataFrame(rows, columns=["R", "seed", "index", "size", "start", "end", "null"]).to_csv(path, index=False)
+    out = subprocess.run([sys.executable, "-m", "postproc.fit", str(path), "--json"], cwd=REPO,
+                         capture_output=True, text=True, check=True)
+    res = json.loads(out.stdout)
+    assert {"R", "mean", "sem", "n", "null_prob"} <= set(res["per_R"][0])
+    pl = res["fits"]["power_law"]
+    assert set(pl["params"]) == {"s0", "R_c", "gamma"} and set(pl["errors"]) == {"s0", "R_c", "gamma"}
+    assert abs(pl["params"]["R_c"] - 4.0) < 4 * pl["errors"]["R_c"]
+    assert "chi2_dof" in res["fits"]["exponential"]
+    assert res["paper"]["power_law"]["R_c"] == 6.7
+
+
+def test_fit_cli_refuses_a_foreign_table(tmp_path):
+    path = tmp_path / "x.csv"
+    path.write_text("a,b\n1,2\n")
+    out = subprocess.run([sys.executable, "-m", "postproc.fit", str(path)], cwd=REPO, capture_output=True, text=True)
+    assert out.returncode == 1 and "lacks column(s) R, seed, index, size" in out.stderr
