@@ -59,6 +59,13 @@ def _clean(R, s, sigma):
     return R[ok], s[ok], sigma[ok]
 
 
+GAMMA_MAX = 60.0  # the power-law exponent is searched in [0, GAMMA_MAX]
+
+
+def _exp(x: float) -> float:
+    return math.exp(x) if x < 700 else float("inf")
+
+
 def _chi2(model, R, s, sigma, p):
     return float(np.sum(((s - model(R, *p)) / sigma) ** 2))
 
@@ -89,15 +96,17 @@ def fit_power_law(R, s, sigma) -> FitResult:
         c2 = _chi2(_power, R, s, sigma, p)
         if best is None or c2 < best[0]:
             best = (c2, p)
-    lower, upper = [-np.inf, R.max() + 1e-6, -np.inf], [np.inf, np.inf, np.inf]
-    p, cov = curve_fit(_power, R, s, p0=best[1], sigma=sigma, absolute_sigma=True, bounds=(lower, upper), maxfev=20000)
+    lower, upper = [-np.inf, R.max() + 1e-6, 0.0], [np.inf, R.max() + 100.0, GAMMA_MAX]
+    p0 = np.clip(best[1], np.array(lower) + 1e-9, np.array(upper) - 1e-9)
+    p, cov = curve_fit(_power, R, s, p0=p0, sigma=sigma, absolute_sigma=True, bounds=(lower, upper), maxfev=20000)
     err = np.sqrt(np.diag(cov))
     chi2 = _chi2(_power, R, s, sigma, p)
     dof = len(R) - 3
+    s0 = _exp(p[0])
     return FitResult(
         model="power_law",
-        params={"s0": float(math.exp(p[0])), "R_c": float(p[1]), "gamma": float(p[2])},
-        errors={"s0": float(math.exp(p[0]) * err[0]), "R_c": float(err[1]), "gamma": float(err[2])},
+        params={"s0": s0, "R_c": float(p[1]), "gamma": float(p[2]), "ln_s0": float(p[0])},
+        errors={"s0": s0 * float(err[0]), "R_c": float(err[1]), "gamma": float(err[2]), "ln_s0": float(err[0])},
         covariance=cov.tolist(), n=len(R), dof=dof, chi2=chi2,
         chi2_dof=chi2 / dof if dof > 0 else float("nan"),
         extra={"parametrisation": "ln_s0, R_c, gamma"},
@@ -116,8 +125,8 @@ def fit_exponential(R, s, sigma) -> FitResult:
     R0 = 1.0 / p[1]
     return FitResult(
         model="exponential",
-        params={"s0": float(math.exp(p[0])), "R_0": float(R0)},
-        errors={"s0": float(math.exp(p[0]) * err[0]), "R_0": float(err[1] / p[1] ** 2)},
+        params={"s0": _exp(p[0]), "R_0": float(R0)},
+        errors={"s0": _exp(p[0]) * float(err[0]), "R_0": float(err[1] / p[1] ** 2)},
         covariance=cov.tolist(), n=len(R), dof=dof, chi2=chi2,
         chi2_dof=chi2 / dof if dof > 0 else float("nan"),
         extra={"parametrisation": "ln_s0, 1/R_0"},
@@ -141,7 +150,7 @@ def analyse(table) -> dict:
     for name, fn in (("power_law", fit_power_law), ("exponential", fit_exponential)):
         try:
             out["fits"][name] = fn(stats["R"], stats["mean"], stats["sem"]).to_dict()
-        except (FitError, RuntimeError, ValueError) as exc:
+        except (FitError, RuntimeError, ValueError, OverflowError) as exc:
             out["fits"][name] = {"model": name, "error": str(exc)}
     return out
 

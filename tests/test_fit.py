@@ -83,7 +83,7 @@ def test_fit_cli_json(tmp_path):
     res = json.loads(out.stdout)
     assert {"R", "mean", "sem", "n", "null_prob"} <= set(res["per_R"][0])
     pl = res["fits"]["power_law"]
-    assert set(pl["params"]) == {"s0", "R_c", "gamma"} and set(pl["errors"]) == {"s0", "R_c", "gamma"}
+    assert set(pl["params"]) == {"s0", "R_c", "gamma", "ln_s0"} == set(pl["errors"])
     assert abs(pl["params"]["R_c"] - 4.0) < 4 * pl["errors"]["R_c"]
     assert "chi2_dof" in res["fits"]["exponential"]
     assert res["paper"]["power_law"]["R_c"] == 6.7

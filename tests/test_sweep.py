@@ -1,0 +1,90 @@
+"""The Snakemake sweep end to end on the tiny preset, with the real Snakemake and LIGGGHTS."""
+
+import json
+import os
+import re
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import yaml
+
+from conftest import REPO, TINY_CONFIG
+
+FIGURES = ["histogram.png", "cumulative.png", "collapse.png", "mean_vs_R.png", "jammed.png"]
+
+
+def snakemake(workdir, *args, check=True):
+    env = dict(os.environ, PYTHONPATH=str(REPO), PATH=f"{Path(sys.executable).parent}:{os.environ['PATH']}")
+    cmd = [sys.executable, "-m", "snakemake", "-s", str(REPO / "Snakefile"), "--cores", "2", *args]
+    out = subprocess.run(cmd, cwd=workdir, env=env, capture_output=True, text=True)
+    if check and out.returncode != 0:
+        raise AssertionError(f"snakemake {' '.join(args)} failed:\n{out.stdout}\n{out.stderr}")
+    return out
+
+
+def planned_rules(out):
+    """Rule names of a dry run's job table."""
+    table = re.findall(r"^(\w+)\s+(\d+)$", out.stdout, re.M)
+    return {name for name, _ in table if name != "total"}
+
+
+@pytest.fixture(scope="module")
+def sweep(tmp_path_factory):
+    work = tmp_path_factory.mktemp("sweep")
+    shutil.copy(TINY_CONFIG, work / "config.yaml")
+    snakemake(work)
+    return work
+
+
+def test_sweep_leaves_figures_tables_and_fits(sweep):
+    out = sweep / "results" / "tiny"
+    for name in FIGURES:
+        assert (out / "figures" / name).stat().st_size > 10_000
+    fits = json.loads((out / "fits.json").read_text())
+    assert [r["R"] for r in fits["per_R"]] == [2.6, 2.8, 3.0]
+    assert all(r["n"] == 4 for r in fits["per_R"])
+    assert "params" in fits["fits"]["exponential"]
+    table = (out / "avalanches.csv").read_text().splitlines()
+    assert table[0] == "R,seed,index,size,start,end,null" and len(table) == 1 + 3 * 4
+    report = (out / "report.md").read_text()
+    assert "| 2.80 | 4 | 1 |" in report and "![jammed.png](figures/jammed.png)" in report
+    for R in ("2.60", "2.80", "3.00"):
+        assert (sweep / "benchmarks" / "simulate" / "tiny" / f"R{R}_seed1.tsv").exists()
+        assert "avalanche 4 of 4" in (sweep / "logs" / "simulate" / "tiny" / f"R{R}_seed1.log").read_text()
+
+
+def test_a_finished_sweep_has_nothing_to_do(sweep):
+    out = snakemake(sweep, "-n")
+    assert "Nothing to be done" in out.stdout + out.stderr
+
+
+def test_changing_an_analysis_parameter_reruns_only_what_depends_on_it(sweep):
+    cfg = yaml.safe_load((sweep / "config.yaml").read_text())
+    cfg["analysis"]["histogram_bin"] = 2
+    alt = sweep / "alt.yaml"
+    alt.write_text(yaml.safe_dump(cfg))
+    assert planned_rules(snakemake(sweep, "-n", "--configfile", str(alt))) == {"figures", "report", "all"}
+    cfg["presets"]["tiny"]["protocol"]["max_time"] = 31.0
+    alt.write_text(yaml.safe_dump(cfg))
+    rules = planned_rules(snakemake(sweep, "-n", "--configfile", str(alt)))
+    assert {"render", "simulate"} <= rules
+
+
+def test_a_typo_in_the_config_stops_the_sweep_with_its_name(tmp_path):
+    cfg = yaml.safe_load(TINY_CONFIG.read_text())
+    cfg["protocol"]["tap_amplitud"] = 0.6
+    (tmp_path / "config.yaml").write_text(yaml.safe_dump(cfg))
+    out = snakemake(tmp_path, "-n", check=False)
+    assert out.returncode != 0
+    assert "tap_amplitud" in out.stdout + out.stderr
+    assert not (tmp_path / "results").exists()
+
+
+def test_snakefile_lint_is_clean(tmp_path):
+    shutil.copy(REPO / "config.yaml", tmp_path / "config.yaml")
+    out = snakemake(tmp_path, "--lint", check=False)
+    assert out.returncode == 0, out.stdout + out.stderr
+    assert "Congratulations" in out.stdout + out.stderr
