@@ -5,8 +5,9 @@
 The deck is copied into `RUN_DIR.partial`, LIGGGHTS runs there, and only a run
 that ended cleanly (exit status 0, no ERROR line, an `end` event in
 events.txt) is renamed to RUN_DIR.  A failed run is kept as `RUN_DIR.failed`
-for inspection and the command exits non-zero with the reason; an existing
-RUN_DIR is never overwritten by a failed attempt.
+for inspection and the command exits non-zero with the reason.  An existing
+RUN_DIR is refused unless --overwrite is given, and even then only a clean run
+replaces it.
 
 LIGGGHTS prints a thermo block for every check interval; the log given by
 --log receives only the lines worth reading (the deck's `silo:` progress lines,
@@ -59,8 +60,10 @@ def last_event(events: Path) -> list[str] | None:
     return last
 
 
-def run_deck(deck: Path, out: Path, log=sys.stderr, np_: int = 1) -> Path:
+def run_deck(deck: Path, out: Path, log=sys.stderr, np_: int = 1, overwrite: bool = False) -> Path:
     deck, out = Path(deck), Path(out)
+    if out.exists() and not overwrite:
+        raise RunError(f"{out} exists: a finished run is never replaced unless asked (--overwrite)")
     missing = [f for f in DECK_FILES if not (deck / f).is_file()]
     if missing:
         raise RunError(f"deck folder {deck} lacks {', '.join(missing)}")
@@ -114,10 +117,11 @@ def main(argv=None) -> int:
     ap.add_argument("out")
     ap.add_argument("--log", default=None, help="file receiving progress and error lines (default: stderr)")
     ap.add_argument("--np", type=int, default=1, help="MPI ranks")
+    ap.add_argument("--overwrite", action="store_true", help="replace RUN_DIR after a successful run")
     args = ap.parse_args(argv)
     log = open(args.log, "a", encoding="utf-8") if args.log else sys.stderr
     try:
-        run_deck(Path(args.deck), Path(args.out), log=log, np_=args.np)
+        run_deck(Path(args.deck), Path(args.out), log=log, np_=args.np, overwrite=args.overwrite)
     except RunError as exc:
         print(f"error: {exc}", file=log)
         if log is not sys.stderr:

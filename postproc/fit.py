@@ -59,7 +59,8 @@ def _clean(R, s, sigma):
     return R[ok], s[ok], sigma[ok]
 
 
-GAMMA_MAX = 60.0  # the power-law exponent is searched in [0, GAMMA_MAX]
+GAMMA_MAX = 60.0  # the power-law exponent is searched in [0, GAMMA_MAX] ...
+RC_SPAN = 100.0   # ... and R_c in (max R, max R + RC_SPAN); a fit at these bounds is flagged
 
 
 def _exp(x: float) -> float:
@@ -71,7 +72,7 @@ def _chi2(model, R, s, sigma, p):
 
 
 def _power(R, ln_s0, Rc, gamma):
-    return np.exp(ln_s0 - gamma * np.log(np.clip(Rc - R, 1e-12, None)))
+    return np.exp(np.minimum(ln_s0 - gamma * np.log(np.clip(Rc - R, 1e-12, None)), 700.0))
 
 
 def _exponential(R, ln_s0, inv_R0):
@@ -90,13 +91,17 @@ def fit_power_law(R, s, sigma) -> FitResult:
         raise FitError(f"the power law has 3 parameters; {len(R)} usable values of R")
     w_log = (s / sigma) ** 2  # weights of ln s
     best = None
-    for Rc in R.max() + np.geomspace(0.01, 50.0, 400):
+    for Rc in R.max() + np.geomspace(0.01, RC_SPAN, 400):
         b0, b1 = _weighted_line(np.log(Rc - R), np.log(s), w_log)
         p = (b0, Rc, -b1)
+        if not 0.0 <= p[2] <= GAMMA_MAX:
+            continue
         c2 = _chi2(_power, R, s, sigma, p)
-        if best is None or c2 < best[0]:
+        if np.isfinite(c2) and (best is None or c2 < best[0]):
             best = (c2, p)
-    lower, upper = [-np.inf, R.max() + 1e-6, 0.0], [np.inf, R.max() + 100.0, GAMMA_MAX]
+    if best is None:
+        raise FitError(f"no power law with 0 <= gamma <= {GAMMA_MAX} and R_c < max(R) + {RC_SPAN} describes the data")
+    lower, upper = [-np.inf, R.max() + 1e-6, 0.0], [np.inf, R.max() + RC_SPAN, GAMMA_MAX]
     p0 = np.clip(best[1], np.array(lower) + 1e-9, np.array(upper) - 1e-9)
     p, cov = curve_fit(_power, R, s, p0=p0, sigma=sigma, absolute_sigma=True, bounds=(lower, upper), maxfev=20000)
     err = np.sqrt(np.diag(cov))
@@ -109,7 +114,8 @@ def fit_power_law(R, s, sigma) -> FitResult:
         errors={"s0": s0 * float(err[0]), "R_c": float(err[1]), "gamma": float(err[2]), "ln_s0": float(err[0])},
         covariance=cov.tolist(), n=len(R), dof=dof, chi2=chi2,
         chi2_dof=chi2 / dof if dof > 0 else float("nan"),
-        extra={"parametrisation": "ln_s0, R_c, gamma"},
+        extra={"parametrisation": "ln_s0, R_c, gamma",
+               "at_bound": bool(p[2] > 0.999 * GAMMA_MAX or p[1] > R.max() + 0.999 * RC_SPAN)},
     )
 
 
@@ -174,6 +180,8 @@ def text_summary(result: dict) -> str:
         lines.append(f"power law R_c  {_fmt(pl['params']['R_c'], pl['errors']['R_c']):<38} 6.7 ± 0.4")
         lines.append(f"          γ    {_fmt(pl['params']['gamma'], pl['errors']['gamma']):<38} 8.16 ± 1.10")
         lines.append(f"      χ²/dof   {_fmt(pl['chi2_dof']):<38} 0.41")
+        if pl["extra"].get("at_bound"):
+            lines.append("               (at the bound of the search: the data do not constrain a divergence)")
     if "error" in ex:
         lines.append(f"exponential    {ex['error']}")
     else:

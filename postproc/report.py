@@ -32,6 +32,8 @@ def render(result: dict, preset: str, figures_rel: str) -> str:
         out.append(f"| power law R_c | {_f(pl['params']['R_c'])} ± {_f(pl['errors']['R_c'], 2)} | {paper['power_law']['R_c']} ± {paper['power_law']['R_c_err']} |")
         out.append(f"| power law γ | {_f(pl['params']['gamma'])} ± {_f(pl['errors']['gamma'], 2)} | {paper['power_law']['gamma']} ± {paper['power_law']['gamma_err']} |")
         out.append(f"| power law χ²/dof | {_f(pl['chi2_dof'], 3)} | {paper['power_law']['chi2_dof']} |")
+        if pl.get("extra", {}).get("at_bound"):
+            out.append("| power law | at the bound of its search (γ or R_c): these data do not constrain a divergence | |")
     else:
         out.append(f"| power law | {pl.get('error')} | |")
     if "params" in ex:

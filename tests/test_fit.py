@@ -6,7 +6,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from postproc.fit import FitError, analyse, fit_exponential, fit_power_law
+from postproc.fit import FitError, fit_exponential, fit_power_law
 from postproc.statistics import cumulative, histogram, per_R
 
 from conftest import REPO
@@ -43,6 +43,15 @@ def test_exponential_parameters_are_recovered():
     fit = fit_exponential(R, s, sigma)
     assert abs(fit.params["R_0"] - 0.768) < 3 * fit.errors["R_0"]
     assert fit.errors["R_0"] < 0.05
+
+
+def test_exponential_data_drive_the_power_law_to_its_bound():
+    R = np.array([2.6, 2.8, 3.0, 3.2, 3.4])
+    s = 0.05 * np.exp(R / 0.33)
+    fit = fit_power_law(R, s, 0.05 * s)
+    assert fit.extra["at_bound"]
+    near = fit_power_law(R, 40.0 / (4.0 - R) ** 2.0, 0.05 * 40.0 / (4.0 - R) ** 2.0)
+    assert not near.extra["at_bound"]
 
 
 def test_too_few_points():

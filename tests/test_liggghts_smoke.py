@@ -1,6 +1,5 @@
 """Real LIGGGHTS runs of a tiny silo through the project's own templates and runner."""
 
-import json
 import shutil
 
 import numpy as np
@@ -113,8 +112,10 @@ def test_a_crashing_deck_is_reported_and_keeps_earlier_output(tiny_run, tmp_path
     out = tmp_path / "run"
     out.mkdir()
     (out / "events.txt").write_text("precious\n")
-    with pytest.raises(RunError, match="LIGGGHTS"):
+    with pytest.raises(RunError, match="exists: a finished run is never replaced"):
         run_deck(deck, out, log=open(tmp_path / "log", "w"))
+    with pytest.raises(RunError, match="LIGGGHTS"):
+        run_deck(deck, out, log=open(tmp_path / "log", "w"), overwrite=True)
     assert (out / "events.txt").read_text() == "precious\n"
     assert (tmp_path / "run.failed" / "screen.tail").exists()
     assert "ERROR" in (tmp_path / "log").read_text()
