@@ -59,6 +59,30 @@ rule all:
         f"{OUT}/avalanches.csv",
 
 
+rule crosscheck:
+    """LIGGGHTS against the reference DEM on the cross-check scenes (paper parameters):
+    `snakemake --cores 2 crosscheck`."""
+    input:
+        "config.yaml",
+    output:
+        multiext(
+            "results/crosscheck/",
+            "table.md",
+            "table.csv",
+            "convergence.csv",
+            "crosscheck.png",
+            "meta.json",
+        ),
+    log:
+        "logs/crosscheck/crosscheck.log",
+    benchmark:
+        "benchmarks/crosscheck/crosscheck.tsv"
+    conda:
+        "envs/silo.yaml"
+    shell:
+        "python -m decks.refdem --preset paper crosscheck --out results/crosscheck > {log} 2>&1"
+
+
 rule render:
     output:
         directory("results/{preset}/decks/R{R}/seed{seed}"),

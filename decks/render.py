@@ -46,15 +46,52 @@ def environment() -> Environment:
     return env
 
 
+def contact_tables(p: RunParams, keep=None) -> dict:
+    """Per-type-pair coefficient matrices for templates/contact.j2.
+
+    `keep` lists the (1-based) types a deck uses, in the order they get the deck's types
+    1, 2, ...: LIGGGHTS insists that the types in use start at 1, so a scene with one disk
+    class and a wall renumbers them; the coefficients are those of `p`, selected, never recomputed."""
+    keep = list(range(1, p.n_types + 1)) if keep is None else list(keep)
+    idx = [k - 1 for k in keep]
+
+    def sub(matrix):
+        return [[matrix[a][b] for b in idx] for a in idx]
+
+    full = [[0.0] * p.n_types for _ in range(p.n_types)]
+    const = lambda v: [[v for _ in row] for row in full]  # noqa: E731
+    if keep == list(range(1, p.n_types + 1)):
+        note = f"types 1..{p.n_classes} are diameter classes, type {p.wall_type} is the wall"
+    else:
+        note = "deck type k is config type " + ", ".join(f"{i + 1}->{t}" for i, t in enumerate(keep))
+    return {"n": len(keep), "kn": sub(const(p.kn)), "kt": sub(const(p.kt)), "gamman": sub(p.gamman),
+            "gammat": sub(p.gammat), "friction": sub(const(p.friction)), "note": note}
+
+
+def packing_atoms(packing) -> list[dict]:
+    """Rows of the data file's Atoms and Velocities sections (the disks start without spin)."""
+    return [
+        {"id": int(i), "type": int(t), "diameter": float(d), "x": float(x), "y": float(y),
+         "vx": float(vx), "vy": float(vy), "omegaz": 0.0}
+        for i, t, d, x, y, vx, vy in zip(packing.ids, packing.types, packing.diameters, packing.x, packing.y,
+                                         packing.vx, packing.vy)
+    ]
+
+
+def render_data(env, title, n_types, box, density, atoms) -> str:
+    return env.get_template("data.j2").render(title=title, n_types=n_types, box=box, density=density, atoms=atoms)
+
+
 def render_files(p: RunParams) -> dict[str, str]:
     """File name -> text of every file of the deck folder."""
     env = environment()
     packing = geometry.initial_packing(p)
     mesh = env.get_template("mesh.stl.j2")
     return {
-        "in.silo": env.get_template("in.silo.j2").render(p=p),
+        "in.silo": env.get_template("in.silo.j2").render(p=p, ct=contact_tables(p)),
         "inject.in": env.get_template("inject.in.j2").render(p=p),
-        "data.silo": env.get_template("data.silo.j2").render(p=p, packing=packing),
+        "data.silo": render_data(env, f"R = {fmt_number(p.R)}, seed = {p.seed}, {p.n} disks on a grid", p.n_types,
+                                 p.box, p.density, packing_atoms(packing)),
         "silo.stl": mesh.render(name="silo", triangles=geometry.segments_to_triangles(geometry.silo_segments(p))),
         "lid.stl": mesh.render(name="lid", triangles=geometry.segments_to_triangles(geometry.lid_segments(p))),
         "count.stl": mesh.render(name="count", triangles=geometry.segments_to_triangles(geometry.count_plane_segments(p))),

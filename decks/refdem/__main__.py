@@ -1,0 +1,86 @@
+"""Command line of the reference DEM.
+
+    python -m decks.refdem collide --vn 10 --angle 30 [--wall] [--engine reference|liggghts] --json
+        one collision at speed vn·v0 and `angle` degrees from the normal, as JSON
+    python -m decks.refdem crosscheck --out results/crosscheck [--quick]
+        every cross-check scene in both engines: table.md, table.csv, convergence.csv, crosscheck.png
+
+Parameters come from config.yaml (--config, --preset; default preset `paper`), through the
+same derived-parameter code as the decks.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+
+from ..config import REPO, ConfigError, load_config
+from ..params import derive
+from . import scenes as S
+
+
+def _params(args):
+    cfg = load_config(args.config, args.preset)
+    if args.dt_over_tcoll is not None:
+        cfg["time"]["dt_over_tcoll"] = args.dt_over_tcoll
+    return derive(cfg, cfg["sweep"]["R"][0], 1)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m decks.refdem", description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--config", default=str(REPO / "config.yaml"))
+    ap.add_argument("--preset", default="paper")
+    ap.add_argument("--dt-over-tcoll", type=float, default=None, help="override time.dt_over_tcoll")
+    sub = ap.add_subparsers(dest="cmd", required=True)
+    c = sub.add_parser("collide", help="one binary collision")
+    c.add_argument("--vn", type=float, required=True, help="impact speed in units of v0 = g sqrt(d_ave/g)")
+    c.add_argument("--angle", type=float, default=0.0, help="impact angle from the normal [degrees]")
+    c.add_argument("--wall", action="store_true", help="against the flat wall instead of a disk at rest")
+    c.add_argument("--engine", choices=("reference", "liggghts"), default="reference")
+    c.add_argument("--json", action="store_true")
+    x = sub.add_parser("crosscheck", help="all scenes in both engines")
+    x.add_argument("--out", default="results/crosscheck")
+    x.add_argument("--quick", action="store_true", help="a subset of the speeds and angles")
+    args = ap.parse_args(argv)
+    try:
+        p = _params(args)
+    except ConfigError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    if args.cmd == "collide":
+        if not 0 <= args.angle < 90:
+            print("error: --angle must be in [0, 90) degrees", file=sys.stderr)
+            return 2
+        speed = args.vn * p.v0
+        scene = (S.disk_wall if args.wall else S.disk_disk)(p, speed, args.angle)
+        traj = S.run_reference(scene, p) if args.engine == "reference" else S.run_liggghts(scene, p)
+        out = S.collision_observables(traj, scene)
+        out.update({"engine": args.engine, "impact_speed": speed, "angle": args.angle, "wall": args.wall,
+                    "analytic": S.collision_analytic(p, scene, speed), "dt": scene.dt})
+        if args.json:
+            print(json.dumps(out, indent=2))
+        else:
+            for k, v in out.items():
+                print(f"{k:14s} {v}")
+        return 0
+    from .crosscheck import analytic_summary, convergence, crosscheck
+    from .report import write_outputs
+
+    table = crosscheck(p, quick=args.quick)
+    conv = convergence(p)
+    d, _ = S.centre_class(p)
+    meta = {"preset": args.preset, "kn": p.kn, "restitution": p.restitution, "friction": p.friction,
+            "dt": p.dt, "dt_over_tcoll": p.dt / p.t_coll, "d": d, "analytic": analytic_summary(p),
+            "all_hold": bool(table.holds.all())}
+    write_outputs(table, conv, meta, args.out)
+    failed = table[~table.holds]
+    print(f"{len(table)} checks, {len(failed)} outside tolerance; written to {args.out}")
+    for _, r in failed.iterrows():
+        print(f"  outside tolerance: {r.scene}: {r.quantity}")
+    return 0 if failed.empty else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,315 @@
+"""Cross-check scenes, run by the reference DEM and by LIGGGHTS from the project's templates.
+
+A `Scene` holds an initial `State`, flat wall panels, gravity, the time step and the
+output interval; `run_reference` and `run_liggghts` both return a `Trajectory` sampled at
+the same steps, and the observables below are computed from either in the same way.
+All parameters come from `decks.params.RunParams` (never re-typed).
+"""
+
+from __future__ import annotations
+
+import math
+import shutil
+import subprocess
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .. import geometry
+from ..params import RunParams
+from ..render import contact_tables, environment, packing_atoms, render_data
+from .analytic import SpringDashpot
+from .contact import ContactParams
+from .integrator import run
+from .model import ForceModel
+from .state import State, make_state
+
+APPROACH_STEPS = 20   # free-flight steps before a collision begins
+TRAJ_DUMP = "traj.dump"
+
+
+@dataclass(frozen=True)
+class Scene:
+    name: str
+    state: State
+    panels: tuple          # flat walls ((x0, y0, x1, y1), ...)
+    gravity: float         # [cm/s^2], along -y; 0 for none
+    dt: float
+    nsteps: int
+    every: int = 1
+
+
+@dataclass(frozen=True)
+class Trajectory:
+    steps: np.ndarray      # (F,)
+    x: np.ndarray          # (F, n, 2)
+    v: np.ndarray          # (F, n, 2)
+    omega: np.ndarray      # (F, n)
+    dt: float
+
+    @property
+    def t(self) -> np.ndarray:
+        return self.steps * self.dt
+
+
+# ---------------------------------------------------------------- engines
+
+def deck_types(scene: Scene, p: RunParams) -> list[int]:
+    """Config types a scene uses (its disk classes, then the wall): deck type k is keep[k-1]."""
+    keep = sorted(set(int(t) for t in scene.state.types))
+    return keep + [p.wall_type] if scene.panels else keep
+
+
+def _renumbered(scene: Scene, keep: list[int]) -> State:
+    lookup = {t: k + 1 for k, t in enumerate(keep)}
+    return scene.state.evolve(types=np.array([lookup[int(t)] for t in scene.state.types]))
+
+
+def run_reference(scene: Scene, p: RunParams) -> Trajectory:
+    keep = deck_types(scene, p)
+    model = ForceModel(ContactParams.from_tables(contact_tables(p, keep)), len(keep), scene.dt, scene.panels,
+                       gravity=(0.0, -scene.gravity))
+    steps, xs, vs, ws = [], [], [], []
+    for step, s in run(_renumbered(scene, keep), model, scene.dt, scene.nsteps, scene.every):
+        steps.append(step)
+        xs.append(s.x.copy())
+        vs.append(s.v.copy())
+        ws.append(s.omega.copy())
+    return Trajectory(np.array(steps), np.array(xs), np.array(vs), np.array(ws), scene.dt)
+
+
+def scene_box(scene: Scene, p: RunParams) -> dict:
+    s = scene.state
+    pts = [s.x - s.radius[:, None], s.x + s.radius[:, None]]
+    for x0, y0, x1, y1 in scene.panels:
+        pts.append(np.array([[x0, y0], [x1, y1]]))
+    pts = np.vstack(pts)
+    travel = np.abs(s.v).max() * scene.dt * scene.nsteps + 0.5 * scene.gravity * (scene.dt * scene.nsteps) ** 2
+    margin = 4.0 * p.d_max + travel
+    lo, hi = pts.min(axis=0) - margin, pts.max(axis=0) + margin
+    return {"xlo": lo[0], "xhi": hi[0], "ylo": lo[1], "yhi": hi[1], "zlo": p.box["zlo"], "zhi": p.box["zhi"]}
+
+
+def liggghts_files(scene: Scene, p: RunParams) -> dict[str, str]:
+    env = environment()
+    keep = deck_types(scene, p)
+    s = _renumbered(scene, keep)
+    density = float(s.mass[0] / (math.pi * s.radius[0] ** 2))
+    atoms = packing_atoms(geometry.Packing(
+        ids=np.arange(1, s.n + 1), types=s.types, diameters=2 * s.radius, x=s.x[:, 0], y=s.x[:, 1],
+        vx=s.v[:, 0], vy=s.v[:, 1]))
+    for a, w in zip(atoms, s.omega):
+        a["omegaz"] = float(w)
+    files = {
+        "in.scene": env.get_template("scene.in.j2").render(p=p, scene=scene, ct=contact_tables(p, keep),
+                                                           wall_type=len(keep)),
+        "data.scene": render_data(env, f"scene {scene.name}", len(keep), scene_box(scene, p), density, atoms),
+    }
+    if scene.panels:
+        # one quad per whole panel: collinear panels are one flat wall in both engines
+        files["walls.stl"] = env.get_template("mesh.stl.j2").render(
+            name="walls", triangles=geometry.segments_to_triangles(scene.panels))
+    return files
+
+
+def read_traj_dump(path, n: int, dt: float) -> Trajectory:
+    from postproc.parsers import iter_dump_frames  # the project's dump parser
+
+    steps, xs, vs, ws = [], [], [], []
+    for f in iter_dump_frames(path):
+        if f.natoms != n:
+            raise RuntimeError(f"{path}: frame at step {f.timestep} has {f.natoms} disks, expected {n}")
+        order = np.argsort(f["id"])
+        steps.append(f.timestep)
+        xs.append(np.c_[f["x"][order], f["y"][order]])
+        vs.append(np.c_[f["vx"][order], f["vy"][order]])
+        ws.append(f["omegaz"][order])
+    return Trajectory(np.array(steps), np.array(xs), np.array(vs), np.array(ws), dt)
+
+
+def run_liggghts(scene: Scene, p: RunParams, keep: Path | None = None) -> Trajectory:
+    work = Path(tempfile.mkdtemp(prefix=f"scene-{scene.name}-"))
+    try:
+        for name, text in liggghts_files(scene, p).items():
+            (work / name).write_text(text, encoding="utf-8")
+        out = subprocess.run(["liggghts", "-in", "in.scene", "-log", "none", "-echo", "none"], cwd=work,
+                             capture_output=True, text=True)
+        if out.returncode != 0 or "ERROR" in out.stdout:
+            tail = "\n".join(out.stdout.splitlines()[-15:])
+            raise RuntimeError(f"LIGGGHTS failed on scene {scene.name} (status {out.returncode}):\n{tail}")
+        traj = read_traj_dump(work / TRAJ_DUMP, scene.state.n, scene.dt)
+        if keep is not None:
+            keep = Path(keep)
+            if keep.exists():
+                shutil.rmtree(keep)
+            shutil.copytree(work, keep)
+        return traj
+    finally:
+        shutil.rmtree(work, ignore_errors=True)
+
+
+# ---------------------------------------------------------------- scenes
+
+def centre_class(p: RunParams) -> tuple[float, int]:
+    """Diameter and type of the size class whose centre is nearest d_ave (exact ε there)."""
+    k = int(np.argmin(np.abs(np.asarray(p.class_diameters) - p.d_ave)))
+    return float(p.class_diameters[k]), k + 1
+
+
+def collision_steps(p: RunParams, dt: float, meff: float) -> int:
+    """Approach plus twice the (undamped) contact time."""
+    return APPROACH_STEPS + int(math.ceil(2.0 * math.pi * math.sqrt(meff / p.kn) / dt))
+
+
+def gamman_of(p: RunParams, wall: bool = False) -> float:
+    _, t = centre_class(p)
+    return p.gamman[t - 1][(p.wall_type if wall else t) - 1]
+
+
+def disk_disk(p: RunParams, speed: float, angle_deg: float = 0.0, dt: float | None = None) -> Scene:
+    """Disk 0 hits disk 1 (at rest) with relative speed `speed` at `angle_deg` from the normal.
+
+    Disk 0 starts APPROACH_STEPS steps of free flight before touching at (-(r0+r1), 0), so the
+    normal at impact is the x axis."""
+    dt = p.dt if dt is None else dt
+    d, t = centre_class(p)
+    th = math.radians(angle_deg)
+    v0 = np.array([speed * math.cos(th), speed * math.sin(th)])
+    touch = np.array([-d, 0.0])
+    x0 = touch - v0 * APPROACH_STEPS * dt * 1.0000001
+    st = make_state([x0, [0.0, 0.0]], [v0, [0.0, 0.0]], [0.0, 0.0], [d, d], p.density, [t, t])
+    m = float(st.mass[0])
+    return Scene(f"disk-disk v={speed:g} angle={angle_deg:g}", st, (), 0.0, dt, collision_steps(p, dt, m / 2))
+
+
+def disk_wall(p: RunParams, speed: float, angle_deg: float = 0.0, dt: float | None = None) -> Scene:
+    """A disk hits the flat floor y = 0 with `speed` at `angle_deg` from the normal."""
+    dt = p.dt if dt is None else dt
+    d, t = centre_class(p)
+    th = math.radians(angle_deg)
+    v0 = np.array([speed * math.sin(th), -speed * math.cos(th)])
+    half = 4.0 * d
+    touch = np.array([-0.5 * half, 0.5 * d])  # away from the quad's diagonal (it crosses z = 0 at x = 0)
+    x0 = touch - v0 * APPROACH_STEPS * dt * 1.0000001
+    st = make_state([x0], [v0], [0.0], [d], p.density, [t])
+    return Scene(f"disk-wall v={speed:g} angle={angle_deg:g}", st, ((-half, 0.0, half, 0.0),), 0.0, dt,
+                 collision_steps(p, dt, float(st.mass[0])))
+
+
+def column(p: RunParams, k: int, settle_tc: float = 300.0) -> Scene:
+    """k equal disks stacked on the floor under gravity, left to settle.
+
+    They start at rest with half the overlaps of the static solution (contact j from the top
+    carries j m g, δ_j = j m g/κ), so they oscillate about each engine's own equilibrium
+    without the contacts opening; `static_overlaps` averages that oscillation out."""
+    d, t = centre_class(p)
+    m = p.density * math.pi * d**2 / 4
+    delta = 0.5 * np.arange(k, 0, -1) * m * p.gravity / p.kn  # floor contact first
+    y = 0.5 * d - delta[0] + np.r_[0.0, np.cumsum(d - delta[1:])]
+    st = make_state(np.c_[np.zeros(k), y], np.zeros((k, 2)), np.zeros(k), np.full(k, d), p.density, np.full(k, t))
+    nsteps = int(settle_tc * p.t_coll / p.dt)
+    half = 2.0 * d
+    return Scene(f"column k={k}", st, ((-half, 0.0, half, 0.0),), p.gravity, p.dt, nsteps, every=max(1, nsteps // 200))
+
+
+def rolling(p: RunParams, speed: float) -> Scene:
+    """A disk sliding without spin on the floor: friction makes it roll at v_f = v0/(1+k), I = k m r^2."""
+    d, t = centre_class(p)
+    m = p.density * math.pi * d**2 / 4
+    y = 0.5 * d - m * p.gravity / p.kn  # at its static overlap
+    st = make_state([[-3.0 * d, y]], [[speed, 0.0]], [0.0], [d], p.density, [t])
+    slide_time = speed / (p.friction * p.gravity)
+    nsteps = int(1.5 * slide_time / p.dt)
+    span = 4.0 * d + 2.0 * speed * slide_time
+    return Scene(f"rolling v={speed:g}", st, ((-span, 0.0, span, 0.0),), p.gravity, p.dt, nsteps, every=nsteps // 20)
+
+
+def pile(p: RunParams, n_side: int = 5, seed: int = 1, duration_tc: float = 400.0) -> Scene:
+    """n_side^2 polydisperse disks dropped into a box (floor and side walls) under gravity."""
+    rng = np.random.default_rng(seed)
+    n = n_side * n_side
+    diam = p.d_ave + p.delta_d * rng.uniform(-1, 1, n)
+    types = np.clip(np.searchsorted(p.class_edges, diam, side="right"), 1, p.n_classes)
+    sp = 1.15 * p.d_max
+    col, row = np.arange(n) % n_side, np.arange(n) // n_side
+    x = (col - (n_side - 1) / 2) * sp + rng.uniform(-0.05, 0.05, n) * p.d_ave
+    y = 0.5 * sp + row * sp + 0.2 * p.d_ave
+    v = rng.normal(0.0, 0.5 * p.v0, (n, 2))
+    st = make_state(np.c_[x, y], v, np.zeros(n), diam, p.density, types)
+    w = 0.5 * n_side * sp + 0.5 * p.d_ave
+    panels = ((-w, 0.0, w, 0.0), (-w, 0.0, -w, 3 * n_side * sp), (w, 0.0, w, 3 * n_side * sp))
+    nsteps = int(duration_tc * p.t_coll / p.dt)
+    return Scene(f"pile n={n}", st, panels, p.gravity, p.dt, nsteps, every=max(1, nsteps // 200))
+
+
+# ---------------------------------------------------------------- observables
+
+def _crossing(t, y, k):
+    """Time where y crosses 0 between samples k-1 and k (linear interpolation)."""
+    return t[k - 1] + (t[k] - t[k - 1]) * y[k - 1] / (y[k - 1] - y[k])
+
+
+def collision_observables(traj: Trajectory, scene: Scene) -> dict:
+    """Restitutions, contact time, maximum overlap, final velocities and spin of one collision.
+
+    Normal n = the contact normal at impact (x for disk-disk, y for the floor); tangential
+    restitution β = −u_t'/u_t with u_t the tangential velocity of the contact point."""
+    s = scene.state
+    t = traj.t
+    if len(s.radius) == 2:
+        gap = np.linalg.norm(traj.x[:, 0] - traj.x[:, 1], axis=-1) - (s.radius[0] + s.radius[1])
+        n, tang = np.array([-1.0, 0.0]), np.array([0.0, 1.0])  # from disk 1 to disk 0
+        vrel = traj.v[:, 0] - traj.v[:, 1]
+        spin = s.radius[0] * traj.omega[:, 0] + s.radius[1] * traj.omega[:, 1]
+    else:
+        gap = traj.x[:, 0, 1] - s.radius[0]
+        n, tang = np.array([0.0, 1.0]), np.array([1.0, 0.0])
+        vrel = traj.v[:, 0]
+        spin = s.radius[0] * traj.omega[:, 0]
+    overlap = -gap
+    inside = np.nonzero(overlap > 0)[0]
+    if len(inside) == 0 or inside[-1] == len(t) - 1:
+        raise RuntimeError(f"scene {scene.name}: the collision did not start and end within the run")
+    k0, k1 = inside[0], inside[-1] + 1
+    t_start, t_end = _crossing(t, gap, k0), _crossing(t, gap, k1)
+    # e_n x (n x v) = v - (v.n) n: the contact-point velocity along tang, LIGGGHTS' sign convention
+    ut = lambda k: vrel[k] @ tang + spin[k] * (n[1] * tang[0] - n[0] * tang[1])  # noqa: E731
+    vn_before, vn_after = vrel[0] @ n, vrel[-1] @ n
+    ut_before, ut_after = ut(0), ut(-1)
+    return {
+        "restitution_n": -vn_after / vn_before,
+        "restitution_t": -ut_after / ut_before if abs(ut_before) > 0 else float("nan"),
+        "contact_time": t_end - t_start,
+        "max_overlap": float(overlap.max()),
+        "v_after": traj.v[-1].tolist(),
+        "omega_after": traj.omega[-1].tolist(),
+    }
+
+
+def collision_analytic(p: RunParams, scene: Scene, speed: float) -> dict:
+    s = scene.state
+    wall = len(s.radius) == 1
+    m = float(s.mass[0])
+    meff = m if wall else m / 2
+    sd = SpringDashpot(p.kn, meff, gamman_of(p, wall))
+    return {"restitution_n": sd.restitution, "contact_time": sd.contact_time, "max_overlap_head_on": sd.max_overlap(speed)}
+
+
+def static_overlaps(traj: Trajectory, scene: Scene) -> np.ndarray:
+    """Overlaps of a column from the floor up (floor contact first), averaged over the second half
+    of the run: the slowest modes of a column ring for long, but oscillate about equilibrium."""
+    r = scene.state.radius
+    out = []
+    for x in traj.x[len(traj.x) // 2:]:
+        order = np.argsort(x[:, 1])
+        ys, rs = x[order, 1], r[order]
+        out.append(np.r_[rs[0] - ys[0], rs[:-1] + rs[1:] - np.diff(ys)])
+    return np.mean(out, axis=0)
+
+
+def inertia_factor(traj: Trajectory, scene: Scene) -> float:
+    """k = I/(m r^2) from the rolling scene: v_f = v0/(1+k)."""
+    v0, vf = scene.state.v[0, 0], traj.v[-1, 0, 0]
+    return v0 / vf - 1.0
