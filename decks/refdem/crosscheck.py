@@ -95,7 +95,7 @@ def crosscheck(p: RunParams, quick: bool = False) -> pd.DataFrame:
     lig, ref = S.run_liggghts(sc, p), S.run_reference(sc, p)
     window = lig.steps <= COMPARE_STEPS
     dev = float(np.abs(lig.x[window] - ref.x[window]).max() / p.d_ave)
-    r = _row(f"5 pile n={sc.state.n}", f"max |Δx|/d_ave, steps <= {COMPARE_STEPS}", dev, 0.0)
+    r = _row(f"5 pile n={sc.state.n}", f"max abs(Δx)/d_ave, steps <= {COMPARE_STEPS}", dev, 0.0)
     r["engines_rel_diff"], r["engines_tol"], r["holds"] = dev, PILE_TOL_D, dev <= PILE_TOL_D
     r["pile_deviation"] = np.abs(lig.x - ref.x).max(axis=(1, 2)).tolist()
     r["pile_steps"] = lig.steps.tolist()
