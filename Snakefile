@@ -5,7 +5,7 @@ import json
 from snakemake.utils import min_version, validate
 
 from decks.config import resolve
-from decks.params import format_R
+from decks.params import format_R, segment_plan
 
 min_version("9.0")
 
@@ -18,6 +18,7 @@ CFG = resolve(config)
 PRESET = CFG["preset"]
 RS = [format_R(r) for r in CFG["sweep"]["R"]]
 SEEDS = [str(s) for s in CFG["sweep"]["seeds"]]
+SEGMENTS = [f"{k:03d}" for k in range(segment_plan(CFG["sweep"])[1])]
 OUT = f"results/{PRESET}"
 
 
@@ -25,15 +26,37 @@ wildcard_constraints:
     preset=r"[A-Za-z0-9_-]+",
     R=r"\d+\.\d{2}",
     seed=r"\d+",
+    seg=r"\d{3}",
 
 
 def deck_config():
     """The parameters a deck depends on (a change re-renders and reruns the runs)."""
     keep = ("disks", "contact", "silo", "time", "protocol", "output")
     cfg = {k: CFG[k] for k in keep}
-    cfg["sweep"] = {"avalanches": CFG["sweep"]["avalanches"]}
+    cfg["sweep"] = {k: CFG["sweep"][k] for k in ("avalanches", "segment_avalanches")}
     cfg["preset"] = PRESET
     return json.dumps(cfg, sort_keys=True)
+
+
+def previous_segment(wildcards):
+    k = int(wildcards.seg)
+    if k == 0:
+        return []
+    return f"results/{wildcards.preset}/runs/R{wildcards.R}/seed{wildcards.seed}/seg{k - 1:03d}"
+
+
+def previous_flag(wildcards, input):
+    return f"--previous {input.previous}" if input.previous else ""
+
+
+def segment_chain(wildcards):
+    return expand(
+        "results/{preset}/runs/R{R}/seed{seed}/seg{seg}",
+        preset=wildcards.preset,
+        R=wildcards.R,
+        seed=wildcards.seed,
+        seg=SEGMENTS,
+    )
 
 
 def run_tables(wildcards):
@@ -48,7 +71,7 @@ def run_tables(wildcards):
 def figure_run(wildcards):
     target = CFG["analysis"]["figure_R"]
     R = min(RS, key=lambda r: abs(float(r) - target))
-    return f"results/{wildcards.preset}/runs/R{R}/seed{SEEDS[0]}"
+    return f"results/{wildcards.preset}/runs/R{R}/seed{SEEDS[0]}/seg000"
 
 
 rule all:
@@ -98,26 +121,30 @@ rule render:
 
 
 rule simulate:
+    """One segment of a run: continues from the previous segment's restart file."""
     input:
-        "results/{preset}/decks/R{R}/seed{seed}",
+        deck="results/{preset}/decks/R{R}/seed{seed}",
+        previous=previous_segment,
     output:
-        directory("results/{preset}/runs/R{R}/seed{seed}"),
+        directory("results/{preset}/runs/R{R}/seed{seed}/seg{seg}"),
     log:
-        "logs/simulate/{preset}/R{R}_seed{seed}.log",
+        "logs/simulate/{preset}/R{R}_seed{seed}_seg{seg}.log",
     benchmark:
-        "benchmarks/simulate/{preset}/R{R}_seed{seed}.tsv"
+        "benchmarks/simulate/{preset}/R{R}_seed{seed}_seg{seg}.tsv"
     conda:
         "envs/silo.yaml"
     resources:
         runtime=24 * 60,
         mem_mb=1000,
+    params:
+        previous=previous_flag,
     shell:
-        "python -m decks.run {input} {output} --log {log}"
+        "python -m decks.run {input.deck} {output} --segment {wildcards.seg} {params.previous} --log {log}"
 
 
 rule avalanches:
     input:
-        "results/{preset}/runs/R{R}/seed{seed}",
+        segment_chain,
     output:
         "results/{preset}/avalanches/R{R}/seed{seed}.csv",
     log:
@@ -125,7 +152,7 @@ rule avalanches:
     conda:
         "envs/silo.yaml"
     shell:
-        "python -m postproc.avalanches {input} --out {output} > {log} 2>&1"
+        "python -m postproc.avalanches --chain {input} --out {output} > {log} 2>&1"
 
 
 rule combine:

@@ -118,7 +118,12 @@ class RunParams:
     surface0: float        # first guess of the packing surface (before any disk is slow)
     ys_max: float          # re-injection above this height means the silo is overfull
     max_time: float
+    max_overlap: float     # [cm] largest overlap allowed in a jammed configuration
+    v_blowup: float        # [cm/s] a faster disk means the integration blew up
+    max_null_taps: int
     avalanches: int
+    segment_avalanches: int
+    n_segments: int        # ceil(avalanches / segment_avalanches)
     jam_dump_every: int
     grid: dict = field(default_factory=dict)
 
@@ -139,6 +144,12 @@ def _coprime_stride(n: int) -> int:
             if 1 <= s < n and math.gcd(s, n) == 1:
                 return s
     return 1
+
+
+def segment_plan(sweep: dict) -> tuple[int, int]:
+    """(avalanches per segment, number of segments) of a run."""
+    per = min(sweep["segment_avalanches"], sweep["avalanches"])
+    return per, int(math.ceil(sweep["avalanches"] / per))
 
 
 def derive(cfg: dict, R: float, seed: int) -> RunParams:
@@ -274,7 +285,10 @@ def derive(cfg: dict, R: float, seed: int) -> RunParams:
         tap_steps=tap_steps, check_steps=check_steps, max_relax_steps=max_relax_steps,
         relax_chunks=relax_chunks, skin=SKIN_D * d_ave, thermo_every=THERMO_CHECKS * check_steps,
         surface0=packed_height, ys_max=wall_height - d_max,
-        max_time=pr["max_time"], avalanches=sw["avalanches"], jam_dump_every=cfg["output"]["jam_dump_every"],
+        max_time=pr["max_time"], max_overlap=pr["max_overlap"] * d_ave, v_blowup=pr["max_speed"] * v0,
+        max_null_taps=pr["max_null_taps"], avalanches=sw["avalanches"],
+        segment_avalanches=segment_plan(sw)[0], n_segments=segment_plan(sw)[1],
+        jam_dump_every=cfg["output"]["jam_dump_every"],
         grid={"spacing": spacing, "ncols": ncols, "nrows": nrows, "top": grid_top,
               "initial_speed": pr["initial_speed"] * v0},
     )

@@ -1,10 +1,17 @@
 """Run one rendered deck with the real LIGGGHTS binary, safely.
 
-    python -m decks.run DECK_DIR RUN_DIR [--log FILE] [--np N]
+    python -m decks.run DECK_DIR RUN_DIR [--segment K --previous PREV_RUN_DIR] [--log FILE] [--np N]
 
-The deck is copied into `RUN_DIR.partial`, LIGGGHTS runs there, and only a run
-that ended cleanly (exit status 0, no ERROR line, an `end` event in
-events.txt) is renamed to RUN_DIR.  A failed run is kept as `RUN_DIR.failed`
+The deck is copied into `RUN_DIR.partial` (with, for segment K > 0, the previous
+segment's restart.seg and state.seg as restart.prev and state.prev), LIGGGHTS runs
+there, and only a run that ended cleanly is renamed to RUN_DIR: exit status 0, no
+ERROR or WARNING line, the `end` event the segment should end with, every jammed
+configuration with all N disks and no overlap above protocol.max_overlap.  A
+`.partial` folder left by a killed run is removed and the segment redone from its start
+(the log says so); since a segment starts from a restart file and LIGGGHTS is
+deterministic on one machine, the redone segment is the one that was lost.  An flock on
+`RUN_DIR.lock` (released by the kernel even on kill -9) keeps two processes from running
+the same segment, which is why the workflow profile can run Snakemake with `nolock`.  A failed run is kept as `RUN_DIR.failed`
 for inspection and the command exits non-zero with the reason.  An existing
 RUN_DIR is refused unless --overwrite is given, and even then only a clean run
 replaces it.
@@ -20,6 +27,8 @@ from __future__ import annotations
 
 import argparse
 import collections
+import fcntl
+import json
 import os
 import shutil
 import subprocess
@@ -27,7 +36,10 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
+
 DECK_FILES = ("in.silo", "inject.in", "data.silo", "silo.stl", "lid.stl", "count.stl", "params.json")
+SEGMENT_FILES = ("restart.seg", "state.seg")  # what segment k leaves for segment k+1
 TAIL_LINES = 60
 
 
@@ -35,9 +47,9 @@ class RunError(RuntimeError):
     """LIGGGHTS failed or the run did not end cleanly."""
 
 
-def liggghts_command(np_: int = 1) -> list[str]:
+def liggghts_command(np_: int = 1, segment: int = 0) -> list[str]:
     exe = os.environ.get("SILO_LIGGGHTS", "liggghts")
-    cmd = [exe, "-in", "in.silo", "-echo", "none", "-log", "none"]
+    cmd = [exe, "-in", "in.silo", "-echo", "none", "-log", "none", "-var", "segment", str(segment)]
     if shutil.which("stdbuf"):
         cmd = ["stdbuf", "-oL"] + cmd
     if np_ > 1:
@@ -60,25 +72,96 @@ def last_event(events: Path) -> list[str] | None:
     return last
 
 
-def run_deck(deck: Path, out: Path, log=sys.stderr, np_: int = 1, overwrite: bool = False) -> Path:
+def check_jams(run: Path, params: dict) -> str | None:
+    """Why the jammed configurations of a finished segment are not to be trusted, or None."""
+    from postproc.parsers import ParseError, iter_dump_frames
+
+    dump = run / "jams.dump"
+    if not dump.exists():
+        return None
+    bound = params["max_overlap"]
+    try:
+        for f in iter_dump_frames(dump):
+            if f.natoms != params["n"]:
+                return f"the jam dumped at step {f.timestep} has {f.natoms} disks, not {params['n']}"
+            worst = max_overlap(np.c_[f["x"], f["y"]], f["radius"])
+            if worst > bound:
+                return (f"disks overlap by {worst:.3g} cm in the jam dumped at step {f.timestep}, more than "
+                        f"protocol.max_overlap = {bound / params['d_ave']:g} d_ave")
+    except ParseError as exc:
+        return str(exc)
+    return None
+
+
+def max_overlap(xy: np.ndarray, radius: np.ndarray) -> float:
+    """Largest r_i + r_j - |x_i - x_j| over all pairs (cell list of width 2 r_max)."""
+    cell = 2.0 * radius.max()
+    keys = np.floor(xy / cell).astype(np.int64)
+    buckets: dict = {}
+    for idx, key in enumerate(map(tuple, keys)):
+        buckets.setdefault(key, []).append(idx)
+    worst = 0.0
+    for (cx, cy), members in buckets.items():
+        near = [j for dx in (-1, 0, 1) for dy in (-1, 0, 1) for j in buckets.get((cx + dx, cy + dy), ())]
+        a, b = np.asarray(members), np.asarray(near)
+        d = np.linalg.norm(xy[a][:, None] - xy[b][None], axis=-1)
+        ov = radius[a][:, None] + radius[b][None] - d
+        ov[a[:, None] == b[None]] = -np.inf
+        worst = max(worst, float(ov.max()))
+    return worst
+
+
+def run_deck(deck: Path, out: Path, log=sys.stderr, np_: int = 1, overwrite: bool = False,
+             segment: int = 0, previous: Path | None = None) -> Path:
     deck, out = Path(deck), Path(out)
     if out.exists() and not overwrite:
         raise RunError(f"{out} exists: a finished run is never replaced unless asked (--overwrite)")
     missing = [f for f in DECK_FILES if not (deck / f).is_file()]
     if missing:
         raise RunError(f"deck folder {deck} lacks {', '.join(missing)}")
+    with open(deck / "params.json", encoding="utf-8") as fh:
+        params = json.load(fh)
+    if not 0 <= segment < params["n_segments"]:
+        raise RunError(f"segment {segment} does not exist: the run has {params['n_segments']} segments")
+    if segment > 0:
+        if previous is None:
+            raise RunError(f"segment {segment} needs the previous segment's folder (--previous)")
+        for f in SEGMENT_FILES:
+            if not (Path(previous) / f).is_file():
+                raise RunError(f"{previous} lacks {f}: segment {segment - 1} did not end at a jam")
+    out.parent.mkdir(parents=True, exist_ok=True)
+    lock = open(out.with_name(out.name + ".lock"), "w")
+    try:
+        fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except BlockingIOError:
+        lock.close()
+        raise RunError(f"{out}: another process is running this segment") from None
+    try:
+        return _run_locked(deck, out, log, np_, segment, previous, params)
+    finally:
+        Path(lock.name).unlink(missing_ok=True)
+        lock.close()
+
+
+def _run_locked(deck: Path, out: Path, log, np_: int, segment: int, previous, params: dict) -> Path:
     partial = out.with_name(out.name + ".partial")
     failed = out.with_name(out.name + ".failed")
-    for stale in (partial, failed):
-        if stale.exists():
-            shutil.rmtree(stale)
+    if partial.exists():
+        print(f"found a partly written segment {partial} (a killed run): it is redone from its start",
+              file=log, flush=True)
+        shutil.rmtree(partial)
+    if failed.exists():
+        shutil.rmtree(failed)
     partial.mkdir(parents=True)
     for f in DECK_FILES:
         shutil.copy2(deck / f, partial / f)
+    if segment > 0:
+        for f in SEGMENT_FILES:
+            shutil.copy2(Path(previous) / f, partial / f.replace(".seg", ".prev"))
 
     tail: collections.deque[str] = collections.deque(maxlen=TAIL_LINES)
     errors: list[str] = []
-    proc = subprocess.Popen(liggghts_command(np_), cwd=partial, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+    proc = subprocess.Popen(liggghts_command(np_, segment), cwd=partial, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                             text=True, errors="replace")
     assert proc.stdout is not None
     start = time.monotonic()
@@ -87,12 +170,13 @@ def run_deck(deck: Path, out: Path, log=sys.stderr, np_: int = 1, overwrite: boo
         tail.append(line)
         if _interesting(line):
             print(f"[{time.monotonic() - start:9.1f} s wall] {line}", file=log, flush=True)
-            if "ERROR" in line:
+            if "ERROR" in line or "WARNING" in line:
                 errors.append(line)
     status = proc.wait()
     (partial / "screen.tail").write_text("\n".join(tail) + "\n", encoding="utf-8")
 
     end = last_event(partial / "events.txt")
+    want = "segment" if segment < params["n_segments"] - 1 else "done"
     reason = None
     if status != 0:
         reason = f"LIGGGHTS exited with status {status}"
@@ -100,6 +184,13 @@ def run_deck(deck: Path, out: Path, log=sys.stderr, np_: int = 1, overwrite: boo
         reason = f"LIGGGHTS reported: {errors[0]}"
     elif end is None or end[0] != "end":
         reason = f"the run did not reach an end event (last event: {' '.join(end) if end else 'none'})"
+    elif end[-1] == "max_time":
+        reason = (f"the run reached protocol.max_time = {params['max_time']:g} s of simulated time after "
+                  f"{int(end[1]) - 1} avalanches (never jammed again, or too slow): raise max_time or lower avalanches")
+    elif end[-1] != want:
+        reason = f"segment {segment} ended with '{end[-1]}', expected '{want}'"
+    else:
+        reason = check_jams(partial, params)
     if reason:
         print("---- last lines of the LIGGGHTS screen output ----", file=log)
         print("\n".join(tail), file=log, flush=True)
@@ -118,10 +209,13 @@ def main(argv=None) -> int:
     ap.add_argument("--log", default=None, help="file receiving progress and error lines (default: stderr)")
     ap.add_argument("--np", type=int, default=1, help="MPI ranks")
     ap.add_argument("--overwrite", action="store_true", help="replace RUN_DIR after a successful run")
+    ap.add_argument("--segment", type=int, default=0, help="segment number (0 starts from the data file)")
+    ap.add_argument("--previous", default=None, help="the previous segment's run folder (for --segment > 0)")
     args = ap.parse_args(argv)
     log = open(args.log, "a", encoding="utf-8") if args.log else sys.stderr
     try:
-        run_deck(Path(args.deck), Path(args.out), log=log, np_=args.np, overwrite=args.overwrite)
+        run_deck(Path(args.deck), Path(args.out), log=log, np_=args.np, overwrite=args.overwrite,
+                 segment=args.segment, previous=Path(args.previous) if args.previous else None)
     except RunError as exc:
         print(f"error: {exc}", file=log)
         if log is not sys.stderr:

@@ -24,8 +24,8 @@ from typing import Iterator
 import numpy as np
 import pandas as pd
 
-EVENT_KINDS = ("relaxed", "open", "jam", "tap", "tapend", "end", "error")
-END_REASONS = ("done", "max_time")
+EVENT_KINDS = ("relaxed", "open", "resume", "jam", "tap", "tapend", "end", "error")
+END_REASONS = ("done", "max_time", "segment")
 
 
 class ParseError(ValueError):
@@ -168,7 +168,7 @@ def read_exit_files(run_dir) -> pd.DataFrame:
 def read_reinjections(path) -> pd.DataFrame:
     rows = []
     header = False
-    expected = 1
+    expected = None  # a later segment starts where the previous one stopped
     for no, line in _lines(path, ReinjectionFormatError):
         if line.startswith("#"):
             header = True
@@ -179,6 +179,7 @@ def read_reinjections(path) -> pd.DataFrame:
         if len(tok) != 5:
             raise ReinjectionFormatError(path, no, f"{len(tok)} fields, expected 5 (exits time x y mass)")
         n = _number(path, no, tok[0], ReinjectionFormatError, "exit count", integer=True)
+        expected = n if expected is None else expected
         if n != expected:
             raise ReinjectionFormatError(path, no, f"exit count {n}, expected {expected}: a re-injection is missing or repeated")
         expected += 1

@@ -54,7 +54,10 @@ properties:
       initial_speed: {type: number, minimum: 0, default: 0.5, description: "R.m.s. initial velocity component on the grid, in v_0."}
       check_every: {type: number, exclusiveMinimum: 0, default: 0.1, description: "Interval of jam and re-injection checks, in t_0."}
       max_relax_time: {type: number, exclusiveMinimum: 0, default: 20.0, description: "Simulated time [s] allowed for the initial relaxation."}
-      max_time: {type: number, exclusiveMinimum: 0, default: 20000.0, description: "Simulated time limit [s] of one run."}
+      max_time: {type: number, exclusiveMinimum: 0, default: 20000.0, description: "Simulated time limit [s] of one run; reaching it is an error."}
+      max_overlap: {type: number, exclusiveMinimum: 0, default: 0.1, description: "Largest overlap allowed in a jammed configuration, in d_ave."}
+      max_speed: {type: number, exclusiveMinimum: 0, default: 50.0, description: "Largest disk speed allowed, in v_0 (beyond: the integration blew up)."}
+      max_null_taps: {type: integer, minimum: 1, default: 200, description: "Largest number of consecutive null avalanches (beyond: the silo never unjams)."}
   sweep:
     type: object
     additionalProperties: false
@@ -74,6 +77,7 @@ properties:
         default: [1, 2, 3, 4]
         description: "Seeds; one run per seed and R."
       avalanches: {type: integer, minimum: 1, default: 250, description: "Avalanches each run collects after the first discharge."}
+      segment_avalanches: {type: integer, minimum: 1, default: 50, description: "Avalanches per segment: a run is a chain of jobs, each continuing from the previous one's restart file."}
   output:
     type: object
     additionalProperties: false

@@ -83,3 +83,29 @@ def test_real_crossings_per_avalanche_match_the_sizes():
     counts = k.value_counts()
     for _, row in tab.iterrows():
         assert counts.get(row["index"], 0) == row["size"]
+
+
+TINY_CHAIN = TINY_RUN.parent / "tiny_chain"
+
+
+def test_a_chain_of_segments_reads_as_the_whole_run():
+    chained = run_table(None, [TINY_CHAIN / "seg000", TINY_CHAIN / "seg001"])
+    found = run_table(TINY_CHAIN)  # seg* folders found inside
+    whole = run_table(TINY_RUN)
+    assert list(chained["size"]) == list(whole["size"]) == list(found["size"])
+    assert np.allclose(chained.end, whole.end, rtol=1e-12)
+
+
+def test_a_chain_with_a_gap_is_refused(tmp_path):
+    import shutil
+    for s in ("seg000", "seg001"):
+        shutil.copytree(TINY_CHAIN / s, tmp_path / s)
+    ev = (tmp_path / "seg000" / "events.txt").read_text().splitlines(keepends=True)
+    tok = ev[-1].split()
+    tok[2] = "3.5"  # segment 0 ends later than segment 1 resumes: simulated time would be lost
+    ev[-1] = " ".join(tok) + "\n"
+    (tmp_path / "seg000" / "events.txt").write_text("".join(ev))
+    with pytest.raises(SequenceError, match=r"seg001: resumes at t = 2.91.* but segment 0 ended at t = 3.5, 171 exits"):
+        run_table(tmp_path)
+    with pytest.raises(SequenceError, match="segment 1 does not start with 'resume 1'"):
+        run_table(None, [tmp_path / "seg000", tmp_path / "seg000"])

@@ -3,32 +3,50 @@
 import shutil
 
 import numpy as np
+import pandas as pd
 import pytest
 
 from decks.config import load_config
 from decks.params import derive
 from decks.render import write_deck
 from decks.run import RunError, run_deck
-from postproc.avalanches import run_table
+from postproc.avalanches import chain_events, run_table
 from postproc.parsers import iter_dump_frames, read_events, read_exits, read_reinjections
 
 from conftest import TINY_CONFIG
 
 
+def run_chain(p, base, log):
+    deck = write_deck(p, base / "deck")
+    previous = None
+    for k in range(p.n_segments):
+        previous = run_deck(deck, base / "run" / f"seg{k:03d}", log=log, segment=k, previous=previous)
+    return base / "run"
+
+
 @pytest.fixture(scope="module")
 def tiny_run(tmp_path_factory):
+    """A tiny silo run as a chain of two segments of two avalanches."""
     base = tmp_path_factory.mktemp("smoke")
     p = derive(load_config(TINY_CONFIG), 3.0, 3)
-    deck = write_deck(p, base / "deck")
+    assert p.n_segments == 2
     log = base / "log.txt"
     with open(log, "w") as fh:
-        run = run_deck(deck, base / "run", log=fh)
+        run = run_chain(p, base, fh)
     return p, run, log
+
+
+def segments(run):
+    return sorted(run.glob("seg[0-9][0-9][0-9]"))
+
+
+def jam_frames(run):
+    return [f for s in segments(run) for f in iter_dump_frames(s / "jams.dump")]
 
 
 def test_run_ends_after_the_target_number_of_avalanches(tiny_run):
     p, run, log = tiny_run
-    ev = read_events(run / "events.txt")
+    ev = chain_events(segments(run))
     assert ev.kind.iloc[-1] == "end" and ev.reason.iloc[-1] == "done"
     assert (ev.kind == "jam").sum() == p.avalanches + 1
     assert (ev.kind == "error").sum() == 0
@@ -41,7 +59,7 @@ def test_run_ends_after_the_target_number_of_avalanches(tiny_run):
 
 def test_jammed_configurations_are_jammed_and_keep_every_disk(tiny_run):
     p, run, _ = tiny_run
-    frames = list(iter_dump_frames(run / "jams.dump"))
+    frames = jam_frames(run)
     assert len(frames) == p.avalanches + 1
     for f in frames:
         assert sorted(f["id"]) == list(range(1, p.n + 1))  # N constant, IDs kept
@@ -54,7 +72,7 @@ def test_jammed_configurations_are_jammed_and_keep_every_disk(tiny_run):
 
 def test_no_two_disks_overlap_by_more_than_a_few_percent(tiny_run):
     p, run, _ = tiny_run
-    for f in iter_dump_frames(run / "jams.dump"):
+    for f in jam_frames(run):
         pos = np.c_[f["x"], f["y"]]
         r = f["radius"]
         d = np.linalg.norm(pos[:, None] - pos[None], axis=-1)
@@ -66,9 +84,9 @@ def test_no_two_disks_overlap_by_more_than_a_few_percent(tiny_run):
 
 def test_reinjections_never_share_a_slot(tiny_run):
     p, run, _ = tiny_run
-    rj = read_reinjections(run / "reinjected.txt")
-    ev = read_events(run / "events.txt")
-    assert len(rj) == ev.exits.iloc[-1]
+    rj = pd.concat([read_reinjections(s / "reinjected.txt") for s in segments(run)], ignore_index=True)
+    ev = chain_events(segments(run))
+    assert len(rj) == ev.exits.iloc[-1] and list(rj.exits) == list(range(1, len(rj) + 1))
     for _, grp in rj.groupby("time"):
         xy = grp[["x", "y"]].to_numpy()
         for i in range(len(xy)):
@@ -91,16 +109,71 @@ def test_taps_break_most_jams(tiny_run):
 
 def test_massflow_crossings_match_the_exact_count(tiny_run):
     _, run, _ = tiny_run
-    ev = read_events(run / "events.txt")
-    ex = read_exits(run / "exits.txt")
-    final = ev.exits.iloc[-1]
-    assert final <= len(ex) <= final + 10
+    start = 0
+    for s in segments(run):
+        ev = read_events(s / "events.txt")
+        ex = read_exits(s / "exits.txt")
+        made = ev.exits.iloc[-1] - start
+        assert made <= len(ex) <= made + 10
+        start = ev.exits.iloc[-1]
 
 
-def test_the_rendered_deck_runs_by_hand_and_is_deterministic(tiny_run, tmp_path):
+def test_a_resumed_chain_is_the_uninterrupted_run(tiny_run, tmp_path):
+    """Cut into segments or not, a run gives the same jams to the last digit (LIGGGHTS is
+    deterministic on one machine and the restart file is exact)."""
     p, run, _ = tiny_run
-    again = run_deck(run.parent / "deck", tmp_path / "again", log=open(tmp_path / "log", "w"))
-    assert (again / "events.txt").read_text() == (run / "events.txt").read_text()
+    cfg = load_config(TINY_CONFIG)
+    cfg["sweep"]["segment_avalanches"] = cfg["sweep"]["avalanches"]
+    one = derive(cfg, 3.0, 3)
+    assert one.n_segments == 1
+    whole = run_chain(one, tmp_path, open(tmp_path / "log", "w")) / "seg000"
+    drop = {"resume", "end"}
+    a = chain_events(segments(run))
+    b = read_events(whole / "events.txt")
+    a, b = a[~a.kind.isin(drop)].reset_index(drop=True), b[~b.kind.isin(drop)].reset_index(drop=True)
+    pd.testing.assert_frame_equal(a, b)
+
+
+def test_a_segment_needs_its_predecessor(tiny_run, tmp_path):
+    p, run, _ = tiny_run
+    with pytest.raises(RunError, match="needs the previous segment's folder"):
+        run_deck(run.parent / "deck", tmp_path / "seg001", log=open(tmp_path / "log", "w"), segment=1)
+    with pytest.raises(RunError, match="lacks restart.seg: segment 0 did not end at a jam"):
+        run_deck(run.parent / "deck", tmp_path / "seg001", log=open(tmp_path / "log", "w"), segment=1,
+                 previous=run.parent / "deck")
+    with pytest.raises(RunError, match="segment 2 does not exist: the run has 2 segments"):
+        run_deck(run.parent / "deck", tmp_path / "seg002", log=open(tmp_path / "log", "w"), segment=2)
+
+
+def test_a_partly_written_segment_is_redone(tiny_run, tmp_path):
+    p, run, _ = tiny_run
+    out = tmp_path / "seg000"
+    (tmp_path / "seg000.partial").mkdir()
+    (tmp_path / "seg000.partial" / "events.txt").write_text("# silo-jamming events\njam 1 0.5 3 1.0\n")
+    log = tmp_path / "log"
+    with open(log, "w") as fh:
+        run_deck(run.parent / "deck", out, log=fh)
+    assert "found a partly written segment" in log.read_text()
+    assert not (tmp_path / "seg000.partial").exists()
+    assert (out / "events.txt").read_text() == (segments(run)[0] / "events.txt").read_text()
+
+
+def test_reaching_the_time_limit_fails_with_a_clear_message(tmp_path):
+    cfg = load_config(TINY_CONFIG)
+    cfg["protocol"]["max_time"] = 1.2  # the tiny silo jams first at ~1.1 s, then never again before 1.2 s
+    p = derive(cfg, 3.0, 3)
+    deck = write_deck(p, tmp_path / "deck")
+    with pytest.raises(RunError, match=r"reached protocol.max_time = 1.2 s .* raise max_time"):
+        run_deck(deck, tmp_path / "seg000", log=open(tmp_path / "log", "w"))
+
+
+def test_an_exploding_integration_is_caught(tmp_path):
+    cfg = load_config(TINY_CONFIG)
+    cfg["protocol"]["max_speed"] = 0.5  # the falling grid exceeds 0.5 v0 at once: taken as a blow-up
+    p = derive(cfg, 3.0, 3)
+    deck = write_deck(p, tmp_path / "deck")
+    with pytest.raises(RunError, match="beyond protocol.max_speed"):
+        run_deck(deck, tmp_path / "seg000", log=open(tmp_path / "log", "w"))
 
 
 def test_a_crashing_deck_is_reported_and_keeps_earlier_output(tiny_run, tmp_path):
@@ -133,3 +206,16 @@ def test_lost_disks_end_the_run_with_an_error(tiny_run, tmp_path):
         run_deck(deck, tmp_path / "run", log=open(tmp_path / "log", "w"))
     ev = read_events(tmp_path / "run.failed" / "events.txt")
     assert ev.kind.iloc[-1] == "error" and ev.reason.iloc[-1] == "lost_disks"
+
+
+def test_two_processes_never_run_the_same_segment(tiny_run, tmp_path):
+    import fcntl
+
+    p, run, _ = tiny_run
+    out = tmp_path / "seg000"
+    holder = open(tmp_path / "seg000.lock", "w")
+    fcntl.flock(holder, fcntl.LOCK_EX)
+    with pytest.raises(RunError, match="another process is running this segment"):
+        run_deck(run.parent / "deck", out, log=open(tmp_path / "log", "w"))
+    holder.close()
+    assert not out.exists()

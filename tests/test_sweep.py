@@ -2,10 +2,13 @@
 
 import json
 import os
+import random
 import re
 import shutil
+import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -16,9 +19,14 @@ from conftest import REPO, TINY_CONFIG
 FIGURES = ["histogram.png", "cumulative.png", "collapse.png", "mean_vs_R.png", "jammed.png"]
 
 
-def snakemake(workdir, *args, check=True):
+def snakemake_cmd(*args):
     env = dict(os.environ, PYTHONPATH=str(REPO), PATH=f"{Path(sys.executable).parent}:{os.environ['PATH']}")
     cmd = [sys.executable, "-m", "snakemake", "-s", str(REPO / "Snakefile"), "--cores", "2", *args]
+    return cmd, env
+
+
+def snakemake(workdir, *args, check=True):
+    cmd, env = snakemake_cmd(*args)
     out = subprocess.run(cmd, cwd=workdir, env=env, capture_output=True, text=True)
     if check and out.returncode != 0:
         raise AssertionError(f"snakemake {' '.join(args)} failed:\n{out.stdout}\n{out.stderr}")
@@ -52,8 +60,10 @@ def test_sweep_leaves_figures_tables_and_fits(sweep):
     report = (out / "report.md").read_text()
     assert "| 2.80 | 4 | 1 |" in report and "![jammed.png](figures/jammed.png)" in report
     for R in ("2.60", "2.80", "3.00"):
-        assert (sweep / "benchmarks" / "simulate" / "tiny" / f"R{R}_seed1.tsv").exists()
-        assert "avalanche 4 of 4" in (sweep / "logs" / "simulate" / "tiny" / f"R{R}_seed1.log").read_text()
+        for seg in ("000", "001"):
+            assert (sweep / "benchmarks" / "simulate" / "tiny" / f"R{R}_seed1_seg{seg}.tsv").exists()
+        assert "avalanche 4 of 4" in (sweep / "logs" / "simulate" / "tiny" / f"R{R}_seed1_seg001.log").read_text()
+        assert "segment 1 resumes" in (sweep / "logs" / "simulate" / "tiny" / f"R{R}_seed1_seg001.log").read_text()
 
 
 def test_a_finished_sweep_has_nothing_to_do(sweep):
@@ -88,3 +98,29 @@ def test_snakefile_lint_is_clean(tmp_path):
     out = snakemake(tmp_path, "--lint", check=False)
     assert out.returncode == 0, out.stdout + out.stderr
     assert "Congratulations" in out.stdout + out.stderr
+
+
+def test_a_sweep_killed_at_a_random_moment_resumes_without_losing_or_repeating(sweep, tmp_path):
+    """kill -9 the whole sweep (Snakemake and LIGGGHTS) while a second segment runs, rerun it:
+    the avalanche table equals the uninterrupted sweep's, row for row."""
+    work = tmp_path / "killed"
+    work.mkdir()
+    shutil.copy(TINY_CONFIG, work / "config.yaml")
+    cmd, env = snakemake_cmd("--cores", "1")
+    proc = subprocess.Popen(cmd, cwd=work, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                            start_new_session=True)
+    runs = work / "results" / "tiny" / "runs"
+    deadline = time.time() + 120
+    while time.time() < deadline and not list(runs.glob("R*/seed*/seg001.partial")):
+        time.sleep(0.05)
+    assert list(runs.glob("R*/seed*/seg001.partial")), "no second segment started"
+    time.sleep(random.uniform(0.0, 1.0))
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    assert not (work / "results" / "tiny" / "avalanches.csv").exists()
+    out = snakemake(work)
+    log = "".join(p.read_text() for p in (work / "logs" / "simulate" / "tiny").glob("*seg001.log"))
+    assert (work / "results" / "tiny" / "avalanches.csv").read_text() == \
+        (sweep / "results" / "tiny" / "avalanches.csv").read_text()
+    assert not list(runs.glob("R*/seed*/*.partial"))
+    assert "found a partly written segment" in log or "segment 1 resumes" in log, out.stdout

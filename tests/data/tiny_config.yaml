@@ -39,12 +39,16 @@ protocol:
   initial_speed: 0.5     # r.m.s. of each velocity component on the initial grid, in v_0
   check_every: 0.1       # jam / re-injection checks every check_every t_0 of simulated time
   max_relax_time: 20.0   # [s] simulated; a packing that does not relax by then is an error
-  max_time: 20000.0      # [s] simulated time limit of one run (the log says when it is hit)
+  max_time: 20000.0      # [s] simulated time limit of one run: reaching it is an error (never jams again?)
+  max_overlap: 0.1       # a jammed configuration with an overlap above this many d_ave is an error
+  max_speed: 50.0        # a disk faster than this many v_0 means the integration blew up: an error
+  max_null_taps: 200     # more consecutive null avalanches than this: the silo never unjams, an error
 
 sweep:
   R: [3.4, 3.5, 3.6, 3.7, 3.8, 3.9, 4.0, 4.1, 4.2, 4.3, 4.4, 4.5]  # hole size d_h / d_ave
   seeds: [1, 2, 3, 4]    # one run (initial packing and velocities) per seed and R
   avalanches: 250        # avalanches collected by each run (after the first discharge)
+  segment_avalanches: 50
 
 output:
   jam_dump_every: 1      # dump every k-th jammed configuration (positions, radii, velocities)
@@ -69,5 +73,6 @@ presets:
       R: [2.6, 2.8, 3.0]
       seeds: [1]
       avalanches: 4
+      segment_avalanches: 2
     analysis:
       figure_R: 2.8
