@@ -57,6 +57,15 @@ def liggghts_command(np_: int = 1, segment: int = 0) -> list[str]:
     return cmd
 
 
+def liggghts_environment() -> dict:
+    """The environment of LIGGGHTS: without SLURM's variables.
+
+    Inside a SLURM job step Open MPI sees SLURM_* and tries a direct launch through SLURM's PMI,
+    which Debian's Open MPI is not built for (MPI_Init aborts); without them a run is a
+    singleton (or, with --np, a local mpirun on the job's node)."""
+    return {k: v for k, v in os.environ.items() if not k.startswith(("SLURM_", "PMI_", "PMIX_"))}
+
+
 def _interesting(line: str) -> bool:
     return line.startswith("silo:") or "ERROR" in line or "WARNING" in line
 
@@ -161,7 +170,7 @@ def _run_locked(deck: Path, out: Path, log, np_: int, segment: int, previous, pa
 
     tail: collections.deque[str] = collections.deque(maxlen=TAIL_LINES)
     errors: list[str] = []
-    proc = subprocess.Popen(liggghts_command(np_, segment), cwd=partial, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+    proc = subprocess.Popen(liggghts_command(np_, segment), cwd=partial, env=liggghts_environment(), stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                             text=True, errors="replace")
     assert proc.stdout is not None
     start = time.monotonic()

@@ -9,6 +9,34 @@ TINY_CONFIG = DATA / "tiny_config.yaml"
 TINY_RUN = DATA / "tiny_run"
 
 
+def snakemake_cmd(*args):
+    import os
+    import sys
+
+    env = dict(os.environ, PYTHONPATH=str(REPO), PATH=f"{Path(sys.executable).parent}:{os.environ['PATH']}")
+    cmd = [sys.executable, "-m", "snakemake", "-s", str(REPO / "Snakefile"), *args]
+    return cmd, env
+
+
+def snakemake(workdir, *args, check=True):
+    import subprocess
+
+    cmd, env = snakemake_cmd(*args)
+    out = subprocess.run(cmd, cwd=workdir, env=env, capture_output=True, text=True)
+    if check and out.returncode != 0:
+        raise AssertionError(f"snakemake {' '.join(args)} failed:\n{out.stdout}\n{out.stderr}")
+    return out
+
+
+@pytest.fixture(scope="session")
+def sweep(tmp_path_factory):
+    """The tiny sweep run locally with the real Snakemake and LIGGGHTS."""
+    work = tmp_path_factory.mktemp("sweep")
+    shutil.copy(TINY_CONFIG, work / "config.yaml")
+    snakemake(work, "--cores", "2")
+    return work
+
+
 @pytest.fixture
 def tiny_run_copy(tmp_path):
     """A writable copy of the real tiny LIGGGHTS run."""

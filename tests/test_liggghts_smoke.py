@@ -219,3 +219,22 @@ def test_two_processes_never_run_the_same_segment(tiny_run, tmp_path):
         run_deck(run.parent / "deck", out, log=open(tmp_path / "log", "w"))
     holder.close()
     assert not out.exists()
+
+
+def test_a_deck_runs_under_mpi_and_its_outputs_parse(tmp_path):
+    """Two MPI ranks: massflow/mesh writes one exits file per rank; everything else is as in serial."""
+    cfg = load_config(TINY_CONFIG)
+    cfg["sweep"]["segment_avalanches"] = cfg["sweep"]["avalanches"]
+    p = derive(cfg, 2.8, 1)
+    deck = write_deck(p, tmp_path / "deck")
+    run = run_deck(deck, tmp_path / "run", log=open(tmp_path / "log", "w"), np_=2)
+    assert sorted(f.name for f in run.glob("exits.txt*")) == ["exits.txt.0", "exits.txt.1"]
+    from postproc.parsers import read_exit_files
+
+    ev = read_events(run / "events.txt")
+    crossings = read_exit_files(run)
+    assert ev.exits.iloc[-1] <= len(crossings) <= ev.exits.iloc[-1] + 10
+    assert len(run_table(run)) == p.avalanches
+    for f in iter_dump_frames(run / "jams.dump"):
+        assert sorted(f["id"]) == list(range(1, p.n + 1))
+        assert np.hypot(f["vx"], f["vy"]).max() < p.v_jam

@@ -14,37 +14,20 @@ from pathlib import Path
 import pytest
 import yaml
 
-from conftest import REPO, TINY_CONFIG
+from conftest import REPO, TINY_CONFIG, snakemake_cmd
+from conftest import snakemake as run_snakemake
 
 FIGURES = ["histogram.png", "cumulative.png", "collapse.png", "mean_vs_R.png", "jammed.png"]
 
 
-def snakemake_cmd(*args):
-    env = dict(os.environ, PYTHONPATH=str(REPO), PATH=f"{Path(sys.executable).parent}:{os.environ['PATH']}")
-    cmd = [sys.executable, "-m", "snakemake", "-s", str(REPO / "Snakefile"), "--cores", "2", *args]
-    return cmd, env
-
-
 def snakemake(workdir, *args, check=True):
-    cmd, env = snakemake_cmd(*args)
-    out = subprocess.run(cmd, cwd=workdir, env=env, capture_output=True, text=True)
-    if check and out.returncode != 0:
-        raise AssertionError(f"snakemake {' '.join(args)} failed:\n{out.stdout}\n{out.stderr}")
-    return out
+    return run_snakemake(workdir, "--cores", "2", *args, check=check)
 
 
 def planned_rules(out):
     """Rule names of a dry run's job table."""
     table = re.findall(r"^(\w+)\s+(\d+)$", out.stdout, re.M)
     return {name for name, _ in table if name != "total"}
-
-
-@pytest.fixture(scope="module")
-def sweep(tmp_path_factory):
-    work = tmp_path_factory.mktemp("sweep")
-    shutil.copy(TINY_CONFIG, work / "config.yaml")
-    snakemake(work)
-    return work
 
 
 def test_sweep_leaves_figures_tables_and_fits(sweep):

@@ -1,0 +1,32 @@
+"""The sweep on a real single-node SLURM (Debian's slurm-wlm and munge, started here) through
+profiles/slurm and the PyPI executor plugin: the same results as the local run."""
+
+import subprocess
+
+import pytest
+
+from conftest import REPO, TINY_CONFIG, snakemake
+
+CLUSTER = REPO / "tests" / "slurm" / "cluster.sh"
+
+
+@pytest.fixture(scope="module")
+def cluster(tmp_path_factory):
+    state = tmp_path_factory.mktemp("slurm")
+    up = subprocess.run([str(CLUSTER), "start", str(state)], capture_output=True, text=True)
+    assert up.returncode == 0, up.stdout + up.stderr
+    yield state
+    subprocess.run([str(CLUSTER), "stop", str(state)], capture_output=True, text=True)
+
+
+def test_the_sweep_through_slurm_gives_the_local_results(cluster, sweep, tmp_path):
+    import shutil
+
+    shutil.copy(TINY_CONFIG, tmp_path / "config.yaml")
+    out = snakemake(tmp_path, "--profile", str(REPO / "profiles" / "slurm"))
+    text = out.stdout + out.stderr
+    # every job but the local `all`: 3 renders, 3 x 2 segments, 3 avalanche tables, combine, fit, figures, report
+    assert text.count("has been submitted with SLURM jobid") == 16, text
+    for name in ("avalanches.csv", "fits.json", "stats.csv"):
+        assert (tmp_path / "results" / "tiny" / name).read_text() == (sweep / "results" / "tiny" / name).read_text()
+    assert (tmp_path / "results" / "tiny" / "figures" / "mean_vs_R.png").exists()
