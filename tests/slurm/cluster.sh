@@ -79,7 +79,8 @@ if ! pgrep -x munged >/dev/null; then
     mkdir -p /run/munge
     chown munge:munge /run/munge
     [ -f /etc/munge/munge.key ] || { /usr/sbin/mungekey -c -f 2>/dev/null || /usr/sbin/create-munge-key -f; }
-    su -s /bin/sh munge -c "/usr/sbin/munged --pid-file=$dir/munged.pid" || su -s /bin/sh munge -c /usr/sbin/munged
+    su -s /bin/sh munge -c /usr/sbin/munged
+    pgrep -x munged > "$dir/munged.pid"
 fi
 slurmctld -f "$SLURM_CONF"
 slurmd -f "$SLURM_CONF"
