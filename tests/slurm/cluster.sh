@@ -80,7 +80,8 @@ if ! pgrep -x munged >/dev/null; then
     chown munge:munge /run/munge
     [ -f /etc/munge/munge.key ] || { /usr/sbin/mungekey -c -f 2>/dev/null || /usr/sbin/create-munge-key -f; }
     su -s /bin/sh munge -c /usr/sbin/munged
-    pgrep -x munged > "$dir/munged.pid"
+    for _ in $(seq 1 50); do [ -S /run/munge/munge.socket.2 ] && break; sleep 0.2; done
+    cp /run/munge/munged.pid "$dir/munged.pid"
 fi
 slurmctld -f "$SLURM_CONF"
 slurmd -f "$SLURM_CONF"
