@@ -22,6 +22,8 @@ stop() {
             rm -f "$pidfile"
         fi
     done
+    # daemons of an earlier start whose pid files were overwritten
+    pkill -f "^slurm(ctld|d) -f $CONF\$" 2>/dev/null || true
 }
 
 case "$cmd" in
