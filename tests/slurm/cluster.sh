@@ -24,6 +24,11 @@ stop() {
     done
     # daemons of an earlier start whose pid files were overwritten
     pkill -f "^slurm(ctld|d) -f $CONF\$" 2>/dev/null || true
+    for _ in $(seq 1 20); do
+        pgrep -f "^slurm(ctld|d) -f $CONF\$" >/dev/null || return 0
+        sleep 0.2
+    done
+    pkill -9 -f "^slurm(ctld|d) -f $CONF\$" 2>/dev/null || true
 }
 
 case "$cmd" in
