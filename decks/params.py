@@ -33,6 +33,7 @@ GRID_GAP = 1.10          # grid spacing of the initial packing, in d_max
 PACKING_FRACTION = 0.80  # guess of the settled 2-D packing fraction, for the wall height only
 MESH_SEGMENT_D = 2.0     # wall panels are cut into segments of this many d_ave
 BOX_Z_SEGMENTS = 4.0     # half-thickness of the box in z, in mesh segments (see notes: a thin box aborts)
+STABLE_FRACTION = 0.5    # dt must stay below this fraction of the velocity-Verlet limit 2/ω_max
 R_DECIMALS = 2           # R is written with this many decimals in file names
 
 
@@ -119,7 +120,8 @@ class RunParams:
     ys_max: float          # re-injection above this height means the silo is overfull
     max_time: float
     max_overlap: float     # [cm] largest overlap allowed in a jammed configuration
-    v_blowup: float        # [cm/s] a faster disk means the integration blew up
+    v_blowup: float        # [cm/s] a faster disk means the integration blew up: max_speed v0, or less
+                           # if a disk that fast could tunnel through a wall (overlap of a radius)
     max_null_taps: int
     avalanches: int
     segment_avalanches: int
@@ -187,7 +189,13 @@ def derive(cfg: dict, R: float, seed: int) -> RunParams:
         raise ConfigError(
             f"time.dt_over_tcoll = {tm['dt_over_tcoll']}: dt = {dt:.3e} s is beyond the velocity-Verlet stability "
             f"limit 2/ω_max = {dt_stable:.3e} s of the stiffest contact (two smallest disks, κ = {kn:g}); "
-            f"use dt_over_tcoll < {dt_stable / t_coll:.4f}"
+            f"use dt_over_tcoll < {STABLE_FRACTION * dt_stable / t_coll:.4f}"
+        )
+    if dt >= STABLE_FRACTION * dt_stable:
+        raise ConfigError(
+            f"time.dt_over_tcoll = {tm['dt_over_tcoll']}: dt = {dt:.3e} s is {dt / dt_stable:.2f} of the velocity-Verlet "
+            f"stability limit 2/ω_max = {dt_stable:.3e} s; from about 0.6 of it a collision gains energy "
+            f"(restitution > 1, tests/test_stability.py); use dt_over_tcoll < {STABLE_FRACTION * dt_stable / t_coll:.4f}"
         )
 
     # size classes and per-pair damping
@@ -225,6 +233,10 @@ def derive(cfg: dict, R: float, seed: int) -> RunParams:
                 for dd2 in (edges[b], edges[b + 1]):
                     m_j = float(disk_mass(dd2, sigma))
                     spread.append(restitution_of(m_i * m_j / (m_i + m_j), gamman[a, b]))
+    # a head-on wall impact of the smallest disk at v_tunnel would overlap by a whole radius
+    # (1 % below: the smallest class's damping is that of its centre)
+    w_wall = math.sqrt(kn / m_min)
+    v_tunnel = 0.99 * 0.5 * d_min * w_wall / math.exp(-zeta / math.sqrt(1 - zeta**2) * math.atan(math.sqrt(1 - zeta**2) / zeta))
     meff_ave = m_ave / 2.0
     w0 = math.sqrt(kn / meff_ave)
     contact_time_disk = math.pi / (w0 * math.sqrt(1.0 - zeta**2))
@@ -285,7 +297,7 @@ def derive(cfg: dict, R: float, seed: int) -> RunParams:
         tap_steps=tap_steps, check_steps=check_steps, max_relax_steps=max_relax_steps,
         relax_chunks=relax_chunks, skin=SKIN_D * d_ave, thermo_every=THERMO_CHECKS * check_steps,
         surface0=packed_height, ys_max=wall_height - d_max,
-        max_time=pr["max_time"], max_overlap=pr["max_overlap"] * d_ave, v_blowup=pr["max_speed"] * v0,
+        max_time=pr["max_time"], max_overlap=pr["max_overlap"] * d_ave, v_blowup=min(pr["max_speed"] * v0, v_tunnel),
         max_null_taps=pr["max_null_taps"], avalanches=sw["avalanches"],
         segment_avalanches=segment_plan(sw)[0], n_segments=segment_plan(sw)[1],
         jam_dump_every=cfg["output"]["jam_dump_every"],

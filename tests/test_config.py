@@ -109,5 +109,8 @@ def test_unstable_time_step_is_refused():
     cfg["time"]["dt_over_tcoll"] = 0.5
     with pytest.raises(ConfigError, match=r"time.dt_over_tcoll = 0.5: .*stability limit"):
         derive(cfg, 3.6, 1)
-    cfg["time"]["dt_over_tcoll"] = 0.3  # below 2/omega_max = 0.36 t_coll for these disks
+    cfg["time"]["dt_over_tcoll"] = 0.3  # below 2/ω_max = 0.405 t_coll, but collisions gain energy there
+    with pytest.raises(ConfigError, match=r"0.74 of the velocity-Verlet stability limit .* gains energy"):
+        derive(cfg, 3.6, 1)
+    cfg["time"]["dt_over_tcoll"] = 0.19  # below half the limit
     derive(cfg, 3.6, 1)

@@ -198,20 +198,35 @@ def disk_wall(p: RunParams, speed: float, angle_deg: float = 0.0, dt: float | No
                  collision_steps(p, dt, float(st.mass[0])))
 
 
-def column(p: RunParams, k: int, settle_tc: float = 300.0) -> Scene:
+def column(p: RunParams, k: int, settle_tc: float = 300.0, frames: int = 200, start: float = 0.5) -> Scene:
     """k equal disks stacked on the floor under gravity, left to settle.
 
-    They start at rest with half the overlaps of the static solution (contact j from the top
-    carries j m g, δ_j = j m g/κ), so they oscillate about each engine's own equilibrium
+    They start at rest with `start` times the overlaps of the static solution (contact j from
+    the top carries j m g, δ_j = j m g/κ), so they oscillate about each engine's own equilibrium
     without the contacts opening; `static_overlaps` averages that oscillation out."""
     d, t = centre_class(p)
     m = p.density * math.pi * d**2 / 4
-    delta = 0.5 * np.arange(k, 0, -1) * m * p.gravity / p.kn  # floor contact first
+    delta = start * np.arange(k, 0, -1) * m * p.gravity / p.kn  # floor contact first
     y = 0.5 * d - delta[0] + np.r_[0.0, np.cumsum(d - delta[1:])]
     st = make_state(np.c_[np.zeros(k), y], np.zeros((k, 2)), np.zeros(k), np.full(k, d), p.density, np.full(k, t))
     nsteps = int(settle_tc * p.t_coll / p.dt)
     half = 2.0 * d
-    return Scene(f"column k={k}", st, ((-half, 0.0, half, 0.0),), p.gravity, p.dt, nsteps, every=max(1, nsteps // 200))
+    return Scene(f"column k={k}", st, ((-half, 0.0, half, 0.0),), p.gravity, p.dt, nsteps,
+                 every=max(1, nsteps // frames))
+
+
+def corner(p: RunParams, offset: float = 0.1, duration_tc: float = 150.0) -> Scene:
+    """A disk released at rest on the sharp edge of the opening: the floor panel ends at
+    x = hole/2 and the disk's centre is `offset` radii on the hole's side of that edge."""
+    d, t = centre_class(p)
+    r = 0.5 * d
+    edge = 0.5 * p.hole
+    x0 = edge - offset * r
+    y0 = math.sqrt(r * r - (offset * r) ** 2)  # touching the edge point
+    st = make_state([[x0, y0]], [[0.0, 0.0]], [0.0], [d], p.density, [t])
+    nsteps = int(duration_tc * p.t_coll / p.dt)
+    return Scene(f"corner offset={offset:g}", st, ((edge, 0.0, 0.5 * p.width, 0.0),), p.gravity, p.dt, nsteps,
+                 every=max(1, nsteps // 300))
 
 
 def rolling(p: RunParams, speed: float) -> Scene:
@@ -307,6 +322,21 @@ def static_overlaps(traj: Trajectory, scene: Scene) -> np.ndarray:
         ys, rs = x[order, 1], r[order]
         out.append(np.r_[rs[0] - ys[0], rs[:-1] + rs[1:] - np.diff(ys)])
     return np.mean(out, axis=0)
+
+
+def column_energy(traj: Trajectory, scene: Scene, p: RunParams) -> np.ndarray:
+    """Total energy of a vertical column on the floor at each frame: kinetic (translation and
+    spin) + gravitational + the normal springs' elastic energy (no tangential load in a column)."""
+    s = scene.state
+    ke = 0.5 * (s.mass * (traj.v**2).sum(axis=-1)).sum(axis=1) + 0.5 * (s.inertia * traj.omega**2).sum(axis=1)
+    pe = scene.gravity * (s.mass * traj.x[..., 1]).sum(axis=1)
+    elastic = []
+    for x in traj.x:
+        order = np.argsort(x[:, 1])
+        ys, rs = x[order, 1], s.radius[order]
+        ov = np.r_[rs[0] - ys[0], rs[:-1] + rs[1:] - np.diff(ys)]
+        elastic.append(0.5 * p.kn * (np.clip(ov, 0, None) ** 2).sum())
+    return ke + pe + np.asarray(elastic)
 
 
 def inertia_factor(traj: Trajectory, scene: Scene) -> float:
