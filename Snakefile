@@ -106,6 +106,31 @@ rule crosscheck:
         "python -m decks.refdem --preset paper crosscheck --out results/crosscheck > {log} 2>&1"
 
 
+rule benchmark:
+    """Cost against error of every speed knob (paper preset, R = 3.6), measured side by side:
+    `snakemake --cores 2 benchmark`."""
+    input:
+        "config.yaml",
+    output:
+        multiext(
+            "results/benchmark/",
+            "table.md",
+            "table.csv",
+            "cost_error.png",
+            "meta.json",
+        ),
+    log:
+        "logs/benchmark/benchmark.log",
+    benchmark:
+        "benchmarks/benchmark/benchmark.tsv"
+    conda:
+        "envs/silo.yaml"
+    threads: 2
+    shell:
+        "python -m decks.benchmark --base paper --R 3.6 --avalanches 8 --jobs {threads} --out results/benchmark"
+        " > {log} 2>&1"
+
+
 rule render:
     output:
         directory("results/{preset}/decks/R{R}/seed{seed}"),

@@ -27,7 +27,6 @@ import numpy as np
 
 from .config import ConfigError
 
-SKIN_D = 0.2            # neighbour skin, in d_ave
 THERMO_CHECKS = 100     # thermo line every this many checks
 GRID_GAP = 1.10          # grid spacing of the initial packing, in d_max
 PACKING_FRACTION = 0.80  # guess of the settled 2-D packing fraction, for the wall height only
@@ -295,7 +294,7 @@ def derive(cfg: dict, R: float, seed: int) -> RunParams:
         jam_c=c, v_jam=v0 / c, jam_quiet_time=c * t0, v_relax=pr["relax_speed"] * v0, v_slow=v0,
         tap_amplitude=pr["tap_amplitude"], tap_frequency=pr["tap_frequency"], tap_period=tap_period,
         tap_steps=tap_steps, check_steps=check_steps, max_relax_steps=max_relax_steps,
-        relax_chunks=relax_chunks, skin=SKIN_D * d_ave, thermo_every=THERMO_CHECKS * check_steps,
+        relax_chunks=relax_chunks, skin=tm["neighbor_skin"] * d_ave, thermo_every=THERMO_CHECKS * check_steps,
         surface0=packed_height, ys_max=wall_height - d_max,
         max_time=pr["max_time"], max_overlap=pr["max_overlap"] * d_ave, v_blowup=min(pr["max_speed"] * v0, v_tunnel),
         max_null_taps=pr["max_null_taps"], avalanches=sw["avalanches"],

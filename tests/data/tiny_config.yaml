@@ -28,6 +28,7 @@ silo:
 
 time:
   dt_over_tcoll: 0.01    # time step as a fraction of t_coll = π sqrt(m_ave/κ)
+  neighbor_skin: 0.2     # LIGGGHTS neighbour-list skin, in d_ave (costs time both ways; see the benchmark)
 
 protocol:
   jam_c: 8.0             # jam when v_max < v_0/c and no exit for c t_0 (t_0 = sqrt(d_ave/g), v_0 = g t_0)

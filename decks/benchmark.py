@@ -1,0 +1,308 @@
+"""Speed against error: every knob that trades one for the other, measured side by side.
+
+    python -m decks.benchmark [--base paper] [--R 3.6] [--avalanches 6] [--jobs 2] --out results/benchmark
+
+Each setting is the base preset with one change (time step, stiffness, neighbour skin, check
+interval, jam constant c, jam dumps, and a combined `fast` candidate). All settings run the
+real silo deck at R with the same seed, `--jobs` at a time, so that every timing is taken
+under the same load in one invocation. For each setting:
+
+- cost: core-seconds per simulated second of the discharging silo (after the relaxation),
+  disk-steps per second, core-seconds per avalanche;
+- error against the base setting: normal restitution and contact time of a binary collision
+  (LIGGGHTS scene at the setting's κ and dt), mean and maximum overlap in the jammed
+  packings, discharge rate during avalanches, packing fraction near the bottom, and ⟨s⟩ with
+  its statistical error (a difference within the combined error says so);
+- the workflow's overhead: disk-steps per second of a silo segment against a bare LIGGGHTS
+  run (contacts, walls, gravity, integration only) from the same restart file.
+
+Writes table.csv, table.md and cost_error.png (cost against error, Pareto front marked).
+"""
+
+from __future__ import annotations
+
+import argparse
+import concurrent.futures as cf
+import json
+import math
+import re
+import shutil
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from .config import REPO, deep_merge, load_config
+from .params import derive
+from .refdem import scenes as S
+from .render import contact_tables, environment, write_deck
+from .run import liggghts_command, liggghts_environment, max_overlap, run_deck
+
+SETTINGS = [
+    ("reference", {}),
+    ("dt = 0.02 t_coll", {"time": {"dt_over_tcoll": 0.02}}),
+    ("dt = 0.05 t_coll", {"time": {"dt_over_tcoll": 0.05}}),
+    ("dt = 0.1 t_coll", {"time": {"dt_over_tcoll": 0.1}}),
+    ("κ = 1.3e6", {"contact": {"kn": 1.3e6}}),
+    ("κ = 4e5", {"contact": {"kn": 4e5}}),
+    ("κ = 1.3e5", {"contact": {"kn": 1.3e5}}),
+    ("κ = 4e4", {"contact": {"kn": 4e4}}),
+    ("skin = 0.1 d_ave", {"time": {"neighbor_skin": 0.1}}),
+    ("skin = 0.5 d_ave", {"time": {"neighbor_skin": 0.5}}),
+    ("checks every 0.05 t0", {"protocol": {"check_every": 0.05}}),
+    ("checks every 0.3 t0", {"protocol": {"check_every": 0.3}}),
+    ("no jam dumps", {"output": {"jam_dump_every": 100000}}),
+    ("c = 4", {"protocol": {"jam_c": 4.0}}),
+    ("fast: κ = 4e5, dt = 0.05 t_coll", {"contact": {"kn": 4e5}, "time": {"dt_over_tcoll": 0.05}}),
+]
+STAMP = re.compile(r"^\[\s*([0-9.]+) s wall\] silo: (.*)$")
+BAND_D = (2.0, 12.0)  # packing fraction measured in this band above the bottom, in d_ave
+
+
+def slug(name: str) -> str:
+    return re.sub(r"[^A-Za-z0-9]+", "_", name).strip("_").lower()
+
+
+def setting_config(base: dict, override: dict, avalanches: int) -> dict:
+    cfg = deep_merge(base, override)
+    cfg["sweep"] = dict(cfg["sweep"], avalanches=avalanches, segment_avalanches=avalanches)
+    return cfg
+
+
+def run_setting(name: str, cfg: dict, R: float, seed: int, out: Path) -> dict:
+    p = derive(cfg, R, seed)
+    work = out / "runs" / slug(name)
+    if work.exists():
+        shutil.rmtree(work)
+    deck = write_deck(p, work / "deck")
+    log = work / "log.txt"
+    start = time.monotonic()
+    with open(log, "w", encoding="utf-8") as fh:
+        run = run_deck(deck, work / "run", log=fh)
+    wall = time.monotonic() - start
+    return {"name": name, "params": p, "run": run, "log": log, "wall": wall}
+
+
+def _stamps(log: Path) -> list[tuple[float, str]]:
+    out = []
+    for line in log.read_text(encoding="utf-8").splitlines():
+        m = STAMP.match(line)
+        if m:
+            out.append((float(m.group(1)), m.group(2)))
+    return out
+
+
+def measure(res: dict) -> dict:
+    """Cost and physics observables of one finished setting."""
+    from postproc.avalanches import run_table
+    from postproc.parsers import iter_dump_frames, read_events, read_reinjections
+
+    p, run = res["params"], res["run"]
+    ev = read_events(run / "events.txt")
+    stamps = _stamps(res["log"])
+    wall_relaxed = next(w for w, text in stamps if text.startswith("relaxed"))
+    wall_first = next(w for w, text in stamps if text.startswith("first discharge"))
+    wall_end = stamps[-1][0]
+    t_open = float(ev.loc[ev.kind == "open", "time"].iloc[0])
+    t_first = float(ev.loc[ev.kind == "jam", "time"].iloc[0])
+    t_end = float(ev.time.iloc[-1])
+    tab = run_table(run)
+    sizes = tab["size"].to_numpy()
+    nz = sizes[sizes > 0]
+    # discharge rate: exits over flowing time (end of the tap to the last exit before the jam)
+    rj = read_reinjections(run / "reinjected.txt")
+    tapends = ev[ev.kind == "tapend"].time.to_numpy()
+    flow_time = exits = 0.0
+    for k, row in tab.iterrows():
+        if row["size"] == 0:
+            continue
+        t0, t1 = tapends[k], row.end
+        inside = rj[(rj.time > t0) & (rj.time <= t1)]
+        if len(inside):
+            flow_time += float(inside.time.max()) - t0
+            exits += len(inside)
+    # jammed packings: overlaps and packing fraction near the bottom
+    ov_max, ov_all, phis = 0.0, [], []
+    lo, hi = BAND_D[0] * p.d_ave, BAND_D[1] * p.d_ave
+    frames = iter_dump_frames(run / "jams.dump") if (run / "jams.dump").exists() else []
+    for f in frames:
+        xy, r = np.c_[f["x"], f["y"]], f["radius"]
+        ov_max = max(ov_max, max_overlap(xy, r))
+        ov_all.append(_mean_overlap(xy, r))
+        band = (f["y"] > lo) & (f["y"] < hi)
+        phis.append(float(np.sum(np.pi * r[band] ** 2)) / (p.width * (hi - lo)))
+    sc = S.disk_disk(p, p.v0)
+    col = S.collision_observables(S.run_liggghts(sc, p), sc)
+    flow_wall = wall_end - wall_relaxed
+    flow_sim = t_end - t_open
+    return {
+        "setting": res["name"], "kn": p.kn, "dt": p.dt, "dt_over_tcoll": p.dt / p.t_coll, "skin_d": p.skin / p.d_ave,
+        "check_every_t0": p.check_steps * p.dt / p.t0, "jam_c": p.jam_c,
+        "core_s_per_sim_s": flow_wall / flow_sim,
+        "disk_steps_per_s": p.n * flow_sim / p.dt / flow_wall,
+        "core_s_per_avalanche": (wall_end - wall_first) / max(1, len(tab)),
+        "sim_s_per_avalanche": (t_end - t_first) / max(1, len(tab)),
+        "avalanches": len(tab), "null_prob": float(np.mean(sizes == 0)) if len(sizes) else np.nan,
+        "mean_s": float(nz.mean()) if len(nz) else np.nan,
+        "sem_s": float(nz.std(ddof=1) / math.sqrt(len(nz))) if len(nz) > 1 else np.nan,
+        "discharge_rate": exits / flow_time if flow_time > 0 else np.nan,
+        "packing_fraction": float(np.mean(phis)) if phis else np.nan,
+        "max_overlap_d": ov_max / p.d_ave if ov_all else np.nan, "mean_overlap_d": float(np.mean(ov_all)) / p.d_ave if ov_all else np.nan,
+        "restitution": col["restitution_n"], "contact_time": col["contact_time"],
+        "wall_s": res["wall"],
+    }
+
+
+def _mean_overlap(xy, r) -> float:
+    n = len(r)
+    d = np.linalg.norm(xy[:, None] - xy[None], axis=-1) if n <= 3000 else None
+    ov = r[:, None] + r[None] - d
+    iu = np.triu_indices(n, 1)
+    ov = ov[iu]
+    ov = ov[ov > 0]
+    return float(ov.mean()) if len(ov) else 0.0
+
+
+ERROR_COLUMNS = ("restitution", "contact_time", "mean_overlap_d", "max_overlap_d", "discharge_rate", "packing_fraction")
+
+
+def errors(table: pd.DataFrame) -> pd.DataFrame:
+    ref = table.iloc[0]
+    out = table.copy()
+    for c in ERROR_COLUMNS:
+        out[f"err_{c}"] = (table[c] - ref[c]).abs() / abs(ref[c])
+    out["worst_error"] = out[[f"err_{c}" for c in ERROR_COLUMNS if c != "contact_time"]].max(axis=1)
+    comb = np.sqrt(table.sem_s**2 + ref.sem_s**2)
+    out["mean_s_diff"] = table.mean_s - ref.mean_s
+    out["mean_s_within_stat_error"] = (out.mean_s_diff.abs() <= comb)
+    out["speedup_per_avalanche"] = ref.core_s_per_avalanche / table.core_s_per_avalanche
+    out["speedup_per_sim_s"] = ref.core_s_per_sim_s / table.core_s_per_sim_s
+    front, best = [], np.inf
+    for i in out.sort_values("core_s_per_sim_s").index:
+        if out.loc[i, "worst_error"] < best:
+            front.append(i)
+            best = out.loc[i, "worst_error"]
+    out["pareto"] = out.index.isin(front)
+    return out
+
+
+def overhead(base: dict, R: float, seed: int, out: Path) -> dict:
+    """Disk-steps per second: a silo segment against a bare run from the same restart file."""
+    cfg = setting_config(base, {}, 2)
+    cfg["sweep"]["segment_avalanches"] = 1
+    p = derive(cfg, R, seed)
+    work = out / "overhead"
+    if work.exists():
+        shutil.rmtree(work)
+    deck = write_deck(p, work / "deck")
+    log = open(work / "log.txt", "w", encoding="utf-8")
+    seg0 = run_deck(deck, work / "seg000", log=log)
+    start = time.monotonic()
+    seg1 = run_deck(deck, work / "seg001", log=log, segment=1, previous=seg0)
+    silo_wall = time.monotonic() - start
+    from postproc.parsers import read_events
+
+    ev = read_events(seg1 / "events.txt")
+    nsteps = int(round((ev.time.iloc[-1] - ev.time.iloc[0]) / p.dt))
+    bare = work / "bare"
+    bare.mkdir()
+    env = environment()
+    (bare / "in.silo").write_text(env.get_template("bare.in.j2").render(p=p, ct=contact_tables(p), nsteps=nsteps))
+    shutil.copy(deck / "silo.stl", bare / "silo.stl")
+    shutil.copy(seg0 / "restart.seg", bare / "restart.prev")
+    start = time.monotonic()
+    proc = subprocess.run(liggghts_command(1), cwd=bare, env=liggghts_environment(), capture_output=True, text=True)
+    bare_wall = time.monotonic() - start
+    if proc.returncode != 0 or "ERROR" in proc.stdout:
+        raise RuntimeError(f"bare run failed: {proc.stdout[-2000:]}")
+    return {"steps": nsteps, "silo_wall_s": silo_wall, "bare_wall_s": bare_wall,
+            "silo_disk_steps_per_s": p.n * nsteps / silo_wall, "bare_disk_steps_per_s": p.n * nsteps / bare_wall,
+            "ratio": bare_wall / silo_wall}
+
+
+def markdown(tab: pd.DataFrame, ov: dict, meta: dict) -> str:
+    out = [f"# Speed against error ({meta['base']} preset, R = {meta['R']}, seed {meta['seed']}, "
+           f"{meta['avalanches']} avalanches per setting, {meta['jobs']} runs at a time)", "",
+           f"Measured {meta['date']} on {meta['machine']}. Errors are relative to the reference setting; "
+           "⟨s⟩ is compared with the combined statistical error.", "",
+           "| setting | core-s / sim-s | disk-steps/s | core-s / avalanche | speed-up | restitution err | "
+           "mean overlap err | discharge-rate err | packing-fraction err | ⟨s⟩ ± s.e. | within stat. error | Pareto |",
+           "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for _, r in tab.iterrows():
+        out.append(f"| {r.setting} | {r.core_s_per_sim_s:.3g} | {r.disk_steps_per_s:.3g} | {r.core_s_per_avalanche:.3g} | "
+                   f"{r.speedup_per_avalanche:.2f} | {r.err_restitution:.2e} | {r.err_mean_overlap_d:.2e} | "
+                   f"{r.err_discharge_rate:.2e} | {r.err_packing_fraction:.2e} | {r.mean_s:.3g} ± {r.sem_s:.2g} | "
+                   f"{'yes' if r.mean_s_within_stat_error else 'no'} | {'*' if r.pareto else ''} |")
+    out += ["", f"Workflow overhead: a silo segment ran {ov['silo_disk_steps_per_s']:.4g} disk-steps/s, the bare "
+            f"run of the same restart {ov['bare_disk_steps_per_s']:.4g}: throughput ratio {ov['ratio']:.3f} "
+            f"({ov['steps']} steps).", ""]
+    return "\n".join(out)
+
+
+def figure(tab: pd.DataFrame, path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(8, 5.5))
+    err = np.maximum(tab.worst_error, 1e-6)
+    ax.loglog(tab.core_s_per_sim_s, err, "o", color="tab:blue")
+    front = tab[tab.pareto].sort_values("core_s_per_sim_s")
+    ax.loglog(front.core_s_per_sim_s, np.maximum(front.worst_error, 1e-6), "-", color="tab:red", label="Pareto front")
+    for _, r in tab.iterrows():
+        ax.annotate(r.setting, (r.core_s_per_sim_s, max(r.worst_error, 1e-6)), fontsize=7, xytext=(4, 3),
+                    textcoords="offset points")
+    ax.set_xlabel("core-seconds per simulated second (discharging silo)")
+    ax.set_ylabel("largest relative error (restitution, overlaps, discharge rate, packing fraction)")
+    ax.set_title("Cost against error of each setting (reference at 1e-6)")
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--config", default=str(REPO / "config.yaml"))
+    ap.add_argument("--base", default="paper", help="preset the settings modify")
+    ap.add_argument("--R", type=float, default=3.6)
+    ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--avalanches", type=int, default=6)
+    ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--only", nargs="*", default=None, help="names of settings to run (default: all)")
+    ap.add_argument("--out", default="results/benchmark")
+    args = ap.parse_args(argv)
+    base = load_config(args.config, args.base)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    settings = [(n, o) for n, o in SETTINGS if args.only is None or n in args.only or n == "reference"]
+    cfgs = [(n, setting_config(base, o, args.avalanches)) for n, o in settings]
+    for n, c in cfgs:
+        derive(c, args.R, args.seed)  # every setting must pass validation before anything runs
+    with cf.ThreadPoolExecutor(max_workers=args.jobs) as pool:
+        results = list(pool.map(lambda nc: run_setting(nc[0], nc[1], args.R, args.seed, out), cfgs))
+    table = errors(pd.DataFrame([measure(r) for r in results]))
+    ov = overhead(base, args.R, args.seed, out)
+    meta = {"base": args.base, "R": args.R, "seed": args.seed, "avalanches": args.avalanches, "jobs": args.jobs,
+            "date": time.strftime("%Y-%m-%d"), "machine": f"{_machine()}", "overhead": ov}
+    table.to_csv(out / "table.csv", index=False)
+    (out / "table.md").write_text(markdown(table, ov, meta) + "\n", encoding="utf-8")
+    (out / "meta.json").write_text(json.dumps(meta, indent=2) + "\n", encoding="utf-8")
+    figure(table, out / "cost_error.png")
+    print((out / "table.md").read_text())
+    return 0
+
+
+def _machine() -> str:
+    import os
+    import platform
+
+    return f"{platform.machine()}, {os.cpu_count()} cores, {platform.platform()}"
+
+
+if __name__ == "__main__":
+    sys.exit(main())

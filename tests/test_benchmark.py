@@ -1,0 +1,26 @@
+"""The benchmark command on the tiny silo: it runs, measures and compares (correctness only)."""
+
+import subprocess
+import sys
+
+import pandas as pd
+
+from conftest import REPO, TINY_CONFIG
+
+
+def test_benchmark_measures_cost_and_error(tmp_path):
+    out = subprocess.run([sys.executable, "-m", "decks.benchmark", "--config", str(TINY_CONFIG), "--base", "tiny",
+                          "--R", "2.8", "--avalanches", "2", "--only", "dt = 0.05 t_coll", "no jam dumps",
+                          "--out", str(tmp_path)], cwd=REPO, capture_output=True, text=True)
+    assert out.returncode == 0, out.stdout[-3000:] + out.stderr[-3000:]
+    tab = pd.read_csv(tmp_path / "table.csv")
+    assert list(tab.setting) == ["reference", "dt = 0.05 t_coll", "no jam dumps"]
+    ref, dt, nodump = (tab.iloc[i] for i in range(3))
+    assert ref.worst_error == 0 and ref.speedup_per_avalanche == 1 and ref.pareto
+    assert dt.dt_over_tcoll == 0.05 and dt.err_restitution > 1e-3  # a coarser step changes the collision
+    # without jam dumps the physics is that of the reference to the last digit
+    assert nodump.err_restitution == 0 and nodump.mean_s == ref.mean_s and nodump.discharge_rate == ref.discharge_rate
+    assert (tab.core_s_per_sim_s > 0).all() and (tab.disk_steps_per_s > 1e4).all()
+    assert 0.3 < tab.packing_fraction.min() <= tab.packing_fraction.max() < 0.95
+    md = (tmp_path / "table.md").read_text()
+    assert "throughput ratio" in md and (tmp_path / "cost_error.png").stat().st_size > 10_000
