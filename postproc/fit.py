@@ -177,16 +177,18 @@ def text_summary(result: dict) -> str:
     if "error" in pl:
         lines.append(f"power law      {pl['error']}")
     else:
-        lines.append(f"power law R_c  {_fmt(pl['params']['R_c'], pl['errors']['R_c']):<38} 6.7 ± 0.4")
-        lines.append(f"          γ    {_fmt(pl['params']['gamma'], pl['errors']['gamma']):<38} 8.16 ± 1.10")
-        lines.append(f"      χ²/dof   {_fmt(pl['chi2_dof']):<38} 0.41")
+        pp = PAPER["power_law"]
+        lines.append(f"power law R_c  {_fmt(pl['params']['R_c'], pl['errors']['R_c']):<38} {pp['R_c']} ± {pp['R_c_err']}")
+        lines.append(f"          γ    {_fmt(pl['params']['gamma'], pl['errors']['gamma']):<38} {pp['gamma']} ± {pp['gamma_err']}")
+        lines.append(f"      χ²/dof   {_fmt(pl['chi2_dof']):<38} {pp['chi2_dof']}")
         if pl["extra"].get("at_bound"):
             lines.append("               (at the bound of the search: the data do not constrain a divergence)")
     if "error" in ex:
         lines.append(f"exponential    {ex['error']}")
     else:
-        lines.append(f"exponential R0 {_fmt(ex['params']['R_0'], ex['errors']['R_0']):<38} 0.768")
-        lines.append(f"      χ²/dof   {_fmt(ex['chi2_dof']):<38} 1.61")
+        pe = PAPER["exponential"]
+        lines.append(f"exponential R0 {_fmt(ex['params']['R_0'], ex['errors']['R_0']):<38} {pe['R_0']}")
+        lines.append(f"      χ²/dof   {_fmt(ex['chi2_dof']):<38} {pe['chi2_dof']}")
     return "\n".join(lines)
 
 

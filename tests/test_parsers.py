@@ -82,28 +82,27 @@ def test_binary_garbage_is_refused(tmp_path):
         read_exits(path)
 
 
+def _with_field(lines, row, field, value):
+    """A copy of the lines with one whitespace-separated field of one row replaced."""
+    bad = lines[:]
+    tok = bad[row].split()
+    tok[field] = value
+    bad[row] = " ".join(tok) + "\n"
+    return "".join(bad)
+
+
 def test_corrupt_event_fields(tmp_path):
     lines = (TINY_RUN / "events.txt").read_text().splitlines(keepends=True)
-    bad = lines[:]
-    bad[3] = bad[3].replace("jam", "jma")
     with pytest.raises(EventsFormatError, match="line 4: unknown event kind 'jma'"):
-        read_events(_write(tmp_path / "e1.txt", "".join(bad)))
+        read_events(_write(tmp_path / "e1.txt", _with_field(lines, 3, 0, "jma")))
     bad = lines[:]
     bad[3] = " ".join(bad[3].split()[:4]) + "\n"
     with pytest.raises(EventsFormatError, match="line 4: event 'jam' has 4 fields, expected 5"):
         read_events(_write(tmp_path / "e2.txt", "".join(bad)))
-    bad = lines[:]
-    tok = bad[6].split()
-    tok[3] = "0"
-    bad[6] = " ".join(tok) + "\n"
     with pytest.raises(EventsFormatError, match="line 7: exit count decreases"):
-        read_events(_write(tmp_path / "e3.txt", "".join(bad)))
-    bad = lines[:]
-    tok = bad[4].split()
-    tok[2] = "nan"
-    bad[4] = " ".join(tok) + "\n"
+        read_events(_write(tmp_path / "e3.txt", _with_field(lines, 6, 3, "0")))
     with pytest.raises(EventsFormatError, match="line 5: time 'nan' is not finite"):
-        read_events(_write(tmp_path / "e4.txt", "".join(bad)))
+        read_events(_write(tmp_path / "e4.txt", _with_field(lines, 4, 2, "nan")))
 
 
 def test_exits_with_a_missing_column(tmp_path):
