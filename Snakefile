@@ -127,7 +127,8 @@ rule benchmark:
         "envs/silo.yaml"
     threads: 2
     shell:
-        "python -m decks.benchmark --base paper --R 3.6 --avalanches 8 --jobs {threads} --out results/benchmark"
+        "python -m decks.benchmark --base paper --R 3.6 --avalanches 8 --jobs {threads} --reuse"
+        " --out results/benchmark"
         " > {log} 2>&1"
 
 

@@ -61,6 +61,12 @@ analysis:
 
 presets:
   paper: {}              # the values above
+  fast:                  # the paper's silo with dt = 0.1 t_coll, the knee of the benchmark's cost-error front
+                         # (results/benchmark, 2026-12-12, R = 3.6): 7.9x fewer core-seconds per simulated
+                         # second than `paper`; restitution +3.7 %, contact time -1.6 %, mean overlap and
+                         # packing fraction within the runs' noise (0.4 %, 0.1 %)
+    time:
+      dt_over_tcoll: 0.1
   quick:                 # the default: a narrower (10 d_ave), softer silo so that the whole sweep takes minutes
     disks:
       n: 300

@@ -3,7 +3,7 @@
     python -m decks.benchmark [--base paper] [--R 3.6] [--avalanches 6] [--jobs 2] --out results/benchmark
 
 Each setting is the base preset with one change (time step, stiffness, neighbour skin, check
-interval, jam constant c, jam dumps, and a combined `fast` candidate). All settings run the
+interval, jam constant c, jam dumps, and κ with dt together). All settings run the
 real silo deck at R with the same seed, `--jobs` at a time, so that every timing is taken
 under the same load in one invocation. For each setting:
 
@@ -39,24 +39,28 @@ from .config import REPO, deep_merge, load_config
 from .params import derive
 from .refdem import scenes as S
 from .render import contact_tables, environment, write_deck
-from .run import liggghts_command, liggghts_environment, max_overlap, run_deck
+from .run import RunError, liggghts_command, liggghts_environment, max_overlap, run_deck
 
+# soft contacts compress the 2000-disk packing beyond the runs' safety bound on overlaps (0.1 d_ave):
+# raised here so that the benchmark measures the overlap instead of refusing the run
+SOFT = {"max_overlap": 0.5}
 SETTINGS = [
     ("reference", {}),
     ("dt = 0.02 t_coll", {"time": {"dt_over_tcoll": 0.02}}),
     ("dt = 0.05 t_coll", {"time": {"dt_over_tcoll": 0.05}}),
     ("dt = 0.1 t_coll", {"time": {"dt_over_tcoll": 0.1}}),
+    ("dt = 0.14 t_coll (edge)", {"time": {"dt_over_tcoll": 0.14}}),
     ("κ = 1.3e6", {"contact": {"kn": 1.3e6}}),
-    ("κ = 4e5", {"contact": {"kn": 4e5}}),
-    ("κ = 1.3e5", {"contact": {"kn": 1.3e5}}),
-    ("κ = 4e4", {"contact": {"kn": 4e4}}),
+    ("κ = 4e5", {"contact": {"kn": 4e5}, "protocol": SOFT}),
+    ("κ = 1.3e5", {"contact": {"kn": 1.3e5}, "protocol": SOFT}),
+    ("κ = 4e4", {"contact": {"kn": 4e4}, "protocol": SOFT}),
     ("skin = 0.1 d_ave", {"time": {"neighbor_skin": 0.1}}),
     ("skin = 0.5 d_ave", {"time": {"neighbor_skin": 0.5}}),
     ("checks every 0.05 t0", {"protocol": {"check_every": 0.05}}),
     ("checks every 0.3 t0", {"protocol": {"check_every": 0.3}}),
     ("no jam dumps", {"output": {"jam_dump_every": 100000}}),
     ("c = 4", {"protocol": {"jam_c": 4.0}}),
-    ("fast: κ = 4e5, dt = 0.05 t_coll", {"contact": {"kn": 4e5}, "time": {"dt_over_tcoll": 0.05}}),
+    ("κ = 4e5 and dt = 0.05 t_coll", {"contact": {"kn": 4e5}, "time": {"dt_over_tcoll": 0.05}, "protocol": SOFT}),
 ]
 STAMP = re.compile(r"^\[\s*([0-9.]+) s wall\] silo: (.*)$")
 BAND_D = (2.0, 12.0)  # packing fraction measured in this band above the bottom, in d_ave
@@ -72,18 +76,30 @@ def setting_config(base: dict, override: dict, avalanches: int) -> dict:
     return cfg
 
 
-def run_setting(name: str, cfg: dict, R: float, seed: int, out: Path) -> dict:
+def run_setting(name: str, cfg: dict, R: float, seed: int, out: Path, reuse: bool = False) -> dict:
+    """Run one setting (or, with reuse, take its finished run from an earlier invocation)."""
+    from postproc.parsers import ParseError, read_events
+
     p = derive(cfg, R, seed)
     work = out / "runs" / slug(name)
+    run, log = work / "run", work / "log.txt"
+    if reuse and run.exists():
+        try:
+            done = read_events(run / "events.txt").reason.iloc[-1] == "done"
+        except (ParseError, IndexError):
+            done = False
+        if done and json.loads((run / "params.json").read_text()) == p.to_dict():
+            return {"name": name, "params": p, "run": run, "log": log, "wall": float("nan")}
     if work.exists():
         shutil.rmtree(work)
     deck = write_deck(p, work / "deck")
-    log = work / "log.txt"
     start = time.monotonic()
-    with open(log, "w", encoding="utf-8") as fh:
-        run = run_deck(deck, work / "run", log=fh)
-    wall = time.monotonic() - start
-    return {"name": name, "params": p, "run": run, "log": log, "wall": wall}
+    try:
+        with open(log, "w", encoding="utf-8") as fh:
+            run = run_deck(deck, run, log=fh)
+    except RunError as exc:
+        return {"name": name, "params": p, "error": str(exc).split("; the run folder")[0]}
+    return {"name": name, "params": p, "run": run, "log": log, "wall": time.monotonic() - start}
 
 
 def _stamps(log: Path) -> list[tuple[float, str]]:
@@ -167,21 +183,29 @@ def _mean_overlap(xy, r) -> float:
 
 
 ERROR_COLUMNS = ("restitution", "contact_time", "mean_overlap_d", "max_overlap_d", "discharge_rate", "packing_fraction")
+# the cost-error front uses the errors that a run of 8 avalanches measures well; the maximum overlap
+# (one contact in a few jams) and the discharge rate (a few avalanches) mostly show chaos: their
+# spread over the settings that leave the physics alone (skin, checks, c, dumps) is the noise floor
+PARETO_ERRORS = ("restitution", "mean_overlap_d", "packing_fraction")
+SAME_PHYSICS = ("skin", "checks", "no jam dumps", "c = ")
 
 
 def errors(table: pd.DataFrame) -> pd.DataFrame:
+    if "failed" not in table.columns:
+        table = table.assign(failed="")
+    table = table.assign(failed=table.failed.fillna(""))
     ref = table.iloc[0]
     out = table.copy()
     for c in ERROR_COLUMNS:
         out[f"err_{c}"] = (table[c] - ref[c]).abs() / abs(ref[c])
-    out["worst_error"] = out[[f"err_{c}" for c in ERROR_COLUMNS if c != "contact_time"]].max(axis=1)
+    out["worst_error"] = out[[f"err_{c}" for c in PARETO_ERRORS]].max(axis=1)
     comb = np.sqrt(table.sem_s**2 + ref.sem_s**2)
     out["mean_s_diff"] = table.mean_s - ref.mean_s
     out["mean_s_within_stat_error"] = (out.mean_s_diff.abs() <= comb)
     out["speedup_per_avalanche"] = ref.core_s_per_avalanche / table.core_s_per_avalanche
     out["speedup_per_sim_s"] = ref.core_s_per_sim_s / table.core_s_per_sim_s
     front, best = [], np.inf
-    for i in out.sort_values("core_s_per_sim_s").index:
+    for i in out[out.failed == ""].sort_values("core_s_per_sim_s").index:
         if out.loc[i, "worst_error"] < best:
             front.append(i)
             best = out.loc[i, "worst_error"]
@@ -190,35 +214,38 @@ def errors(table: pd.DataFrame) -> pd.DataFrame:
 
 
 def overhead(base: dict, R: float, seed: int, out: Path) -> dict:
-    """Disk-steps per second: a silo segment against a bare run from the same restart file."""
-    cfg = setting_config(base, {}, 2)
-    cfg["sweep"]["segment_avalanches"] = 1
+    """The workflow's own cost: the silo deck's relaxation (chunked runs, checks, outputs) against a
+    bare LIGGGHTS run of the same packing for the same steps (contacts, walls, gravity, integration
+    only). Both start from data.silo with the opening closed and integrate the same trajectory
+    (the final maximum speeds are compared to show it), so the time difference is overhead."""
+    from postproc.parsers import read_events
+
+    cfg = setting_config(base, {}, 1)
     p = derive(cfg, R, seed)
     work = out / "overhead"
     if work.exists():
         shutil.rmtree(work)
     deck = write_deck(p, work / "deck")
-    log = open(work / "log.txt", "w", encoding="utf-8")
-    seg0 = run_deck(deck, work / "seg000", log=log)
-    start = time.monotonic()
-    seg1 = run_deck(deck, work / "seg001", log=log, segment=1, previous=seg0)
-    silo_wall = time.monotonic() - start
-    from postproc.parsers import read_events
-
-    ev = read_events(seg1 / "events.txt")
-    nsteps = int(round((ev.time.iloc[-1] - ev.time.iloc[0]) / p.dt))
+    with open(work / "log.txt", "w", encoding="utf-8") as log:
+        run_deck(deck, work / "silo", log=log)
+    silo_wall = next(w for w, text in _stamps(work / "log.txt") if text.startswith("relaxed"))
+    ev = read_events(work / "silo" / "events.txt")
+    relaxed = ev[ev.kind == "relaxed"].iloc[0]
+    nsteps = int(round(relaxed.time / p.dt))
     bare = work / "bare"
     bare.mkdir()
     env = environment()
     (bare / "in.silo").write_text(env.get_template("bare.in.j2").render(p=p, ct=contact_tables(p), nsteps=nsteps))
-    shutil.copy(deck / "silo.stl", bare / "silo.stl")
-    shutil.copy(seg0 / "restart.seg", bare / "restart.prev")
+    for f in ("data.silo", "silo.stl", "lid.stl"):
+        shutil.copy(deck / f, bare / f)
     start = time.monotonic()
     proc = subprocess.run(liggghts_command(1), cwd=bare, env=liggghts_environment(), capture_output=True, text=True)
     bare_wall = time.monotonic() - start
     if proc.returncode != 0 or "ERROR" in proc.stdout:
         raise RuntimeError(f"bare run failed: {proc.stdout[-2000:]}")
+    last = [line.split() for line in proc.stdout.splitlines() if line.strip().startswith(str(nsteps) + " ")]
     return {"steps": nsteps, "silo_wall_s": silo_wall, "bare_wall_s": bare_wall,
+            "silo_vmax_end": float(relaxed.vmax), "bare_vmax_end": float(last[-1][3]) if last else float("nan"),
             "silo_disk_steps_per_s": p.n * nsteps / silo_wall, "bare_disk_steps_per_s": p.n * nsteps / bare_wall,
             "ratio": bare_wall / silo_wall}
 
@@ -228,17 +255,31 @@ def markdown(tab: pd.DataFrame, ov: dict, meta: dict) -> str:
            f"{meta['avalanches']} avalanches per setting, {meta['jobs']} runs at a time)", "",
            f"Measured {meta['date']} on {meta['machine']}. Errors are relative to the reference setting; "
            "⟨s⟩ is compared with the combined statistical error.", "",
-           "| setting | core-s / sim-s | disk-steps/s | core-s / avalanche | speed-up | restitution err | "
-           "mean overlap err | discharge-rate err | packing-fraction err | ⟨s⟩ ± s.e. | within stat. error | Pareto |",
-           "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+           "| setting | core-s / sim-s | speed-up / sim-s | disk-steps/s | core-s / avalanche | restitution err | "
+           "mean overlap err | max overlap err | discharge-rate err | packing-fraction err | ⟨s⟩ ± s.e. | "
+           "within stat. error | Pareto |",
+           "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for _, r in tab.iterrows():
-        out.append(f"| {r.setting} | {r.core_s_per_sim_s:.3g} | {r.disk_steps_per_s:.3g} | {r.core_s_per_avalanche:.3g} | "
-                   f"{r.speedup_per_avalanche:.2f} | {r.err_restitution:.2e} | {r.err_mean_overlap_d:.2e} | "
-                   f"{r.err_discharge_rate:.2e} | {r.err_packing_fraction:.2e} | {r.mean_s:.3g} ± {r.sem_s:.2g} | "
+        if r.failed:
+            out.append(f"| {r.setting} | failed: {r.failed} |" + " |" * 11)
+            continue
+        out.append(f"| {r.setting} | {r.core_s_per_sim_s:.3g} | {r.speedup_per_sim_s:.2f} | {r.disk_steps_per_s:.3g} | "
+                   f"{r.core_s_per_avalanche:.3g} | {r.err_restitution:.2e} | {r.err_mean_overlap_d:.2e} | "
+                   f"{r.err_max_overlap_d:.2e} | {r.err_discharge_rate:.2e} | {r.err_packing_fraction:.2e} | "
+                   f"{r.mean_s:.3g} ± {r.sem_s:.2g} | "
                    f"{'yes' if r.mean_s_within_stat_error else 'no'} | {'*' if r.pareto else ''} |")
-    out += ["", f"Workflow overhead: a silo segment ran {ov['silo_disk_steps_per_s']:.4g} disk-steps/s, the bare "
-            f"run of the same restart {ov['bare_disk_steps_per_s']:.4g}: throughput ratio {ov['ratio']:.3f} "
-            f"({ov['steps']} steps).", ""]
+    same = tab[tab.setting.str.startswith(SAME_PHYSICS)]
+    floor = ", ".join(f"{c} {same[f'err_{c}'].max():.1e}" for c in ERROR_COLUMNS if c not in ("restitution", "contact_time"))
+    out += ["", "Contact time error: " + ", ".join(f"{r.setting} {r.err_contact_time:.1e}" for _, r in tab.iterrows()
+                                                 if not r.failed and r.err_contact_time > 0) + ".",
+            "", f"Noise floor (largest error among the settings that leave the contact physics alone, whose runs "
+            f"differ only by chaos): {floor}. Errors below it are not resolved by {meta['avalanches']} avalanches.",
+            "", "Pareto front (*): cost per simulated second against the largest of the restitution, mean-overlap and "
+            "packing-fraction errors."]
+    out += ["", f"Workflow overhead: the silo deck relaxed its packing at {ov['silo_disk_steps_per_s']:.4g} disk-steps/s, "
+            f"a bare LIGGGHTS run of the same packing and steps ({ov['steps']}) at {ov['bare_disk_steps_per_s']:.4g}: "
+            f"throughput ratio {ov['ratio']:.3f} (same trajectory: final v_max {ov['silo_vmax_end']:.6g} and "
+            f"{ov['bare_vmax_end']:.6g} cm/s).", ""]
     return "\n".join(out)
 
 
@@ -249,6 +290,7 @@ def figure(tab: pd.DataFrame, path: Path) -> None:
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(8, 5.5))
+    tab = tab[tab.failed == ""]
     err = np.maximum(tab.worst_error, 1e-6)
     ax.loglog(tab.core_s_per_sim_s, err, "o", color="tab:blue")
     front = tab[tab.pareto].sort_values("core_s_per_sim_s")
@@ -257,7 +299,7 @@ def figure(tab: pd.DataFrame, path: Path) -> None:
         ax.annotate(r.setting, (r.core_s_per_sim_s, max(r.worst_error, 1e-6)), fontsize=7, xytext=(4, 3),
                     textcoords="offset points")
     ax.set_xlabel("core-seconds per simulated second (discharging silo)")
-    ax.set_ylabel("largest relative error (restitution, overlaps, discharge rate, packing fraction)")
+    ax.set_ylabel("largest relative error (restitution, mean overlap, packing fraction)")
     ax.set_title("Cost against error of each setting (reference at 1e-6)")
     ax.legend()
     fig.tight_layout()
@@ -275,6 +317,7 @@ def main(argv=None) -> int:
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--only", nargs="*", default=None, help="names of settings to run (default: all)")
     ap.add_argument("--out", default="results/benchmark")
+    ap.add_argument("--reuse", action="store_true", help="keep finished runs of an earlier invocation with the same parameters")
     args = ap.parse_args(argv)
     base = load_config(args.config, args.base)
     out = Path(args.out)
@@ -284,8 +327,11 @@ def main(argv=None) -> int:
     for n, c in cfgs:
         derive(c, args.R, args.seed)  # every setting must pass validation before anything runs
     with cf.ThreadPoolExecutor(max_workers=args.jobs) as pool:
-        results = list(pool.map(lambda nc: run_setting(nc[0], nc[1], args.R, args.seed, out), cfgs))
-    table = errors(pd.DataFrame([measure(r) for r in results]))
+        results = list(pool.map(lambda nc: run_setting(nc[0], nc[1], args.R, args.seed, out, args.reuse), cfgs))
+    if "error" in results[0]:
+        raise SystemExit(f"the reference setting failed: {results[0]['error']}")
+    rows = [measure(r) if "error" not in r else {"setting": r["name"], "failed": r["error"]} for r in results]
+    table = errors(pd.DataFrame(rows))
     ov = overhead(base, args.R, args.seed, out)
     meta = {"base": args.base, "R": args.R, "seed": args.seed, "avalanches": args.avalanches, "jobs": args.jobs,
             "date": time.strftime("%Y-%m-%d"), "machine": f"{_machine()}", "overhead": ov}

@@ -32,7 +32,7 @@ GRID_GAP = 1.10          # grid spacing of the initial packing, in d_max
 PACKING_FRACTION = 0.80  # guess of the settled 2-D packing fraction, for the wall height only
 MESH_SEGMENT_D = 2.0     # wall panels are cut into segments of this many d_ave
 BOX_Z_SEGMENTS = 4.0     # half-thickness of the box in z, in mesh segments (see notes: a thin box aborts)
-STABLE_FRACTION = 0.5    # dt must stay below this fraction of the velocity-Verlet limit 2/ω_max
+STABLE_FRACTION = 0.35   # dt must stay below this fraction of the velocity-Verlet limit 2/ω_max
 R_DECIMALS = 2           # R is written with this many decimals in file names
 
 
@@ -193,7 +193,7 @@ def derive(cfg: dict, R: float, seed: int) -> RunParams:
     if dt >= STABLE_FRACTION * dt_stable:
         raise ConfigError(
             f"time.dt_over_tcoll = {tm['dt_over_tcoll']}: dt = {dt:.3e} s is {dt / dt_stable:.2f} of the velocity-Verlet "
-            f"stability limit 2/ω_max = {dt_stable:.3e} s; from about 0.6 of it a collision gains energy "
+            f"stability limit 2/ω_max = {dt_stable:.3e} s; from about 0.4 of it a collision can gain energy "
             f"(restitution > 1, tests/test_stability.py); use dt_over_tcoll < {STABLE_FRACTION * dt_stable / t_coll:.4f}"
         )
 

@@ -110,7 +110,7 @@ def test_unstable_time_step_is_refused():
     with pytest.raises(ConfigError, match=r"time.dt_over_tcoll = 0.5: .*stability limit"):
         derive(cfg, 3.6, 1)
     cfg["time"]["dt_over_tcoll"] = 0.3  # below 2/ω_max = 0.405 t_coll, but collisions gain energy there
-    with pytest.raises(ConfigError, match=r"0.74 of the velocity-Verlet stability limit .* gains energy"):
+    with pytest.raises(ConfigError, match=r"0.74 of the velocity-Verlet stability limit .* can gain energy"):
         derive(cfg, 3.6, 1)
-    cfg["time"]["dt_over_tcoll"] = 0.19  # below half the limit
+    cfg["time"]["dt_over_tcoll"] = 0.14  # below 0.35 of the limit
     derive(cfg, 3.6, 1)

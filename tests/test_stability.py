@@ -30,21 +30,23 @@ def pair_limit(p):
 
 
 def test_the_time_step_bound_is_where_collisions_stop_gaining_energy(p):
-    """The config refuses dt >= STABLE_FRACTION (0.5) of the velocity-Verlet limit 2/ω: measured
-    here, a collision keeps restitution < 1 up to there and gains energy beyond ~0.6 of it."""
+    """The config refuses dt >= STABLE_FRACTION (0.35) of the velocity-Verlet limit 2/ω: measured
+    here, a collision keeps restitution < 1 up to there (it rises and falls with dt: 0.91 at 0.25,
+    0.97 at 0.35) and gains energy from 0.40 of the limit on (1.03 at 0.43), before the linear
+    instability at 1."""
     limit = pair_limit(p)
     for engine in (S.run_liggghts, S.run_reference):
-        for frac, bounded in ((0.5, True), (0.7, False), (1.1, False)):
+        for frac, bounded in ((0.25, True), (0.35, True), (0.43, False), (0.7, False), (1.1, False)):
             sc = S.disk_disk(p, p.v0, dt=frac * limit)
             e = S.collision_observables(engine(sc, p), sc)["restitution_n"]
             assert (e < 1.0) == bounded, (engine.__name__, frac, e)
     cfg = copy.deepcopy(load_config(REPO / "config.yaml", "paper"))
-    for frac in (0.51, 1.01):
+    for frac in (0.36, 1.01):
         cfg["time"]["dt_over_tcoll"] = frac * p.dt_stable / p.t_coll
         with pytest.raises(ConfigError, match="stability limit"):
             derive(cfg, 3.6, 1)
-    cfg["time"]["dt_over_tcoll"] = 0.49 * p.dt_stable / p.t_coll
-    assert derive(cfg, 3.6, 1).dt < 0.5 * p.dt_stable
+    cfg["time"]["dt_over_tcoll"] = 0.34 * p.dt_stable / p.t_coll
+    assert derive(cfg, 3.6, 1).dt < 0.35 * p.dt_stable
 
 
 def test_the_speed_bound_stops_runs_before_a_disk_could_tunnel_through_a_wall(p):
