@@ -62,6 +62,7 @@ SETTINGS = [
     ("c = 4", {"protocol": {"jam_c": 4.0}}),
     ("κ = 4e5 and dt = 0.05 t_coll", {"contact": {"kn": 4e5}, "time": {"dt_over_tcoll": 0.05}, "protocol": SOFT}),
 ]
+OVERHEAD_REPEATS = 3
 STAMP = re.compile(r"^\[\s*([0-9.]+) s wall\] silo: (.*)$")
 BAND_D = (2.0, 12.0)  # packing fraction measured in this band above the bottom, in d_ave
 
@@ -226,25 +227,29 @@ def overhead(base: dict, R: float, seed: int, out: Path) -> dict:
     if work.exists():
         shutil.rmtree(work)
     deck = write_deck(p, work / "deck")
-    with open(work / "log.txt", "w", encoding="utf-8") as log:
-        run_deck(deck, work / "silo", log=log)
-    silo_wall = next(w for w, text in _stamps(work / "log.txt") if text.startswith("relaxed"))
-    ev = read_events(work / "silo" / "events.txt")
-    relaxed = ev[ev.kind == "relaxed"].iloc[0]
-    nsteps = int(round(relaxed.time / p.dt))
+    env = environment()
     bare = work / "bare"
     bare.mkdir()
-    env = environment()
-    (bare / "in.silo").write_text(env.get_template("bare.in.j2").render(p=p, ct=contact_tables(p), nsteps=nsteps))
     for f in ("data.silo", "silo.stl", "lid.stl"):
         shutil.copy(deck / f, bare / f)
-    start = time.monotonic()
-    proc = subprocess.run(liggghts_command(1), cwd=bare, env=liggghts_environment(), capture_output=True, text=True)
-    bare_wall = time.monotonic() - start
-    if proc.returncode != 0 or "ERROR" in proc.stdout:
-        raise RuntimeError(f"bare run failed: {proc.stdout[-2000:]}")
+    silo_walls, bare_walls = [], []
+    for k in range(OVERHEAD_REPEATS):  # interleaved; the fastest of each is the least disturbed
+        with open(work / f"log{k}.txt", "w", encoding="utf-8") as log:
+            run_deck(deck, work / f"silo{k}", log=log)
+        silo_walls.append(next(w for w, text in _stamps(work / f"log{k}.txt") if text.startswith("relaxed")))
+        ev = read_events(work / f"silo{k}" / "events.txt")
+        relaxed = ev[ev.kind == "relaxed"].iloc[0]
+        nsteps = int(round(relaxed.time / p.dt))
+        (bare / "in.silo").write_text(env.get_template("bare.in.j2").render(p=p, ct=contact_tables(p), nsteps=nsteps))
+        start = time.monotonic()
+        proc = subprocess.run(liggghts_command(1), cwd=bare, env=liggghts_environment(), capture_output=True, text=True)
+        bare_walls.append(time.monotonic() - start)
+        if proc.returncode != 0 or "ERROR" in proc.stdout:
+            raise RuntimeError(f"bare run failed: {proc.stdout[-2000:]}")
+    silo_wall, bare_wall = min(silo_walls), min(bare_walls)
     last = [line.split() for line in proc.stdout.splitlines() if line.strip().startswith(str(nsteps) + " ")]
     return {"steps": nsteps, "silo_wall_s": silo_wall, "bare_wall_s": bare_wall,
+            "silo_walls_s": silo_walls, "bare_walls_s": bare_walls,
             "silo_vmax_end": float(relaxed.vmax), "bare_vmax_end": float(last[-1][3]) if last else float("nan"),
             "silo_disk_steps_per_s": p.n * nsteps / silo_wall, "bare_disk_steps_per_s": p.n * nsteps / bare_wall,
             "ratio": bare_wall / silo_wall}
@@ -278,8 +283,9 @@ def markdown(tab: pd.DataFrame, ov: dict, meta: dict) -> str:
             "packing-fraction errors."]
     out += ["", f"Workflow overhead: the silo deck relaxed its packing at {ov['silo_disk_steps_per_s']:.4g} disk-steps/s, "
             f"a bare LIGGGHTS run of the same packing and steps ({ov['steps']}) at {ov['bare_disk_steps_per_s']:.4g}: "
-            f"throughput ratio {ov['ratio']:.3f} (same trajectory: final v_max {ov['silo_vmax_end']:.6g} and "
-            f"{ov['bare_vmax_end']:.6g} cm/s).", ""]
+            f"throughput ratio {ov['ratio']:.3f}, fastest of {OVERHEAD_REPEATS} interleaved runs each (silo "
+            f"{', '.join(f'{w:.1f}' for w in ov['silo_walls_s'])} s, bare {', '.join(f'{w:.1f}' for w in ov['bare_walls_s'])} s; "
+            f"same trajectory: final v_max {ov['silo_vmax_end']:.6g} and {ov['bare_vmax_end']:.6g} cm/s).", ""]
     return "\n".join(out)
 
 
