@@ -39,7 +39,7 @@ from .config import REPO, deep_merge, load_config
 from .params import derive
 from .refdem import scenes as S
 from .render import contact_tables, environment, write_deck
-from .run import RunError, liggghts_command, liggghts_environment, max_overlap, run_deck
+from .run import RunError, liggghts_command, liggghts_environment, pair_overlaps, run_deck
 
 # soft contacts compress the 2000-disk packing beyond the runs' safety bound on overlaps (0.1 d_ave):
 # raised here so that the benchmark measures the overlap instead of refusing the run
@@ -147,8 +147,9 @@ def measure(res: dict) -> dict:
     frames = iter_dump_frames(run / "jams.dump") if (run / "jams.dump").exists() else []
     for f in frames:
         xy, r = np.c_[f["x"], f["y"]], f["radius"]
-        ov_max = max(ov_max, max_overlap(xy, r))
-        ov_all.append(_mean_overlap(xy, r))
+        ov = pair_overlaps(xy, r)
+        ov_max = max(ov_max, float(ov.max()) if len(ov) else 0.0)
+        ov_all.append(float(ov.mean()) if len(ov) else 0.0)
         band = (f["y"] > lo) & (f["y"] < hi)
         phis.append(float(np.sum(np.pi * r[band] ** 2)) / (p.width * (hi - lo)))
     sc = S.disk_disk(p, p.v0)
@@ -171,16 +172,6 @@ def measure(res: dict) -> dict:
         "restitution": col["restitution_n"], "contact_time": col["contact_time"],
         "wall_s": res["wall"],
     }
-
-
-def _mean_overlap(xy, r) -> float:
-    n = len(r)
-    d = np.linalg.norm(xy[:, None] - xy[None], axis=-1) if n <= 3000 else None
-    ov = r[:, None] + r[None] - d
-    iu = np.triu_indices(n, 1)
-    ov = ov[iu]
-    ov = ov[ov > 0]
-    return float(ov.mean()) if len(ov) else 0.0
 
 
 ERROR_COLUMNS = ("restitution", "contact_time", "mean_overlap_d", "max_overlap_d", "discharge_rate", "packing_fraction")

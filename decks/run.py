@@ -102,22 +102,27 @@ def check_jams(run: Path, params: dict) -> str | None:
     return None
 
 
-def max_overlap(xy: np.ndarray, radius: np.ndarray) -> float:
-    """Largest r_i + r_j - |x_i - x_j| over all pairs (cell list of width 2 r_max)."""
+def pair_overlaps(xy: np.ndarray, radius: np.ndarray) -> np.ndarray:
+    """r_i + r_j - |x_i - x_j| of every overlapping pair i < j (cell list of width 2 r_max)."""
     cell = 2.0 * radius.max()
     keys = np.floor(xy / cell).astype(np.int64)
     buckets: dict = {}
     for idx, key in enumerate(map(tuple, keys)):
         buckets.setdefault(key, []).append(idx)
-    worst = 0.0
+    found = []
     for (cx, cy), members in buckets.items():
         near = [j for dx in (-1, 0, 1) for dy in (-1, 0, 1) for j in buckets.get((cx + dx, cy + dy), ())]
         a, b = np.asarray(members), np.asarray(near)
         d = np.linalg.norm(xy[a][:, None] - xy[b][None], axis=-1)
         ov = radius[a][:, None] + radius[b][None] - d
-        ov[a[:, None] == b[None]] = -np.inf
-        worst = max(worst, float(ov.max()))
-    return worst
+        found.append(ov[(a[:, None] < b[None]) & (ov > 0)])
+    return np.concatenate(found) if found else np.zeros(0)
+
+
+def max_overlap(xy: np.ndarray, radius: np.ndarray) -> float:
+    """Largest overlap of any pair (0 when nothing touches)."""
+    ov = pair_overlaps(xy, radius)
+    return float(ov.max()) if len(ov) else 0.0
 
 
 def run_deck(deck: Path, out: Path, log=sys.stderr, np_: int = 1, overwrite: bool = False,
