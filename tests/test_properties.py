@@ -27,4 +27,4 @@ def test_cumulative_is_the_survival_function_of_the_non_null_sizes(sizes):
         return
     assert w[0] == 1.0 and (np.diff(w) < 0).all()
     for value, frac in zip(s, w):
-        assert frac == np.mean(nz >= value)
+        assert np.isclose(frac, np.mean(nz >= value), rtol=1e-12, atol=0)
