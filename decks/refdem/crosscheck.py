@@ -23,7 +23,7 @@ import math
 import numpy as np
 import pandas as pd
 
-from ..params import RunParams
+from ..params import RunParams, disk_mass
 from . import scenes as S
 from .analytic import SpringDashpot
 
@@ -126,7 +126,7 @@ def convergence_order(conv: pd.DataFrame, column: str = "restitution_error", eng
 
 def analytic_summary(p: RunParams) -> dict:
     d, t = S.centre_class(p)
-    m = p.density * math.pi * d**2 / 4
+    m = float(disk_mass(d, p.density))
     out = {}
     for name, meff, wall in (("disk-disk", m / 2, False), ("disk-wall", m, True)):
         sd = SpringDashpot(p.kn, meff, S.gamman_of(p, wall))

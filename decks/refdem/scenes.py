@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import geometry
-from ..params import RunParams
+from ..params import RunParams, disk_mass
 from ..render import contact_tables, environment, packing_atoms, render_data
 from .analytic import SpringDashpot
 from .contact import ContactParams
@@ -96,7 +96,6 @@ def liggghts_files(scene: Scene, p: RunParams) -> dict[str, str]:
     env = environment()
     keep = deck_types(scene, p)
     s = _renumbered(scene, keep)
-    density = float(s.mass[0] / (math.pi * s.radius[0] ** 2))
     atoms = packing_atoms(geometry.Packing(
         ids=np.arange(1, s.n + 1), types=s.types, diameters=2 * s.radius, x=s.x[:, 0], y=s.x[:, 1],
         vx=s.v[:, 0], vy=s.v[:, 1]))
@@ -105,7 +104,7 @@ def liggghts_files(scene: Scene, p: RunParams) -> dict[str, str]:
     files = {
         "in.scene": env.get_template("scene.in.j2").render(p=p, scene=scene, ct=contact_tables(p, keep),
                                                            wall_type=len(keep)),
-        "data.scene": render_data(env, f"scene {scene.name}", len(keep), scene_box(scene, p), density, atoms),
+        "data.scene": render_data(env, f"scene {scene.name}", len(keep), scene_box(scene, p), p.density, atoms),
     }
     if scene.panels:
         # one quad per whole panel: collinear panels are one flat wall in both engines
@@ -205,7 +204,7 @@ def column(p: RunParams, k: int, settle_tc: float = 300.0, frames: int = 200, st
     the top carries j m g, δ_j = j m g/κ), so they oscillate about each engine's own equilibrium
     without the contacts opening; `static_overlaps` averages that oscillation out."""
     d, t = centre_class(p)
-    m = p.density * math.pi * d**2 / 4
+    m = float(disk_mass(d, p.density))
     delta = start * np.arange(k, 0, -1) * m * p.gravity / p.kn  # floor contact first
     y = 0.5 * d - delta[0] + np.r_[0.0, np.cumsum(d - delta[1:])]
     st = make_state(np.c_[np.zeros(k), y], np.zeros((k, 2)), np.zeros(k), np.full(k, d), p.density, np.full(k, t))
@@ -232,7 +231,7 @@ def corner(p: RunParams, offset: float = 0.1, duration_tc: float = 150.0) -> Sce
 def rolling(p: RunParams, speed: float) -> Scene:
     """A disk sliding without spin on the floor: friction makes it roll at v_f = v0/(1+k), I = k m r^2."""
     d, t = centre_class(p)
-    m = p.density * math.pi * d**2 / 4
+    m = float(disk_mass(d, p.density))
     y = 0.5 * d - m * p.gravity / p.kn  # at its static overlap
     st = make_state([[-3.0 * d, y]], [[speed, 0.0]], [0.0], [d], p.density, [t])
     slide_time = speed / (p.friction * p.gravity)
