@@ -31,7 +31,7 @@ def pair_limit(p):
 
 def test_the_time_step_bound_is_where_collisions_stop_gaining_energy(p):
     """The config refuses dt >= STABLE_FRACTION (0.35) of the velocity-Verlet limit 2/ω: measured
-    here, a collision keeps restitution < 1 up to there (it rises and falls with dt: 0.91 at 0.25,
+    here, a collision keeps restitution < 1 up to there (it rises and falls with dt: 0.92 at 0.25,
     0.97 at 0.35) and gains energy from 0.40 of the limit on (1.03 at 0.43), before the linear
     instability at 1."""
     limit = pair_limit(p)
