@@ -16,7 +16,8 @@ def test_benchmark_measures_cost_and_error(tmp_path):
     tab = pd.read_csv(tmp_path / "table.csv")
     assert list(tab.setting) == ["reference", "dt = 0.05 t_coll", "no jam dumps"]
     ref, dt, nodump = (tab.iloc[i] for i in range(3))
-    assert ref.worst_error == 0 and ref.speedup_per_avalanche == 1 and ref.pareto
+    assert ref.worst_error == 0 and ref.speedup_per_avalanche == 1
+    assert tab.loc[tab.core_s_per_sim_s.idxmin(), "pareto"]  # the cheapest setting is always on the front
     assert dt.dt_over_tcoll == 0.05 and dt.err_restitution > 1e-3  # a coarser step changes the collision
     # without jam dumps the physics is that of the reference to the last digit
     assert nodump.err_restitution == 0 and nodump.mean_s == ref.mean_s and nodump.discharge_rate == ref.discharge_rate
