@@ -26,6 +26,7 @@ from typing import Any
 import numpy as np
 
 from .config import ConfigError
+from .refdem.analytic import SpringDashpot
 
 THERMO_CHECKS = 100     # thermo line every this many checks
 GRID_GAP = 1.10          # grid spacing of the initial packing, in d_max
@@ -218,9 +219,10 @@ def derive(cfg: dict, R: float, seed: int) -> RunParams:
     gammat = ct["gammat_over_gamman"] * gamman
 
     def restitution_of(meff, gam):
-        w0 = math.sqrt(kn / meff)
-        z = gam / (2.0 * w0)
-        return math.exp(-math.pi * z / math.sqrt(1.0 - z * z))
+        return SpringDashpot(kn, meff, gam).restitution
+
+    def critical(meff):  # the spring-dashpot of damping ratio ζ for this effective mass
+        return SpringDashpot(kn, meff, 2.0 * zeta * math.sqrt(kn / meff))
 
     spread = []
     for a in range(n_classes):
@@ -234,11 +236,8 @@ def derive(cfg: dict, R: float, seed: int) -> RunParams:
                     spread.append(restitution_of(m_i * m_j / (m_i + m_j), gamman[a, b]))
     # a head-on wall impact of the smallest disk at v_tunnel would overlap by a whole radius
     # (1 % below: the smallest class's damping is that of its centre)
-    w_wall = math.sqrt(kn / m_min)
-    v_tunnel = 0.99 * 0.5 * d_min * w_wall / math.exp(-zeta / math.sqrt(1 - zeta**2) * math.atan(math.sqrt(1 - zeta**2) / zeta))
-    meff_ave = m_ave / 2.0
-    w0 = math.sqrt(kn / meff_ave)
-    contact_time_disk = math.pi / (w0 * math.sqrt(1.0 - zeta**2))
+    v_tunnel = 0.99 * 0.5 * d_min / critical(m_min).max_overlap(1.0)  # δ_max is linear in v
+    contact_time_disk = critical(m_ave / 2.0).contact_time
 
     # scales and protocol
     t0 = math.sqrt(d_ave / g)
