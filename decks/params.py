@@ -35,6 +35,7 @@ MESH_SEGMENT_D = 2.0     # wall panels are cut into segments of this many d_ave
 BOX_Z_SEGMENTS = 4.0     # half-thickness of the box in z, in mesh segments (see notes: a thin box aborts)
 STABLE_FRACTION = 0.35   # dt must stay below this fraction of the velocity-Verlet limit 2/ω_max
 R_DECIMALS = 2           # R is written with this many decimals in file names
+DECK_DIGITS = 12         # significant digits of the numbers written into decks (decks.render.fmt_number)
 
 
 def format_R(R: float) -> str:
@@ -108,8 +109,9 @@ class RunParams:
     v_relax: float
     v_slow: float          # disks slower than this belong to the packing (surface detection)
     tap_amplitude: float
-    tap_frequency: float
-    tap_period: float
+    tap_frequency: float   # ν used: 1/tap_period (within one time step of the half period of the config's ν)
+    tap_frequency_nominal: float  # ν of the config [Hz]
+    tap_period: float      # 2 (tap_steps + 1) dt exactly: the wiggle then returns the silo to its place
     tap_steps: int
     check_steps: int
     max_relax_steps: int
@@ -179,7 +181,8 @@ def derive(cfg: dict, R: float, seed: int) -> RunParams:
     kn = ct["kn"]
     kt = ct["kt_over_kn"] * kn
     t_coll = math.pi * math.sqrt(m_ave / kn)
-    dt = tm["dt_over_tcoll"] * t_coll
+    # dt as the deck writes it (DECK_DIGITS), so that the tap period below closes with LIGGGHTS' own dt
+    dt = float(f"{tm['dt_over_tcoll'] * t_coll:.{DECK_DIGITS}g}")
     m_min = float(disk_mass(d_min, sigma))
     meff_min = m_min / 2.0
     # normal: ω² = κ/m_eff; tangential with rolling disks (I = m r²/2): ω² = 3 k_t/m_eff
@@ -244,9 +247,12 @@ def derive(cfg: dict, R: float, seed: int) -> RunParams:
     v0 = g * t0
     c = pr["jam_c"]
     check_steps = max(1, int(round(pr["check_every"] * t0 / dt)))
-    tap_period = 1.0 / pr["tap_frequency"]
-    # fix move/mesh wiggle: N-1 steps of a half period return the mesh to where it started
-    tap_steps = max(1, int(round(0.5 * tap_period / dt)) - 1)
+    # fix move/mesh wiggle moves the mesh by A ω cos(ω i dt) dt at steps i = 1..M, and
+    # sum_{i=1..M} cos(i ω dt) = 0 exactly when (M + 1) ω dt = π.  So M = round(1/(2ν dt)) - 1 and the
+    # period is set to 2 (M + 1) dt (written to the deck in full precision): the silo comes back to
+    # its place to round-off, with ν changed by at most half a time step of the half period.
+    tap_steps = max(1, int(round(0.5 / (pr["tap_frequency"] * dt))) - 1)
+    tap_period = 2.0 * (tap_steps + 1) * dt
     max_relax_steps = int(math.ceil(pr["max_relax_time"] / dt))
     relax_chunks = int(math.ceil(max_relax_steps / check_steps))
 
@@ -291,7 +297,8 @@ def derive(cfg: dict, R: float, seed: int) -> RunParams:
         y_count=y_count, y_reinject=y_reinject, reinject_gap=reinject_gap,
         slot_width=slot_width, n_slots=n_slots, slot_stride=_coprime_stride(n_slots),
         jam_c=c, v_jam=v0 / c, jam_quiet_time=c * t0, v_relax=pr["relax_speed"] * v0, v_slow=v0,
-        tap_amplitude=pr["tap_amplitude"], tap_frequency=pr["tap_frequency"], tap_period=tap_period,
+        tap_amplitude=pr["tap_amplitude"], tap_frequency=1.0 / tap_period,
+        tap_frequency_nominal=pr["tap_frequency"], tap_period=tap_period,
         tap_steps=tap_steps, check_steps=check_steps, max_relax_steps=max_relax_steps,
         relax_chunks=relax_chunks, skin=tm["neighbor_skin"] * d_ave, thermo_every=THERMO_CHECKS * check_steps,
         surface0=packed_height, ys_max=wall_height - d_max,

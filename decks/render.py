@@ -21,18 +21,23 @@ from jinja2 import Environment, FileSystemLoader, StrictUndefined
 
 from . import geometry
 from .config import REPO, ConfigError, load_config
-from .params import RunParams, derive
+from .params import DECK_DIGITS, RunParams, derive
 
 TEMPLATES = REPO / "templates"
 
 
 def fmt_number(value) -> str:
-    """Numbers in decks: 12 significant digits, no locale, integers stay integers."""
+    """Numbers in decks: DECK_DIGITS (12) significant digits, no locale, integers stay integers."""
     if isinstance(value, bool):
         raise TypeError("booleans are not numbers in a deck")
     if isinstance(value, int):
         return str(value)
-    return f"{float(value):.12g}"
+    return f"{float(value):.{DECK_DIGITS}g}"
+
+
+def fmt_exact(value) -> str:
+    """A float in full precision (17 significant digits: it reads back as the same double)."""
+    return f"{float(value):.17g}"
 
 
 def environment() -> Environment:
@@ -43,6 +48,7 @@ def environment() -> Environment:
         autoescape=False,
     )
     env.filters["g"] = fmt_number
+    env.filters["exact"] = fmt_exact
     return env
 
 

@@ -4,6 +4,7 @@ import subprocess
 import sys
 
 import pandas as pd
+import pytest
 
 from conftest import REPO, TINY_CONFIG
 
@@ -18,7 +19,7 @@ def test_benchmark_measures_cost_and_error(tmp_path):
     ref, dt, nodump = (tab.iloc[i] for i in range(3))
     assert ref.worst_error == 0 and ref.speedup_per_avalanche == 1
     assert tab.loc[tab.core_s_per_sim_s.idxmin(), "pareto"]  # the cheapest setting is always on the front
-    assert dt.dt_over_tcoll == 0.05 and dt.err_restitution > 1e-3  # a coarser step changes the collision
+    assert dt.dt_over_tcoll == pytest.approx(0.05, rel=1e-9) and dt.err_restitution > 1e-3  # a coarser step changes the collision
     # without jam dumps the physics is that of the reference to the last digit
     assert nodump.err_restitution == 0 and nodump.mean_s == ref.mean_s and nodump.discharge_rate == ref.discharge_rate
     assert (tab.core_s_per_sim_s > 0).all() and (tab.disk_steps_per_s > 1e4).all()

@@ -46,6 +46,7 @@ def test_damping_gives_the_configured_restitution_at_every_class_pair():
 def test_tap_lasts_half_a_period_minus_one_step():
     p = paper()
     assert p.tap_steps == round(0.5 / 8.0 / p.dt) - 1
+    assert p.tap_period == 2 * (p.tap_steps + 1) * p.dt  # closes the wiggle (tests/test_tap.py)
 
 
 @given(st.integers(min_value=1, max_value=400))
@@ -84,7 +85,7 @@ def test_rendered_deck_is_complete_and_consistent(tmp_path):
     assert "pair_style      gran model hooke/stiffness tangential history" in deck
     assert "dimension       2" in deck and "fix             twod all enforce2d" in deck
     assert f"timestep        {p.dt:.12g}" in deck
-    assert f"wiggle amplitude 0.0 {p.tap_amplitude:.12g} 0.0 period {p.tap_period:.12g}" in deck
+    assert f"wiggle amplitude 0.0 {p.tap_amplitude:.12g} 0.0 period {p.tap_period:.17g}\n" in deck
     data = (out / "data.silo").read_text()
     assert f"{p.n} atoms" in data and f"{p.n_types} atom types" in data
     atoms = data.split("Atoms\n\n")[1].split("\n\nVelocities")[0].strip().splitlines()

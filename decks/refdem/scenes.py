@@ -208,7 +208,7 @@ def column(p: RunParams, k: int, settle_tc: float = 300.0, frames: int = 200, st
     delta = start * np.arange(k, 0, -1) * m * p.gravity / p.kn  # floor contact first
     y = 0.5 * d - delta[0] + np.r_[0.0, np.cumsum(d - delta[1:])]
     st = make_state(np.c_[np.zeros(k), y], np.zeros((k, 2)), np.zeros(k), np.full(k, d), p.density, np.full(k, t))
-    nsteps = int(settle_tc * p.t_coll / p.dt)
+    nsteps = int(round(settle_tc * p.t_coll / p.dt))
     half = 2.0 * d
     return Scene(f"column k={k}", st, ((-half, 0.0, half, 0.0),), p.gravity, p.dt, nsteps,
                  every=max(1, nsteps // frames))
@@ -223,7 +223,7 @@ def corner(p: RunParams, offset: float = 0.1, duration_tc: float = 150.0) -> Sce
     x0 = edge - offset * r
     y0 = math.sqrt(r * r - (offset * r) ** 2)  # touching the edge point
     st = make_state([[x0, y0]], [[0.0, 0.0]], [0.0], [d], p.density, [t])
-    nsteps = int(duration_tc * p.t_coll / p.dt)
+    nsteps = int(round(duration_tc * p.t_coll / p.dt))
     return Scene(f"corner offset={offset:g}", st, ((edge, 0.0, 0.5 * p.width, 0.0),), p.gravity, p.dt, nsteps,
                  every=max(1, nsteps // 300))
 
@@ -254,7 +254,7 @@ def pile(p: RunParams, n_side: int = 5, seed: int = 1, duration_tc: float = 400.
     st = make_state(np.c_[x, y], v, np.zeros(n), diam, p.density, types)
     w = 0.5 * n_side * sp + 0.5 * p.d_ave
     panels = ((-w, 0.0, w, 0.0), (-w, 0.0, -w, 3 * n_side * sp), (w, 0.0, w, 3 * n_side * sp))
-    nsteps = int(duration_tc * p.t_coll / p.dt)
+    nsteps = int(round(duration_tc * p.t_coll / p.dt))
     return Scene(f"pile n={n}", st, panels, p.gravity, p.dt, nsteps, every=max(1, nsteps // 200))
 
 
