@@ -51,11 +51,31 @@ def split_panel(x0, y0, x1, y1, max_len):
     ]
 
 
+def silo_panels(width: float, hole: float, wall_height: float):
+    """The silo's four flat panels (x0, y0, x1, y1) [cm]: the bottom on either side of the central
+    opening of width d_h (its inner ends are the opening's edges), and the two side walls."""
+    half, h = 0.5 * width, 0.5 * hole
+    return [(-half, 0.0, -h, 0.0), (h, 0.0, half, 0.0), (-half, 0.0, -half, wall_height), (half, 0.0, half, wall_height)]
+
+
 def silo_segments(p: RunParams):
-    """Bottom with a central opening of width d_h, and the two side walls."""
-    half, h = 0.5 * p.width, 0.5 * p.hole
-    panels = [(-half, 0.0, -h, 0.0), (h, 0.0, half, 0.0), (-half, 0.0, -half, p.wall_height), (half, 0.0, half, p.wall_height)]
-    return [s for panel in panels for s in split_panel(*panel, p.mesh_segment)]
+    """The silo's panels cut into mesh segments."""
+    return [s for panel in silo_panels(p.width, p.hole, p.wall_height) for s in split_panel(*panel, p.mesh_segment)]
+
+
+def wall_overlaps(xy: np.ndarray, radius: np.ndarray, panels) -> np.ndarray:
+    """Per disk, its largest overlap r - distance with any of the segments `panels` (negative: no contact).
+
+    The distance is to the nearest point of each segment, so a disk resting on an end of a panel
+    (an edge of the opening) overlaps the edge, not the panel's infinite line."""
+    worst = np.full(len(xy), -np.inf)
+    for x0, y0, x1, y1 in panels:
+        a = np.array([x0, y0])
+        ab = np.array([x1 - x0, y1 - y0])
+        t = np.clip(((xy - a) @ ab) / (ab @ ab), 0.0, 1.0)
+        d = np.linalg.norm(xy - (a + t[:, None] * ab), axis=1)
+        worst = np.maximum(worst, radius - d)
+    return worst
 
 
 def lid_segments(p: RunParams):

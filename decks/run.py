@@ -6,12 +6,14 @@ The deck is copied into `RUN_DIR.partial` (with, for segment K > 0, the previous
 segment's restart.seg and state.seg as restart.prev and state.prev), LIGGGHTS runs
 there, and only a run that ended cleanly is renamed to RUN_DIR: exit status 0, no
 ERROR or WARNING line, the `end` event the segment should end with, every jammed
-configuration with all N disks and no overlap above protocol.max_overlap.  A
+configuration with all N disks and no overlap, disk-disk or disk-wall, above protocol.max_overlap
+(the largest of each jam are written to jams.csv).  A
 `.partial` folder left by a killed run is removed and the segment redone from its start
 (the log says so); since a segment starts from a restart file and LIGGGHTS is
 deterministic on one machine, the redone segment is the one that was lost.  An flock on
 `RUN_DIR.lock` (released by the kernel even on kill -9) keeps two processes from running
-the same segment, which is why the workflow profile can run Snakemake with `nolock`.  A failed run is kept as `RUN_DIR.failed`
+the same segment, which is why the workflow profile can run Snakemake with `nolock`.
+The wall and CPU seconds of LIGGGHTS are written to RUN_DIR/timing.json.  A failed run is kept as `RUN_DIR.failed`
 for inspection and the command exits non-zero with the reason.  An existing
 RUN_DIR is refused unless --overwrite is given, and even then only a clean run
 replaces it.
@@ -30,7 +32,9 @@ import collections
 import fcntl
 import json
 import os
+import resource
 import shutil
+import signal
 import subprocess
 import sys
 import time
@@ -38,9 +42,13 @@ from pathlib import Path
 
 import numpy as np
 
+from decks.geometry import silo_panels, wall_overlaps
+from decks.proc import die_with_parent
+
 DECK_FILES = ("in.silo", "inject.in", "data.silo", "silo.stl", "lid.stl", "count.stl", "params.json")
 SEGMENT_FILES = ("restart.seg", "state.seg")  # what segment k leaves for segment k+1
 TAIL_LINES = 60
+TIMING = "timing.json"  # wall and CPU seconds of the segment's LIGGGHTS processes
 
 
 class RunError(RuntimeError):
@@ -66,6 +74,12 @@ def liggghts_environment() -> dict:
     return {k: v for k, v in os.environ.items() if not k.startswith(("SLURM_", "PMI_", "PMIX_"))}
 
 
+def _children_cpu() -> float:
+    """User + system CPU seconds of this process's finished children (LIGGGHTS and its MPI ranks)."""
+    ru = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return ru.ru_utime + ru.ru_stime
+
+
 def _interesting(line: str) -> bool:
     return line.startswith("silo:") or "ERROR" in line or "WARNING" in line
 
@@ -81,25 +95,45 @@ def last_event(events: Path) -> list[str] | None:
     return last
 
 
+JAM_OVERLAPS = "jams.csv"  # per dumped jam: the largest disk-disk and disk-wall overlaps
+
+
 def check_jams(run: Path, params: dict) -> str | None:
-    """Why the jammed configurations of a finished segment are not to be trusted, or None."""
+    """Why the jammed configurations of a finished segment are not to be trusted, or None.
+
+    Every dumped jam must hold all N disks, and neither two disks nor a disk and the silo's walls
+    (panels and the opening's edges) may overlap by more than protocol.max_overlap.  The largest
+    overlaps of each jam are written to jams.csv in the run folder (step, pair and wall, in d_ave)."""
     from postproc.parsers import ParseError, iter_dump_frames
 
     dump = run / "jams.dump"
     if not dump.exists():
         return None
-    bound = params["max_overlap"]
+    bound, d = params["max_overlap"], params["d_ave"]
+    panels = silo_panels(params["width"], params["hole"], params["wall_height"])
+    rows = ["step,pair_overlap_d,wall_overlap_d"]
+    reason = None
     try:
         for f in iter_dump_frames(dump):
             if f.natoms != params["n"]:
-                return f"the jam dumped at step {f.timestep} has {f.natoms} disks, not {params['n']}"
-            worst = max_overlap(np.c_[f["x"], f["y"]], f["radius"])
-            if worst > bound:
-                return (f"disks overlap by {worst:.3g} cm in the jam dumped at step {f.timestep}, more than "
-                        f"protocol.max_overlap = {bound / params['d_ave']:g} d_ave")
+                reason = f"the jam dumped at step {f.timestep} has {f.natoms} disks, not {params['n']}"
+                break
+            xy = np.c_[f["x"], f["y"]]
+            pair = max_overlap(xy, f["radius"])
+            wall = max(0.0, float(wall_overlaps(xy, f["radius"], panels).max()))
+            rows.append(f"{f.timestep},{pair / d:.6g},{wall / d:.6g}")
+            if wall > bound:
+                reason = (f"a disk overlaps the silo's wall by {wall:.3g} cm ({wall / d:.3g} d_ave) in the jam dumped "
+                          f"at step {f.timestep}, more than protocol.max_overlap = {bound / d:g} d_ave")
+                break
+            if pair > bound:
+                reason = (f"disks overlap by {pair:.3g} cm in the jam dumped at step {f.timestep}, more than "
+                          f"protocol.max_overlap = {bound / d:g} d_ave")
+                break
     except ParseError as exc:
-        return str(exc)
-    return None
+        reason = str(exc)
+    (run / JAM_OVERLAPS).write_text("\n".join(rows) + "\n", encoding="utf-8")
+    return reason
 
 
 def pair_overlaps(xy: np.ndarray, radius: np.ndarray) -> np.ndarray:
@@ -175,8 +209,9 @@ def _run_locked(deck: Path, out: Path, log, np_: int, segment: int, previous, pa
 
     tail: collections.deque[str] = collections.deque(maxlen=TAIL_LINES)
     errors: list[str] = []
+    cpu0 = _children_cpu()
     proc = subprocess.Popen(liggghts_command(np_, segment), cwd=partial, env=liggghts_environment(), stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                            text=True, errors="replace")
+                            text=True, errors="replace", preexec_fn=die_with_parent(signal.SIGKILL))
     assert proc.stdout is not None
     start = time.monotonic()
     for line in proc.stdout:
@@ -188,6 +223,8 @@ def _run_locked(deck: Path, out: Path, log, np_: int, segment: int, previous, pa
                 errors.append(line)
     status = proc.wait()
     (partial / "screen.tail").write_text("\n".join(tail) + "\n", encoding="utf-8")
+    timing = {"wall_s": time.monotonic() - start, "cpu_s": _children_cpu() - cpu0, "ranks": np_}
+    (partial / TIMING).write_text(json.dumps(timing, indent=2) + "\n", encoding="utf-8")
 
     end = last_event(partial / "events.txt")
     want = "segment" if segment < params["n_segments"] - 1 else "done"

@@ -238,3 +238,35 @@ def test_a_deck_runs_under_mpi_and_its_outputs_parse(tmp_path):
     for f in iter_dump_frames(run / "jams.dump"):
         assert sorted(f["id"]) == list(range(1, p.n + 1))
         assert np.hypot(f["vx"], f["vy"]).max() < p.v_jam
+
+
+def test_each_jams_largest_overlaps_are_written_beside_it(tiny_run):
+    """jams.csv holds, per dumped jam, the largest disk-disk and disk-wall overlap; the wall one is
+    checked here by brute force against the floor on either side of the opening and the side walls."""
+    p, run, _ = tiny_run
+    rows = pd.concat([pd.read_csv(s / "jams.csv") for s in segments(run)])
+    frames = jam_frames(run)
+    assert list(rows["step"]) == [f.timestep for f in frames]
+    for (_, row), f in zip(rows.iterrows(), frames):
+        r, x, y = f["radius"], f["x"], f["y"]
+        floor = np.where(np.abs(x) >= p.hole / 2, r - np.abs(y), r - np.hypot(np.abs(x) - p.hole / 2, y))
+        side = r - (p.width / 2 - np.abs(x))
+        brute = max(0.0, floor.max(), side.max()) / p.d_ave
+        assert row["wall_overlap_d"] == pytest.approx(brute, rel=1e-5, abs=1e-9)
+        assert 0 < row["wall_overlap_d"] < p.max_overlap / p.d_ave  # disks rest on the floor
+        assert 0 < row["pair_overlap_d"] < p.max_overlap / p.d_ave
+
+
+def test_a_wall_overlap_above_the_bound_fails_the_segment(tiny_run, tmp_path):
+    """Made to happen: a bound below the floor overlap the tiny silo's jams have (but the run is
+    otherwise the same) fails the segment, naming the wall, and keeps the folder."""
+    p, run, _ = tiny_run
+    worst = pd.read_csv(segments(run)[0] / "jams.csv")["wall_overlap_d"].iloc[0]
+    cfg = load_config(TINY_CONFIG)
+    cfg["protocol"]["max_overlap"] = 0.5 * worst
+    q = derive(cfg, 3.0, 3)
+    deck = write_deck(q, tmp_path / "deck")
+    with pytest.raises(RunError, match=r"overlaps the silo's wall by .* more than protocol.max_overlap"):
+        run_deck(deck, tmp_path / "seg000", log=open(tmp_path / "log", "w"))
+    assert (tmp_path / "seg000.failed" / "jams.csv").is_file()
+    assert not (tmp_path / "seg000").exists()
