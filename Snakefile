@@ -1,10 +1,11 @@
 # silo-jamming sweep: render decks -> run LIGGGHTS -> avalanches -> fits -> figures -> report.
 # `snakemake --cores 2` runs the preset named in config.yaml; `--config preset=paper` another.
 import json
+from pathlib import Path
 
 from snakemake.utils import min_version, validate
 
-from decks.config import resolve
+from decks.config import ConfigError, resolve
 from decks.params import format_R, segment_plan
 
 min_version("9.0")
@@ -20,6 +21,8 @@ RS = [format_R(r) for r in CFG["sweep"]["R"]]
 SEEDS = [str(s) for s in CFG["sweep"]["seeds"]]
 SEGMENTS = [f"{k:03d}" for k in range(segment_plan(CFG["sweep"])[1])]
 OUT = f"results/{PRESET}"
+# the committed ledgers (./run campaign): data/<dataset>/dataset.json
+LEDGERS = sorted(p.parent.name for p in Path("data").glob("*/dataset.json"))
 
 
 wildcard_constraints:
@@ -27,6 +30,7 @@ wildcard_constraints:
     R=r"\d+\.\d{2}",
     seed=r"\d+",
     seg=r"\d{3}",
+    dataset=r"[A-Za-z0-9_.-]+",
 
 
 def deck_config():
@@ -72,6 +76,22 @@ def figure_run(wildcards):
     target = CFG["analysis"]["figure_R"]
     R = min(RS, key=lambda r: abs(float(r) - target))
     return f"results/{wildcards.preset}/runs/R{R}/seed{SEEDS[0]}/seg000"
+
+
+def ledger_files(wildcards):
+    """Every table and record of a ledger: a run added to it makes its figures again."""
+    root = Path("data") / wildcards.dataset
+    return [str(root / "dataset.json")] + sorted(str(p) for p in root.glob("R*/seed*.*"))
+
+
+def ledger_analysis(wildcards):
+    """The `analysis` settings of the ledger's preset (the top-level ones if it is not in config.yaml)."""
+    with open(Path("data") / wildcards.dataset / "dataset.json", encoding="utf-8") as fh:
+        preset = json.load(fh)["preset"]
+    try:
+        return resolve(config, preset)["analysis"]
+    except ConfigError:
+        return resolve(config, "paper")["analysis"]
 
 
 rule all:
@@ -250,3 +270,83 @@ rule report:
     shell:
         "python -m postproc.report --fits {input.fits} --preset {wildcards.preset}"
         " --figures results/{wildcards.preset}/figures --out {output} > {log} 2>&1"
+
+
+rule ledger:
+    """Stats, fits, the paper's figures and the report of every committed ledger data/<dataset>/,
+    from the ledger alone (LIGGGHTS does not run): `snakemake --cores 2 ledger`."""
+    input:
+        expand("results/ledger/{dataset}/report.md", dataset=LEDGERS),
+
+
+rule ledger_table:
+    """One avalanche table and the per-R cost table of a ledger; refuses mixed physics."""
+    input:
+        ledger_files,
+    output:
+        table="results/ledger/{dataset}/avalanches.csv",
+        summary="results/ledger/{dataset}/summary.md",
+    log:
+        "logs/ledger/{dataset}_table.log",
+    conda:
+        "envs/silo.yaml"
+    shell:
+        "(python -m postproc.ledger table data/{wildcards.dataset} --out {output.table}"
+        " && python -m postproc.ledger summary data/{wildcards.dataset} --out {output.summary}) > {log} 2>&1"
+
+
+rule ledger_fit:
+    input:
+        "results/ledger/{dataset}/avalanches.csv",
+    output:
+        fits="results/ledger/{dataset}/fits.json",
+        stats="results/ledger/{dataset}/stats.csv",
+    log:
+        "logs/ledger/{dataset}_fit.log",
+    conda:
+        "envs/silo.yaml"
+    shell:
+        "python -m postproc.fit {input} --out-json {output.fits} --out-csv {output.stats} > {log} 2>&1"
+
+
+rule ledger_figures:
+    input:
+        table="results/ledger/{dataset}/avalanches.csv",
+        fits="results/ledger/{dataset}/fits.json",
+    output:
+        report(
+            multiext(
+                "results/ledger/{dataset}/figures/",
+                "histogram.png",
+                "cumulative.png",
+                "collapse.png",
+                "mean_vs_R.png",
+            ),
+            category="ledger",
+        ),
+    log:
+        "logs/ledger/{dataset}_figures.log",
+    conda:
+        "envs/silo.yaml"
+    params:
+        bin=lambda wildcards: ledger_analysis(wildcards)["histogram_bin"],
+        figure_R=lambda wildcards: ledger_analysis(wildcards)["figure_R"],
+    shell:
+        "python -m postproc.figures --tables {input.table} --fits {input.fits}"
+        " --bin {params.bin} --figure-R {params.figure_R} --outdir results/ledger/{wildcards.dataset}/figures > {log} 2>&1"
+
+
+rule ledger_report:
+    input:
+        fits="results/ledger/{dataset}/fits.json",
+        summary="results/ledger/{dataset}/summary.md",
+        figures=rules.ledger_figures.output,
+    output:
+        "results/ledger/{dataset}/report.md",
+    log:
+        "logs/ledger/{dataset}_report.log",
+    conda:
+        "envs/silo.yaml"
+    shell:
+        "python -m postproc.report --fits {input.fits} --preset {wildcards.dataset} --summary {input.summary}"
+        " --figures results/ledger/{wildcards.dataset}/figures --out {output} > {log} 2>&1"

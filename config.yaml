@@ -59,6 +59,28 @@ analysis:
   histogram_bin: 4       # bin width of n(s) [disks]
   figure_R: 3.6          # R of the histogram and cumulative figures (nearest swept R is used)
 
+campaign:                # ./run campaign [--hours H] [--preset P] [--jobs J]: new runs (fresh seeds) whose
+                         # avalanches accumulate in the committed ledger data/<preset>/, segment by segment
+  preset: fast           # what a plain `./run campaign` runs
+  run_avalanches: 200    # avalanches of one run (one seed), a chain of segments
+  segment_avalanches: 25 # avalanches per segment: what a kill can lose, and how often the ledger grows
+  max_failures: 3        # failed segments in a row stop the campaign
+  plans:                 # per preset: hole sizes R and the avalanches wanted at each (the R furthest
+                         # below its target, relative to it, gets the next run)
+    fast:
+      R: [3.4, 3.5, 3.6, 3.7, 3.8, 3.9, 4.0, 4.1, 4.2, 4.3, 4.4, 4.5]
+      target: [250, 250, 1000, 250, 250, 250, 250, 250, 250, 250, 250, 250]  # 3.6: the validation against paper
+    paper:               # the validation: paper-faithful avalanches at R = 3.6 to hold fast against
+      R: [3.6]
+      target: 300
+      run_avalanches: 100
+      segment_avalanches: 10
+    quick:
+      R: [2.6, 3.0, 3.4]
+      target: 60
+      run_avalanches: 20
+      segment_avalanches: 5
+
 presets:
   paper: {}              # the values above
   fast:                  # the paper's silo with dt = 0.1 t_coll, the knee of the benchmark's cost-error front

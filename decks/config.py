@@ -106,14 +106,27 @@ def resolve(raw: dict, preset: str | None = None) -> dict:
     return merged
 
 
-def load_config(path: str | Path = REPO / "config.yaml", preset: str | None = None) -> dict:
-    """Read a YAML config file and return the merged parameters of one preset."""
+def section(raw: dict, name: str) -> dict:
+    """A top-level section that is not part of a run's parameters (e.g. `campaign`), validated and with
+    the schema's defaults filled in."""
+    schema = load_schema()
+    _validate(raw, schema)
+    sub = {"properties": {name: schema["properties"][name]}}
+    return _fill_defaults({name: raw.get(name, {})}, sub)[name]
+
+
+def read_raw(path: str | Path = REPO / "config.yaml") -> dict:
+    """The YAML mapping of a config file, with a clear error when it is missing or not YAML."""
     path = Path(path)
     try:
         with open(path, encoding="utf-8") as fh:
-            raw = yaml.safe_load(fh)
+            return yaml.safe_load(fh)
     except FileNotFoundError as exc:
         raise ConfigError(f"config file {path} does not exist") from exc
     except yaml.YAMLError as exc:
         raise ConfigError(f"config file {path} is not valid YAML: {exc}") from exc
-    return resolve(raw, preset)
+
+
+def load_config(path: str | Path = REPO / "config.yaml", preset: str | None = None) -> dict:
+    """Read a YAML config file and return the merged parameters of one preset."""
+    return resolve(read_raw(path), preset)

@@ -141,6 +141,8 @@ def make_all(tables, fits_json, jam_run, bin_width, figure_R, outdir) -> list[Pa
     plot_mean_vs_R(ax, stats, result["fits"])
     _save(fig, outdir / "mean_vs_R.png")
 
+    if jam_run is None:  # e.g. figures of a ledger, which keeps avalanches, not configurations
+        return [outdir / f for f in FIGURES if f != "jammed.png"]
     params = read_params(jam_run)
     frame = next(iter_dump_frames(Path(jam_run) / "jams.dump"))
     fig, ax = plt.subplots(figsize=(7, 6))
@@ -154,7 +156,7 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--tables", nargs="+", required=True)
     ap.add_argument("--fits", required=True, help="JSON of postproc.fit --out-json")
-    ap.add_argument("--jam-run", required=True, help="run folder whose first jammed configuration is drawn")
+    ap.add_argument("--jam-run", default=None, help="run folder whose first jammed configuration is drawn (jammed.png)")
     ap.add_argument("--bin", type=int, required=True, help="histogram bin width [disks]")
     ap.add_argument("--figure-R", type=float, required=True)
     ap.add_argument("--outdir", required=True)

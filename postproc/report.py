@@ -12,6 +12,7 @@ import os
 import sys
 from pathlib import Path
 
+from .atomic import write_text_atomic
 from .figures import FIGURES
 
 
@@ -19,13 +20,16 @@ def _f(v, digits=4):
     return "n/a" if v is None or (isinstance(v, float) and not math.isfinite(v)) else f"{v:.{digits}g}"
 
 
-def render(result: dict, preset: str, figures_rel: str) -> str:
+def render(result: dict, preset: str, figures_rel: str, summary: str | None = None,
+           figures: list[str] | None = None) -> str:
     out = [f"# silo-jamming report (preset `{preset}`)", "",
            "Avalanche statistics per hole size R = d_h/d_ave; ⟨s⟩ over non-null avalanches, "
            "standard error std/√n.", "",
            "| R | avalanches | runs | null prob. | ⟨s⟩ | s.e. |", "|---|---|---|---|---|---|"]
     for r in result["per_R"]:
         out.append(f"| {r['R']:.2f} | {r['n']} | {r['n_runs']} | {_f(r['null_prob'], 3)} | {_f(r['mean'])} | {_f(r['sem'], 3)} |")
+    if summary:
+        out += ["", "## Runs and cost (core-seconds of LIGGGHTS, from the ledger's records)", "", summary.strip()]
     out += ["", "## Fits of ⟨s⟩(R)", "", "| quantity | this sweep | paper |", "|---|---|---|"]
     pl, ex, paper = result["fits"]["power_law"], result["fits"]["exponential"], result["paper"]
     if "params" in pl:
@@ -42,7 +46,7 @@ def render(result: dict, preset: str, figures_rel: str) -> str:
     else:
         out.append(f"| exponential | {ex.get('error')} | |")
     out += ["", "## Figures", ""]
-    for name in FIGURES:
+    for name in (FIGURES if figures is None else figures):
         out.append(f"![{name}]({figures_rel}/{name})")
         out.append("")
     return "\n".join(out)
@@ -53,15 +57,16 @@ def main(argv=None) -> int:
     ap.add_argument("--fits", required=True)
     ap.add_argument("--preset", required=True)
     ap.add_argument("--figures", required=True, help="folder with the PNGs")
+    ap.add_argument("--summary", default=None, help="Markdown table of runs and cost (postproc.ledger summary --out)")
     ap.add_argument("--out", required=True)
     args = ap.parse_args(argv)
     with open(args.fits, encoding="utf-8") as fh:
         result = json.load(fh)
     out = Path(args.out)
     rel = os.path.relpath(args.figures, out.parent)
-    tmp = out.with_name(out.name + ".tmp")
-    tmp.write_text(render(result, args.preset, rel) + "\n", encoding="utf-8")
-    tmp.replace(out)
+    summary = Path(args.summary).read_text(encoding="utf-8") if args.summary else None
+    present = [f for f in FIGURES if (Path(args.figures) / f).exists()]
+    write_text_atomic(out, render(result, args.preset, rel, summary, present) + "\n")
     return 0
 
 

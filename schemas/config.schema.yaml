@@ -90,6 +90,37 @@ properties:
     properties:
       histogram_bin: {type: integer, minimum: 1, default: 4, description: "Bin width of n(s) [disks]."}
       figure_R: {type: number, exclusiveMinimum: 0, default: 3.6, description: "R shown in the histogram and cumulative figures."}
+  campaign:
+    type: object
+    additionalProperties: false
+    description: "./run campaign: independent runs that accumulate in the ledger data/<dataset>/ (README)."
+    properties:
+      preset: {type: string, default: fast, description: "The preset a plain `./run campaign` runs (its data set is data/<preset>/)."}
+      run_avalanches: {type: integer, minimum: 1, default: 200, description: "Avalanches of one run (a chain of segments with one seed)."}
+      segment_avalanches: {type: integer, minimum: 1, default: 25, description: "Avalanches per segment: what a kill can lose, and how often the ledger grows."}
+      max_failures: {type: integer, minimum: 1, default: 3, description: "Failed segments in a row that stop the campaign."}
+      plans:
+        type: object
+        default: {}
+        description: "Per preset: the hole sizes to fill and the avalanches wanted at each."
+        additionalProperties:
+          type: object
+          additionalProperties: false
+          required: [R, target]
+          properties:
+            R:
+              type: array
+              minItems: 1
+              uniqueItems: true
+              items: {type: number, exclusiveMinimum: 0}
+              description: "Hole sizes d_h/d_ave (two decimals at most)."
+            target:
+              description: "Avalanches wanted per R: one number for all, or one per entry of R."
+              oneOf:
+                - {type: integer, minimum: 1}
+                - {type: array, minItems: 1, items: {type: integer, minimum: 1}}
+            run_avalanches: {type: integer, minimum: 1, description: "Overrides campaign.run_avalanches for this preset."}
+            segment_avalanches: {type: integer, minimum: 1, description: "Overrides campaign.segment_avalanches for this preset."}
   presets:
     type: object
     description: "Named overrides of the sections above."

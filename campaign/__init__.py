@@ -1,0 +1,1 @@
+"""The campaign: independent runs that accumulate avalanches in the committed ledger (data/)."""

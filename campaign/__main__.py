@@ -1,0 +1,62 @@
+"""./run campaign [--hours H] [--preset P] [--jobs J] [--R R ...] [--dataset NAME] [-- SNAKEMAKE ARGS]
+
+Starts new runs (seeds never used in the ledger for that preset and R) of the plan in
+config.yaml's `campaign` section, J at a time, through Snakemake, and writes each finished
+segment's avalanches to data/<dataset>/ at once.  It stops by itself when the budget of H hours
+has no room for another segment (a running segment is let finish), when every target is met, or
+on SIGTERM/Ctrl-C (the running segments are lost, nothing else).  One line per finished segment:
+the ledger's totals per R, core-hours, and the time left to the targets at the measured rate.
+Arguments after `--` go to Snakemake, e.g. `-- --profile profiles/slurm` on a cluster.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+from pathlib import Path
+
+from decks.config import ConfigError, read_raw
+from decks.params import format_R
+from postproc.ledger import LedgerError
+
+from .driver import Campaign
+from .plan import load_plan
+
+
+def main(argv=None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    extra = []
+    if "--" in argv:
+        i = argv.index("--")
+        argv, extra = argv[:i], argv[i + 1:]
+    ap = argparse.ArgumentParser(prog="./run campaign", description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--hours", type=float, default=1.0, help="budget of wall time [h] (default 1)")
+    ap.add_argument("--preset", default=None, help="preset whose plan to run (default: campaign.preset)")
+    ap.add_argument("--jobs", type=int, default=os.cpu_count() or 1, help="runs at a time (default: the cores)")
+    ap.add_argument("--R", type=float, nargs="+", default=None, help="only these hole sizes of the plan")
+    ap.add_argument("--dataset", default=None, help="ledger folder name under data/ (default: the preset)")
+    ap.add_argument("--config", default="config.yaml")
+    ap.add_argument("--data", default="data", help="folder of the ledgers (default data/)")
+    args = ap.parse_args(argv)
+    if args.hours <= 0 or args.jobs < 1:
+        ap.error("--hours must be positive and --jobs at least 1")
+    try:
+        plan, cfg = load_plan(read_raw(args.config), args.preset, args.dataset)
+        if args.R:
+            keep = [format_R(r) for r in args.R]
+            missing = [r for r in keep if r not in plan.R]
+            if missing:
+                raise ConfigError(f"--R {' '.join(missing)}: not in campaign.plans.{plan.preset}.R ({', '.join(plan.R)})")
+            plan = plan.__class__(**{**plan.__dict__, "R": tuple(keep), "target": {r: plan.target[r] for r in keep}})
+        campaign = Campaign(plan=plan, cfg=cfg, workdir=Path.cwd(), ledger=Path(args.data) / plan.dataset,
+                            jobs=args.jobs, hours=args.hours, snakemake_args=extra)
+        return campaign.run()
+    except (ConfigError, LedgerError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

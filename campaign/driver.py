@@ -1,0 +1,325 @@
+"""The campaign's loop: keep J runs going through Snakemake, and put every finished segment in the ledger.
+
+Each job slot holds one run (a hole size R and a seed never used in the ledger).  The slot asks
+Snakemake for the run's next segment (`results/<preset>/runs/R<R>/seed<seed>/seg<k>`: the same
+render and simulate rules, profiles and SLURM profile as a sweep, with the campaign's run length
+given as an extra config file), and when Snakemake ends the chain's finished prefix is written to
+the ledger (postproc.ledger.harvest).  So a stop, a kill -9 or the end of the budget loses the
+segments that were running, nothing else; a segment that ended just before a kill reaches the
+ledger at the next start, which re-harvests the runs the campaign's journal lists.
+
+A new segment is started only while the budget lasts and, once the cost per avalanche at its R is
+known, only if it is expected to end within the budget; the campaign then ends by itself once its
+running segments have.  A run that fails is kept for inspection and its finished segments stay in
+the ledger; `max_failures` failures in a row stop the campaign.
+"""
+
+from __future__ import annotations
+
+import fcntl
+import os
+import signal
+import subprocess
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import yaml
+
+from decks.config import REPO
+from decks.proc import die_with_parent
+from decks.provenance import hash_config, liggghts_version, machine, normalise, physics_hash, project_commit
+from decks.params import derive
+from decks.render import render_files
+from postproc import ledger as L
+from postproc.atomic import write_text_atomic
+
+from .plan import Plan, new_seed, next_R, overlay
+
+POLL_SECONDS = 1.0
+NEW_RUN_OVERHEAD = 1.5  # a new run's first segment also relaxes the packing and discharges it once
+
+
+@dataclass
+class Slot:
+    R: str
+    seed: int
+    next_segment: int = 0
+    proc: subprocess.Popen | None = None
+    started: float = 0.0
+    log: Path | None = None
+    done: bool = False
+
+
+@dataclass
+class Campaign:
+    plan: Plan
+    cfg: dict
+    workdir: Path
+    ledger: Path
+    jobs: int
+    hours: float
+    snakemake_args: list = field(default_factory=list)
+    out: object = sys.stdout
+
+    def __post_init__(self):
+        self.workdir = Path(self.workdir)
+        self.ledger = Path(self.ledger)
+        self.state = self.workdir / "results" / "campaign" / self.plan.dataset
+        self.journal = self.state / "chains.tsv"
+        self.overlay = self.state / "overlay.yaml"
+        self.t0 = time.monotonic()
+        self.deadline = self.t0 + 3600.0 * self.hours
+        self.core_seconds = 0.0
+        self.failures = 0
+        self.stopping = False
+        version = liggghts_version()
+        self.meta = {
+            "dataset": self.plan.dataset, "preset": self.plan.preset,
+            "physics_hash": physics_hash(self.cfg, version), "liggghts_version": version,
+            "commit": project_commit(self.workdir), **machine(),
+            "run_avalanches": self.plan.run_avalanches, "segment_avalanches": self.plan.segment_avalanches,
+        }
+        physics = {k: v for k, v in hash_config(self.cfg).items() if k in ("disks", "contact", "silo", "time", "protocol")}
+        L.open_dataset(self.ledger, {k: self.meta[k] for k in ("dataset", "preset", "physics_hash", "liggghts_version")}
+                       | {"physics": physics})
+        self.state.mkdir(parents=True, exist_ok=True)
+        write_text_atomic(self.overlay, yaml.safe_dump(overlay(self.plan), sort_keys=True))
+
+    # ------------------------------------------------------------ bookkeeping
+    def say(self, text: str) -> None:
+        print(f"[{(time.monotonic() - self.t0) / 60:6.1f} min] {text}", file=self.out, flush=True)
+
+    def chain_dir(self, R: str, seed: int) -> Path:
+        return self.workdir / "results" / self.plan.preset / "runs" / f"R{R}" / f"seed{seed}"
+
+    def journal_chains(self) -> list[tuple[str, int]]:
+        if not self.journal.exists():
+            return []
+        out = []
+        for line in self.journal.read_text(encoding="utf-8").splitlines():
+            if line.strip():
+                R, seed = line.split()[:2]
+                out.append((R, int(seed)))
+        return out
+
+    def used_seeds(self) -> set[int]:
+        used = {s for seeds in L.used_seeds(self.ledger).values() for s in seeds}
+        return used | {s for _, s in self.journal_chains()}
+
+    def verify_deck(self, R: str, seed: int) -> None:
+        """The deck a run used is the deck the campaign's config renders (no stale physics)."""
+        deck = self.workdir / "results" / self.plan.preset / "decks" / f"R{R}" / f"seed{seed}"
+        want = render_files(derive(self.cfg, float(R), seed))
+        for name in ("in.silo", "inject.in", "data.silo", "silo.stl"):
+            have = (deck / name).read_text(encoding="utf-8")
+            if normalise(have) != normalise(want[name]):
+                raise L.LedgerError(f"{deck / name} is not what the campaign's config renders for R = {R}, seed = "
+                                    f"{seed}: the run integrated other physics and is not added")
+
+    def harvest(self, R: str, seed: int) -> dict | None:
+        chain = self.chain_dir(R, seed)
+        if not L.finished_segments(chain):
+            return None
+        self.verify_deck(R, seed)
+        return L.harvest(self.ledger, chain, self.meta)
+
+    def cost_per_avalanche(self, tot: dict, R: str) -> float | None:
+        t = tot.get(R)
+        if t and t["avalanches"] > 0:
+            return t["core_seconds"] / t["avalanches"]
+        return None
+
+    def progress(self, tot: dict) -> str:
+        parts, left, unknown = [], 0.0, False
+        known = {r: self.cost_per_avalanche(tot, r) for r in self.plan.R}
+        known = {r: c for r, c in known.items() if c is not None}
+        for r in self.plan.R:
+            n = tot.get(r, {}).get("avalanches", 0)
+            parts.append(f"{r}:{n}/{self.plan.target[r]}")
+            need = max(0, self.plan.target[r] - n)
+            if need:
+                if r in known:
+                    left += need * known[r]
+                elif known:  # the nearest R measured; an R larger than all measured costs more (marked)
+                    near = min(known, key=lambda k: abs(float(k) - float(r)))
+                    left += need * known[near]
+                    unknown = unknown or float(r) > float(near)
+                else:
+                    unknown = True
+        ledger_h = sum(t["core_seconds"] for t in tot.values()) / 3600.0
+        eta = "unknown" if not known else (f"{'≥ ' if unknown else ''}{left / 3600.0:.1f} core-h "
+                                          f"({left / 3600.0 / self.jobs:.1f} h on {self.jobs} job(s))")
+        return (f"ledger {' '.join(parts)} | {self.core_seconds / 3600.0:.2f} core-h this campaign, "
+                f"{ledger_h:.2f} in the ledger | to target: {eta}")
+
+    # ------------------------------------------------------------ running
+    def recover(self) -> list[Slot]:
+        """Runs of the journal: segments that finished before a kill reach the ledger now, and the runs
+        that can go on here (their last segment's restart file is on this machine, and no other
+        process is running their next segment) are continued, so a kill loses only what was running."""
+        adopted = []
+        for R, seed in self.journal_chains():
+            try:
+                before = L.totals(self.ledger).get(R, {}).get("avalanches", 0)
+                rec = self.harvest(R, seed)
+            except (L.LedgerError, OSError) as exc:
+                self.say(f"recover R={R} seed {seed}: {exc}")
+                continue
+            if rec is not None and L.totals(self.ledger).get(R, {}).get("avalanches", 0) > before:
+                self.say(f"recovered R={R} seed {seed}: {rec['segments']} segments, {rec['avalanches']} avalanches")
+            k = rec["segments"] if rec else 0
+            if R in self.plan.R and k < self.plan.segments_per_run and self.can_continue(R, seed, k):
+                adopted.append(Slot(R=R, seed=seed, next_segment=k))
+        if adopted:
+            self.say("continuing " + ", ".join(f"R={s.R} seed {s.seed} at seg {s.next_segment}" for s in adopted))
+        return adopted
+
+    def can_continue(self, R: str, seed: int, k: int) -> bool:
+        chain = self.chain_dir(R, seed)
+        deck = self.workdir / "results" / self.plan.preset / "decks" / f"R{R}" / f"seed{seed}"
+        if not (deck / "params.json").is_file():
+            return False
+        if k > 0 and not all((chain / f"seg{k - 1:03d}" / f).is_file() for f in ("restart.seg", "state.seg")):
+            return False
+        try:
+            self.verify_deck(R, seed)
+        except (L.LedgerError, OSError):
+            return False
+        lock = chain / f"seg{k:03d}.lock"
+        if not lock.exists():
+            return True
+        with open(lock, "a") as fh:  # held by a running segment (decks.run's flock)?
+            try:
+                fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except BlockingIOError:
+                return False
+            fcntl.flock(fh, fcntl.LOCK_UN)
+        return True
+
+    def expected_seconds(self, slot: Slot, tot: dict) -> float | None:
+        c = self.cost_per_avalanche(tot, slot.R)
+        if c is None:
+            return None
+        return c * self.plan.segment_avalanches * (NEW_RUN_OVERHEAD if slot.next_segment == 0 else 1.0)
+
+    def new_slot(self, tot: dict, slots: list[Slot]) -> Slot | None:
+        going: dict[str, int] = {}
+        for s in slots:
+            if not s.done:
+                left = self.plan.segments_per_run - s.next_segment + (1 if s.proc else 0)
+                going[s.R] = going.get(s.R, 0) + left * self.plan.segment_avalanches
+        have = {r: t["avalanches"] for r, t in tot.items()}
+        R = next_R(self.plan, have, going)
+        if R is None:
+            return None
+        return Slot(R=R, seed=new_seed(self.used_seeds() | {s.seed for s in slots}))
+
+    def start(self, slot: Slot) -> None:
+        if slot.next_segment == 0 and (slot.R, slot.seed) not in self.journal_chains():
+            # the seed is taken from now on, even if nothing reaches the ledger
+            with open(self.journal, "a", encoding="utf-8") as fh:
+                fh.write(f"{slot.R}\t{slot.seed}\n")
+        target = self.chain_dir(slot.R, slot.seed) / f"seg{slot.next_segment:03d}"
+        logs = self.state / "logs"
+        logs.mkdir(parents=True, exist_ok=True)
+        slot.log = logs / f"R{slot.R}_seed{slot.seed}_seg{slot.next_segment:03d}.log"
+        # --rerun-triggers mtime: a campaign never re-renders a run that exists (verify_deck checks its physics)
+        cmd = [sys.executable, "-m", "snakemake", "--cores", "1", "--rerun-triggers", "mtime", "--config", f"preset={self.plan.preset}",
+               "--configfile", str(self.overlay), *self.snakemake_args, "--", str(target.relative_to(self.workdir))]
+        env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(REPO), os.environ.get("PYTHONPATH", "")]).rstrip(os.pathsep),
+                   PATH=f"{Path(sys.executable).parent}{os.pathsep}{os.environ.get('PATH', '')}")
+        with open(slot.log, "w", encoding="utf-8") as fh:
+            slot.proc = subprocess.Popen(cmd, cwd=self.workdir, env=env, stdout=fh, stderr=subprocess.STDOUT,
+                                         preexec_fn=die_with_parent(signal.SIGTERM))
+        slot.started = time.monotonic()
+
+    def finish(self, slot: Slot, status: int) -> None:
+        wall = time.monotonic() - slot.started
+        seg = slot.next_segment
+        slot.proc = None
+        before = L.totals(self.ledger)
+        try:
+            rec = self.harvest(slot.R, slot.seed)
+        except (L.LedgerError, OSError) as exc:
+            self.say(f"R={slot.R} seed {slot.seed}: not added to the ledger: {exc}")
+            rec, status = None, status or 1
+        tot = L.totals(self.ledger)
+        added = tot.get(slot.R, {}).get("avalanches", 0) - before.get(slot.R, {}).get("avalanches", 0)
+        self.core_seconds += tot.get(slot.R, {}).get("core_seconds", 0.0) - before.get(slot.R, {}).get("core_seconds", 0.0)
+        if status == 0 and rec is not None and rec["segments"] == seg + 1:
+            self.failures = 0
+            slot.next_segment += 1
+            slot.done = slot.next_segment >= self.plan.segments_per_run
+            self.say(f"R={slot.R} seed {slot.seed} seg {seg}: +{added} avalanches in {wall:.0f} s | {self.progress(tot)}")
+        elif self.stopping:
+            slot.done = True
+            self.say(f"R={slot.R} seed {slot.seed} seg {seg}: stopped; its finished segments are in the ledger | "
+                     f"{self.progress(tot)}")
+        else:
+            self.failures += 1
+            slot.done = True
+            self.say(f"R={slot.R} seed {slot.seed} seg {seg} FAILED (status {status}; see {slot.log}); "
+                     f"its finished segments stay in the ledger | {self.progress(tot)}")
+
+    def run(self) -> int:
+        self.say(f"campaign {self.plan.dataset} (preset {self.plan.preset}, physics {self.meta['physics_hash'][:12]}): "
+                 f"{self.jobs} job(s), budget {self.hours:g} h, runs of {self.plan.run_avalanches} avalanches in segments "
+                 f"of {self.plan.segment_avalanches}; ledger {self.ledger}")
+        waiting = self.recover()  # runs to continue before new ones start
+        slots: list[Slot] = []
+        draining = False  # the budget has no room for another segment: no new starts
+        previous = {s: signal.getsignal(s) for s in (signal.SIGTERM, signal.SIGINT)}
+
+        def stop(signum, frame):
+            self.stopping = True
+        for s in previous:
+            signal.signal(s, stop)
+        try:
+            while True:
+                for s in slots:
+                    if s.proc is not None and s.proc.poll() is not None:
+                        self.finish(s, s.proc.returncode)
+                if self.failures >= self.plan.max_failures:
+                    self.stopping = True
+                if self.stopping:
+                    for s in slots:
+                        if s.proc is not None and s.proc.poll() is None:
+                            s.proc.terminate()
+                    for s in slots:
+                        if s.proc is not None:
+                            s.proc.wait()
+                            self.finish(s, s.proc.returncode)
+                    break
+                slots = [s for s in slots if not s.done]
+                tot = L.totals(self.ledger)
+                now = time.monotonic()
+                if now >= self.deadline:
+                    draining = True
+                while not draining and len(slots) < self.jobs:
+                    s = waiting.pop(0) if waiting else self.new_slot(tot, slots)
+                    if s is None:
+                        break
+                    slots.append(s)
+                for s in slots:
+                    if s.proc is not None or draining:
+                        continue
+                    expect = self.expected_seconds(s, tot)
+                    if expect is not None and now + expect > self.deadline:
+                        draining = True
+                        continue
+                    self.start(s)
+                if not any(s.proc is not None for s in slots):
+                    break
+                time.sleep(POLL_SECONDS)
+        finally:
+            for s, h in previous.items():
+                signal.signal(s, h)
+        tot = L.totals(self.ledger)
+        failed = self.failures >= self.plan.max_failures
+        why = (f"{self.failures} failed segments in a row" if failed else "stopped" if self.stopping else
+               "every target met" if next_R(self.plan, {r: t["avalanches"] for r, t in tot.items()}, {}) is None else
+               "budget spent")
+        self.say(f"campaign ends ({why}) | {self.progress(tot)}")
+        return 1 if failed else 0

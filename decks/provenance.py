@@ -1,0 +1,118 @@
+"""Where a run came from: the physics hash of its decks, LIGGGHTS' version, the commit, the machine.
+
+The **physics hash** of a config is the same for two runs exactly when their decks integrate the
+same physics.  It is the SHA-256 of
+
+- the deck files (in.silo, inject.in, data.silo and the STL walls; not params.json) rendered for a
+  fixed reference hole and seed (REFERENCE_R, REFERENCE_SEED), with the keys that only count or
+  bound the run (BOOKKEEPING: how many avalanches, how they are cut into segments, how often jams
+  are dumped, the time limits) set to fixed values, since they do not change what is integrated;
+- each file normalised: comments (``#`` outside quotes) and blank lines dropped, runs of blanks
+  collapsed, so that rewording a comment or re-indenting a template leaves the hash alone, while
+  any rendered command or number changes it;
+- LIGGGHTS' version line (the banner it prints: release and build).
+
+The hole size R and the seed are not in the hash: they are what a data set varies.
+"""
+
+from __future__ import annotations
+
+import copy
+import functools
+import hashlib
+import os
+import platform
+import re
+import subprocess
+import tempfile
+from pathlib import Path
+
+from .config import REPO, deep_merge
+from .params import derive
+from .render import render_files
+
+REFERENCE_R = 3.6
+REFERENCE_SEED = 1
+BOOKKEEPING = {
+    "sweep": {"avalanches": 1, "segment_avalanches": 1},
+    "output": {"jam_dump_every": 1},
+    "protocol": {"max_time": 1.0e4, "max_null_taps": 100, "max_relax_time": 20.0},
+}
+HASHED_FILES = ("in.silo", "inject.in", "data.silo", "silo.stl", "lid.stl", "count.stl")
+
+
+def normalise(text: str) -> str:
+    """Deck text without comments (outside double or single quotes), blank lines or repeated blanks."""
+    out = []
+    for line in text.splitlines():
+        kept, quote = [], None
+        for ch in line:
+            if quote:
+                if ch == quote:
+                    quote = None
+            elif ch in "\"'":
+                quote = ch
+            elif ch == "#":
+                break
+            kept.append(ch)
+        line = " ".join("".join(kept).split())
+        if line:
+            out.append(line)
+    return "\n".join(out) + "\n"
+
+
+@functools.lru_cache(maxsize=None)
+def liggghts_version(exe: str | None = None) -> str:
+    """The banner line LIGGGHTS prints, e.g. 'LIGGGHTS (Version LIGGGHTS-PUBLIC 3.8.0, compiled ...)'."""
+    exe = exe or os.environ.get("SILO_LIGGGHTS", "liggghts")
+    try:  # in a scratch folder: LIGGGHTS writes log.liggghts where it runs
+        with tempfile.TemporaryDirectory() as scratch:
+            out = subprocess.run([exe, "-h"], capture_output=True, text=True, timeout=60, cwd=scratch)
+    except (OSError, subprocess.TimeoutExpired) as exc:
+        raise RuntimeError(f"cannot run LIGGGHTS ({exe}) to read its version: {exc}") from exc
+    for line in out.stdout.splitlines():
+        if line.startswith("LIGGGHTS (Version"):
+            return line.strip()
+    raise RuntimeError(f"{exe} -h printed no 'LIGGGHTS (Version ...' line")
+
+
+def hash_config(cfg: dict) -> dict:
+    """The config whose reference deck is hashed: `cfg` with the bookkeeping keys fixed."""
+    out = deep_merge(copy.deepcopy(cfg), BOOKKEEPING)
+    out["preset"] = ""
+    return out
+
+
+def physics_hash(cfg: dict, version: str | None = None) -> str:
+    """SHA-256 (hex) of the normalised reference deck of a resolved config, plus LIGGGHTS' version."""
+    files = render_files(derive(hash_config(cfg), REFERENCE_R, REFERENCE_SEED))
+    h = hashlib.sha256()
+    for name in HASHED_FILES:
+        h.update(f"== {name}\n".encode())
+        h.update(normalise(files[name]).encode())
+    h.update(f"== liggghts\n{version or liggghts_version()}\n".encode())
+    return h.hexdigest()
+
+
+def project_commit(repo: Path = REPO) -> str:
+    """The project's git commit, with '+dirty' when tracked files differ from it ('unknown' outside git)."""
+    try:
+        head = subprocess.run(["git", "rev-parse", "HEAD"], cwd=repo, capture_output=True, text=True, check=True).stdout.strip()
+        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=repo,
+                               capture_output=True, text=True, check=True).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown"
+    return head + ("+dirty" if dirty else "")
+
+
+def cpu_model() -> str:
+    try:
+        text = Path("/proc/cpuinfo").read_text(encoding="utf-8", errors="replace")
+    except OSError:
+        return platform.processor() or platform.machine()
+    m = re.search(r"^model name\s*:\s*(.+)$", text, flags=re.M)
+    return m.group(1).strip() if m else platform.machine()
+
+
+def machine() -> dict:
+    return {"cpu_model": cpu_model(), "cores": os.cpu_count() or 1, "arch": platform.machine()}

@@ -1,0 +1,360 @@
+"""The ledger: the committed record of finished runs, from which the paper's figures are made.
+
+    data/<dataset>/dataset.json            the data set: preset, physics hash, LIGGGHTS, the physics
+    data/<dataset>/R3.60/seed<seed>.csv    one run's avalanches (the columns of postproc.avalanches)
+    data/<dataset>/R3.60/seed<seed>.json   its provenance record
+
+A run may be the finished prefix of its chain: the record says how many segments ended.  Every
+file is written under a temporary name and renamed; a record is only ever replaced by one of the
+same run with more segments, never fewer, and never by another physics.
+
+    python -m postproc.ledger check data/fast            exit 1, naming the file, on any problem
+    python -m postproc.ledger table data/fast --out A.csv one table (refuses mixed physics)
+    python -m postproc.ledger summary data/fast [--json]  per R: avalanches, runs, nulls, ⟨s⟩, core-hours
+
+`check` refuses a record whose physics hash is not its data set's (or another record's), a table
+that does not match its record (avalanche or null count, R, seed, checksum), a table without a
+record or a record without a table, and a seed that appears twice at one R.
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime as _dt
+import hashlib
+import json
+import re
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from .atomic import write_text_atomic
+from .avalanches import COLUMNS, SequenceError, run_table
+from .parsers import ParseError, read_events
+from .statistics import TableError, per_R, read_tables
+
+DATASET_FILE = "dataset.json"
+TIMING = "timing.json"  # written by decks.run beside each segment's output
+RUN_NAME = re.compile(r"^seed(\d+)\.(csv|json)$")
+R_NAME = re.compile(r"^R(\d+\.\d+)$")
+
+
+class LedgerError(ValueError):
+    """The ledger is inconsistent, or a write would lose or mix data."""
+
+
+def _now() -> str:
+    return _dt.datetime.now(_dt.timezone.utc).replace(microsecond=0).isoformat()
+
+
+def _sha256(path: Path) -> str:
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+
+
+def _read_json(path: Path) -> dict:
+    try:
+        with open(path, encoding="utf-8") as fh:
+            return json.load(fh)
+    except (OSError, json.JSONDecodeError) as exc:
+        raise LedgerError(f"{path}: not a readable JSON record ({exc})") from None
+
+
+def run_paths(ledger: Path, R: str, seed: int) -> tuple[Path, Path]:
+    """(table, record) of one run; R is the canonical text, e.g. '3.60'."""
+    folder = Path(ledger) / f"R{R}"
+    return folder / f"seed{seed}.csv", folder / f"seed{seed}.json"
+
+
+# ---------------------------------------------------------------- writing
+
+def open_dataset(ledger: Path, dataset: dict) -> dict:
+    """The data set's description, created from `dataset` if new; refuses another physics or preset.
+
+    `dataset` holds at least dataset, preset, physics_hash, liggghts_version and physics."""
+    ledger = Path(ledger)
+    path = ledger / DATASET_FILE
+    if path.exists():
+        have = _read_json(path)
+        for key in ("physics_hash", "preset"):
+            if have.get(key) != dataset[key]:
+                raise LedgerError(
+                    f"{path}: this data set holds {key} {have.get(key)!r}, the runs to add have {dataset[key]!r}. "
+                    "A change of physics starts a new data set and the old one stays as it is: give the new one "
+                    "another name (./run campaign --dataset NAME, or a new preset in config.yaml)")
+        return have
+    desc = dict(dataset, created=_now())
+    write_text_atomic(path, json.dumps(desc, indent=2, sort_keys=True) + "\n")
+    return desc
+
+
+def finished_segments(chain: Path) -> list[Path]:
+    """seg000, seg001, ... of a chain folder that ended cleanly, up to the first one missing."""
+    out = []
+    for k in range(1000):
+        seg = Path(chain) / f"seg{k:03d}"
+        if not (seg / "events.txt").is_file() or not (seg / TIMING).is_file():
+            break
+        out.append(seg)
+    return out
+
+
+def harvest(ledger: Path, chain: Path, meta: dict) -> dict | None:
+    """Write the finished prefix of one chain (results/<preset>/runs/R<R>/seed<seed>) to the ledger.
+
+    `meta` holds the data set's keys (dataset, preset, physics_hash, liggghts_version), the run's
+    plan (run_avalanches, segment_avalanches), commit and machine (cpu_model, cores).  Returns the
+    record, or None when no segment has finished.  The table is written before the record, each
+    atomically; a record is replaced only by a longer prefix of the same run."""
+    segs = finished_segments(chain)
+    if not segs:
+        return None
+    try:
+        table = run_table(None, segs)
+        last = read_events(segs[-1] / "events.txt")
+    except (ParseError, SequenceError) as exc:
+        raise LedgerError(f"{chain}: {exc}") from None
+    with open(segs[0] / "params.json", encoding="utf-8") as fh:
+        params = json.load(fh)
+    R_text, seed = f"{params['R']:.2f}", int(params["seed"])
+    csv_path, rec_path = run_paths(ledger, R_text, seed)
+    old = _read_json(rec_path) if rec_path.exists() else None
+    if old is not None:
+        if old["physics_hash"] != meta["physics_hash"]:
+            raise LedgerError(f"{rec_path}: recorded with physics {old['physics_hash'][:12]}, "
+                              f"the chain {chain} has {meta['physics_hash'][:12]}: not mixed")
+        if old["segments"] > len(segs):
+            raise LedgerError(f"{rec_path}: records {old['segments']} segments, {chain} has only {len(segs)} "
+                              "finished: a record never shrinks")
+        if old["segments"] == len(segs):
+            return old
+    timings = [_read_json(s / TIMING) for s in segs]
+    end = last[last.kind == "end"]
+    text = table.to_csv(index=False)
+    record = {
+        "R": float(params["R"]), "seed": seed,
+        "dataset": meta["dataset"], "preset": meta["preset"],
+        "physics_hash": meta["physics_hash"], "liggghts_version": meta["liggghts_version"],
+        "commit": meta["commit"],
+        "segments": len(segs), "segment_avalanches": meta["segment_avalanches"],
+        "run_avalanches": meta["run_avalanches"],
+        "avalanches": int(len(table)), "null_avalanches": int(table["null"].sum()),
+        "simulated_time_s": float(end.time.iloc[-1]) if len(end) else float("nan"),
+        "core_seconds": float(sum(t["cpu_s"] for t in timings)),
+        "wall_seconds": float(sum(t["wall_s"] for t in timings)),
+        "cpu_model": meta["cpu_model"], "cores": int(meta["cores"]),
+        "started": old["started"] if old else _now(), "date": _now(),
+        "table_sha256": hashlib.sha256(text.encode()).hexdigest(),
+    }
+    write_text_atomic(csv_path, text)
+    write_text_atomic(rec_path, json.dumps(record, indent=2, sort_keys=True) + "\n")
+    return record
+
+
+# ---------------------------------------------------------------- reading and checking
+
+@dataclass(frozen=True)
+class Run:
+    record: dict
+    table_path: Path
+    record_path: Path
+
+
+def _runs(ledger: Path) -> tuple[list[Run], list[str]]:
+    runs, problems = [], []
+    for folder in sorted(Path(ledger).glob("R*")):
+        if not folder.is_dir():
+            continue
+        mR = R_NAME.match(folder.name)
+        if not mR:
+            problems.append(f"{folder}: not a hole-size folder (R<R> with the R's decimals)")
+            continue
+        names: dict[tuple[int, str], Path] = {}
+        for f in sorted(folder.iterdir()):
+            if f.name.startswith("."):
+                continue
+            m = RUN_NAME.match(f.name)
+            if not m:
+                problems.append(f"{f}: not a run's table or record (seed<seed>.csv / .json)")
+                continue
+            key = (int(m.group(1)), m.group(2))
+            if key in names:
+                problems.append(f"{f}: duplicated seed {key[0]} at R = {mR.group(1)} (also {names[key].name})")
+                continue
+            names[key] = f
+        seeds = sorted({s for s, _ in names})
+        for s in seeds:
+            csv, rec = names.get((s, "csv")), names.get((s, "json"))
+            if csv is None or rec is None:
+                problems.append(f"{csv or rec}: a run needs both its table (.csv) and its record (.json)")
+                continue
+            try:
+                record = _read_json(rec)
+            except LedgerError as exc:
+                problems.append(str(exc))
+                continue
+            if f"{record.get('R', float('nan')):.2f}" != mR.group(1) or record.get("seed") != s:
+                problems.append(f"{rec}: record says R = {record.get('R')}, seed = {record.get('seed')}, "
+                                f"its name says R = {mR.group(1)}, seed = {s}")
+                continue
+            runs.append(Run(record, csv, rec))
+    return runs, problems
+
+
+def _check_table(run: Run) -> list[str]:
+    rec, path = run.record, run.table_path
+    try:
+        table = read_tables([path])
+    except TableError as exc:
+        return [str(exc)]
+    out = []
+    if len(table) != rec.get("avalanches"):
+        out.append(f"{path}: {len(table)} avalanches, its record {run.record_path.name} says {rec.get('avalanches')}")
+    if int(table["null"].sum()) != rec.get("null_avalanches"):
+        out.append(f"{path}: {int(table['null'].sum())} null avalanches, its record says {rec.get('null_avalanches')}")
+    if len(table) and (not np.allclose(table["R"], rec["R"]) or (table["seed"] != rec["seed"]).any()):
+        out.append(f"{path}: rows of another R or seed than its record (R = {rec['R']}, seed = {rec['seed']})")
+    if len(table) and (table["index"].to_numpy() != np.arange(1, len(table) + 1)).any():
+        out.append(f"{path}: avalanche indices are not 1, 2, ..., {len(table)}")
+    if _sha256(path) != rec.get("table_sha256"):
+        out.append(f"{path}: its checksum is not the one in {run.record_path.name} (edited by hand?)")
+    return out
+
+
+def check(ledgers) -> list[str]:
+    """Every problem of one or more ledger folders, each naming its file (empty: all is well)."""
+    problems, hashes = [], {}
+    for ledger in map(Path, ledgers):
+        if not ledger.is_dir():
+            problems.append(f"{ledger}: no such ledger folder")
+            continue
+        ds_path = ledger / DATASET_FILE
+        ds = None
+        if ds_path.exists():
+            try:
+                ds = _read_json(ds_path)
+            except LedgerError as exc:
+                problems.append(str(exc))
+        else:
+            problems.append(f"{ds_path}: missing (the data set's preset and physics hash)")
+        if ds is not None:
+            hashes.setdefault(ds.get("physics_hash"), str(ds_path))
+        runs, found = _runs(ledger)
+        problems += found
+        for run in runs:
+            h = run.record.get("physics_hash")
+            if ds is not None and h != ds.get("physics_hash"):
+                problems.append(f"{run.record_path}: physics hash {str(h)[:12]} is not its data set's "
+                                f"{str(ds.get('physics_hash'))[:12]} ({ds_path})")
+            hashes.setdefault(h, str(run.record_path))
+            problems += _check_table(run)
+    if len(hashes) > 1:
+        problems.append("runs of different physics would be mixed: " +
+                        "; ".join(f"{str(h)[:12]} in {where}" for h, where in hashes.items()))
+    return problems
+
+
+def load(ledgers) -> tuple[pd.DataFrame, list[dict]]:
+    """One avalanche table and the records of one or more ledger folders of the same physics."""
+    problems = check(ledgers)
+    if problems:
+        raise LedgerError("the ledger does not check:\n  " + "\n  ".join(problems))
+    runs = [r for ledger in map(Path, ledgers) for r in _runs(ledger)[0]]
+    if not runs:
+        raise LedgerError(f"no runs in {', '.join(map(str, ledgers))}")
+    table = read_tables([r.table_path for r in runs])
+    return table[COLUMNS], [r.record for r in runs]
+
+
+def used_seeds(ledger: Path) -> dict[str, set[int]]:
+    """R text -> the seeds the ledger holds at that R."""
+    out: dict[str, set[int]] = {}
+    for folder in Path(ledger).glob("R*"):
+        m = R_NAME.match(folder.name)
+        if m:
+            out[m.group(1)] = {int(n.group(1)) for f in folder.iterdir() if (n := RUN_NAME.match(f.name))}
+    return out
+
+
+def totals(ledger: Path) -> dict[str, dict]:
+    """R text -> avalanches, runs and core-seconds in the ledger (no checking: the campaign's progress)."""
+    out: dict[str, dict] = {}
+    if not Path(ledger).is_dir():
+        return out
+    for run in _runs(ledger)[0]:
+        t = out.setdefault(f"{run.record['R']:.2f}", {"avalanches": 0, "runs": 0, "core_seconds": 0.0})
+        t["avalanches"] += run.record["avalanches"]
+        t["runs"] += 1
+        t["core_seconds"] += run.record["core_seconds"]
+    return out
+
+
+def summary(table: pd.DataFrame, records: list[dict]) -> pd.DataFrame:
+    """Per R: avalanches, runs, null probability, ⟨s⟩ ± s.e., core-hours, core-seconds per avalanche."""
+    stats = per_R(table)
+    cost = pd.DataFrame(records).groupby("R").agg(core_seconds=("core_seconds", "sum"),
+                                                  simulated_time_s=("simulated_time_s", "sum")).reset_index()
+    stats["R_key"] = stats["R"].round(6)
+    cost["R_key"] = cost["R"].round(6)
+    out = stats.merge(cost.drop(columns="R"), on="R_key", how="left").drop(columns="R_key")
+    out["core_hours"] = out["core_seconds"] / 3600.0
+    out["core_s_per_avalanche"] = out["core_seconds"] / out["n"]
+    return out
+
+
+def markdown(summ: pd.DataFrame) -> str:
+    lines = ["| R | avalanches | runs | null prob. | ⟨s⟩ ± s.e. | core-hours | core-s per avalanche |",
+             "|---|---|---|---|---|---|---|"]
+    for r in summ.itertuples():
+        lines.append(f"| {r.R:.2f} | {r.n} | {r.n_runs} | {r.null_prob:.3f} ± {r.null_prob_err:.3f} | "
+                     f"{r.mean:.1f} ± {r.sem:.1f} | {r.core_hours:.2f} | {r.core_s_per_avalanche:.1f} |")
+    tot_n, tot_h = int(summ["n"].sum()), float(summ["core_hours"].sum())
+    lines.append(f"| all | {tot_n} | {int(summ['n_runs'].sum())} | | | {tot_h:.2f} | |")
+    return "\n".join(lines)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = ap.add_subparsers(dest="cmd", required=True)
+    c = sub.add_parser("check", help="exit 1 and name the file on any problem")
+    c.add_argument("ledgers", nargs="+")
+    t = sub.add_parser("table", help="one avalanche table of the runs (refuses mixed physics)")
+    t.add_argument("ledgers", nargs="+")
+    t.add_argument("--out", required=True)
+    s = sub.add_parser("summary", help="per R: avalanches, runs, nulls, ⟨s⟩, cost")
+    s.add_argument("ledgers", nargs="+")
+    s.add_argument("--json", action="store_true")
+    s.add_argument("--out", default=None, help="write the Markdown table here too")
+    args = ap.parse_args(argv)
+    if args.cmd == "check":
+        problems = check(args.ledgers)
+        for p in problems:
+            print(f"error: {p}", file=sys.stderr)
+        if not problems:
+            n = sum(r.record["avalanches"] for lg in args.ledgers for r in _runs(Path(lg))[0])
+            print(f"ok: {', '.join(args.ledgers)}: {n} avalanches")
+        return 1 if problems else 0
+    try:
+        table, records = load(args.ledgers)
+    except LedgerError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 1
+    if args.cmd == "table":
+        out = Path(args.out)
+        write_text_atomic(out, table.to_csv(index=False))
+        print(f"{len(table)} avalanches from {len(records)} runs")
+        return 0
+    summ = summary(table, records)
+    if args.json:
+        print(summ.to_json(orient="records", indent=2))
+    else:
+        print(markdown(summ))
+    if args.out:
+        write_text_atomic(Path(args.out), markdown(summ) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,130 @@
+"""The ledger: runs written from real segment folders, and every inconsistency refused by name."""
+
+import json
+import shutil
+import subprocess
+import sys
+
+import pandas as pd
+import pytest
+
+from postproc import ledger as L
+from postproc.avalanches import run_table
+
+from conftest import DATA, REPO
+
+META = {"dataset": "tiny", "preset": "tiny", "physics_hash": "a" * 64, "liggghts_version": "LIGGGHTS (Version test)",
+        "commit": "0" * 40, "cpu_model": "test cpu", "cores": 2, "run_avalanches": 4, "segment_avalanches": 2}
+
+
+@pytest.fixture
+def chain(tmp_path):
+    """The real tiny chain (two segments of two avalanches) with the timing files decks.run writes."""
+    dst = tmp_path / "runs" / "R2.80" / "seed1"
+    shutil.copytree(DATA / "tiny_chain", dst)
+    for k, seg in enumerate(sorted(dst.glob("seg*"))):
+        (seg / L.TIMING).write_text(json.dumps({"wall_s": 10.0 + k, "cpu_s": 9.0 + k, "ranks": 1}))
+    return dst
+
+
+@pytest.fixture
+def ledger(tmp_path, chain):
+    root = tmp_path / "data" / "tiny"
+    L.open_dataset(root, {k: META[k] for k in ("dataset", "preset", "physics_hash", "liggghts_version")})
+    L.harvest(root, chain, META)
+    return root
+
+
+def cli(*args):
+    return subprocess.run([sys.executable, "-m", "postproc.ledger", *map(str, args)], cwd=REPO,
+                          capture_output=True, text=True)
+
+
+def test_a_harvested_run_is_its_chains_table_with_its_provenance(ledger, chain):
+    table = pd.read_csv(ledger / "R2.80" / "seed1.csv")
+    pd.testing.assert_frame_equal(table, run_table(None, sorted(chain.glob("seg*"))), check_dtype=False)
+    rec = json.loads((ledger / "R2.80" / "seed1.json").read_text())
+    assert (rec["R"], rec["seed"], rec["segments"], rec["avalanches"]) == (2.8, 1, 2, 4)
+    assert rec["core_seconds"] == 19.0 and rec["wall_seconds"] == 21.0
+    assert rec["null_avalanches"] == int(table["null"].sum())
+    assert rec["simulated_time_s"] > table["end"].max() - 1e-9
+    for key in ("physics_hash", "preset", "commit", "liggghts_version", "cpu_model", "cores", "date"):
+        assert rec[key]
+    assert L.check([ledger]) == []
+    out = cli("check", ledger)
+    assert out.returncode == 0 and "4 avalanches" in out.stdout
+
+
+def test_a_prefix_grows_and_never_shrinks(tmp_path, chain):
+    root = tmp_path / "data" / "tiny"
+    L.open_dataset(root, {k: META[k] for k in ("dataset", "preset", "physics_hash", "liggghts_version")})
+    shutil.move(chain / "seg001", tmp_path / "seg001")
+    assert L.harvest(root, chain, META)["segments"] == 1  # the finished prefix: one segment
+    assert L.check([root]) == []
+    shutil.move(tmp_path / "seg001", chain / "seg001")
+    assert L.harvest(root, chain, META)["avalanches"] == 4
+    shutil.rmtree(chain / "seg001")
+    with pytest.raises(L.LedgerError, match="never shrinks"):
+        L.harvest(root, chain, META)
+    assert json.loads((root / "R2.80" / "seed1.json").read_text())["segments"] == 2
+
+
+def test_other_physics_is_refused_by_the_run_and_by_the_data_set(ledger, chain):
+    other = dict(META, physics_hash="b" * 64)
+    with pytest.raises(L.LedgerError, match="not mixed"):
+        L.harvest(ledger, chain, other)
+    with pytest.raises(L.LedgerError, match="starts a new data set"):
+        L.open_dataset(ledger, {k: other[k] for k in ("dataset", "preset", "physics_hash", "liggghts_version")})
+
+
+def test_check_refuses_a_tampered_hash_by_name(ledger):
+    rec_path = ledger / "R2.80" / "seed1.json"
+    rec = json.loads(rec_path.read_text())
+    rec["physics_hash"] = "c" * 64
+    rec_path.write_text(json.dumps(rec))
+    problems = L.check([ledger])
+    assert any(str(rec_path) in p and "physics hash" in p for p in problems)
+    out = cli("check", ledger)
+    assert out.returncode == 1 and str(rec_path) in out.stderr
+
+
+def test_check_refuses_a_count_mismatch_by_name(ledger):
+    csv = ledger / "R2.80" / "seed1.csv"
+    lines = csv.read_text().splitlines()
+    csv.write_text("\n".join(lines[:-1]) + "\n")  # one avalanche fewer than the record says
+    out = cli("check", ledger)
+    assert out.returncode == 1 and f"{csv}: 3 avalanches, its record seed1.json says 4" in out.stderr
+
+
+def test_check_refuses_a_duplicated_seed_by_name(ledger):
+    for ext in ("csv", "json"):
+        shutil.copy(ledger / "R2.80" / f"seed1.{ext}", ledger / "R2.80" / f"seed01.{ext}")
+    out = cli("check", ledger)
+    assert out.returncode == 1 and "duplicated seed 1 at R = 2.80" in out.stderr and "seed01" in out.stderr
+
+
+def test_check_refuses_a_table_moved_to_another_R_or_seed(ledger):
+    (ledger / "R3.00").mkdir()
+    for ext in ("csv", "json"):
+        shutil.move(ledger / "R2.80" / f"seed1.{ext}", ledger / "R3.00" / f"seed1.{ext}")
+    assert any("its name says R = 3.00" in p for p in L.check([ledger]))
+
+
+def test_two_data_sets_of_different_physics_are_not_combined(ledger, tmp_path, chain):
+    other = tmp_path / "data" / "other"
+    meta = dict(META, dataset="other", physics_hash="d" * 64)
+    L.open_dataset(other, {k: meta[k] for k in ("dataset", "preset", "physics_hash", "liggghts_version")})
+    L.harvest(other, chain, meta)
+    assert L.check([other]) == []
+    out = cli("table", ledger, other, "--out", tmp_path / "all.csv")
+    assert out.returncode == 1 and "different physics" in out.stderr
+    assert str(ledger / "dataset.json") in out.stderr and str(other / "dataset.json") in out.stderr
+    assert not (tmp_path / "all.csv").exists()
+
+
+def test_summary_gives_counts_and_cost_per_R(ledger, tmp_path):
+    out = cli("summary", ledger, "--json")
+    assert out.returncode == 0, out.stderr
+    row = json.loads(out.stdout)[0]
+    assert (row["R"], row["n"], row["n_runs"]) == (2.8, 4, 1)
+    assert row["core_seconds"] == 19.0 and row["core_s_per_avalanche"] == pytest.approx(19.0 / 4)
