@@ -1,0 +1,150 @@
+"""./run campaign on the quick preset, in a temporary copy of the project: it fills a ledger, stops by
+itself, survives a kill -9, never reuses a seed; the ledger's figures are made without LIGGGHTS."""
+
+import json
+import os
+import re
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from postproc import ledger as L
+
+from conftest import REPO
+
+BUDGET_H = 0.02
+
+
+def copy_project(dst: Path) -> Path:
+    """The tracked files of the project, and the project's virtual environment (linked)."""
+    files = subprocess.run(["git", "ls-files", "-z"], cwd=REPO, capture_output=True, check=True).stdout.split(b"\0")
+    for name in filter(None, files):
+        src = REPO / name.decode()
+        if src.is_file() and not name.startswith(b"data/"):
+            target = dst / name.decode()
+            target.parent.mkdir(parents=True, exist_ok=True)
+            target.write_bytes(src.read_bytes())
+            target.chmod(src.stat().st_mode)
+    (dst / ".venv").symlink_to(REPO / ".venv")
+    return dst
+
+
+def env():
+    return dict(os.environ, PATH=f"{Path(sys.executable).parent}:{os.environ['PATH']}", SILO_NICE="0")
+
+
+def chains(work: Path) -> dict:
+    """(R, seed) -> finished segments on disk."""
+    out = {}
+    for chain in (work / "results" / "quick" / "runs").glob("R*/seed*"):
+        out[(chain.parent.name[1:], int(chain.name[4:]))] = len(L.finished_segments(chain))
+    return out
+
+
+def processes_in(work: Path) -> list[str]:
+    """Command lines of the processes running in a folder under `work`."""
+    found = []
+    for proc in Path("/proc").glob("[0-9]*"):
+        try:
+            if str(Path(os.readlink(proc / "cwd"))).startswith(str(work)):
+                found.append((proc / "cmdline").read_bytes().replace(b"\0", b" ").decode(errors="replace"))
+        except OSError:
+            continue
+    return found
+
+
+def records(work: Path) -> dict:
+    return {(f.parent.name[1:], int(f.stem[4:])): json.loads(f.read_text())
+            for f in (work / "data" / "quick").glob("R*/seed*.json")}
+
+
+@pytest.fixture(scope="module")
+def campaign(tmp_path_factory):
+    work = copy_project(tmp_path_factory.mktemp("campaign"))
+    start = time.monotonic()
+    out = subprocess.run(["./run", "campaign", "--hours", str(BUDGET_H), "--preset", "quick", "--jobs", "2"],
+                         cwd=work, env=env(), capture_output=True, text=True)
+    return work, out, time.monotonic() - start
+
+
+def test_the_campaign_fills_the_ledger_and_stops_by_itself(campaign):
+    work, out, elapsed = campaign
+    assert out.returncode == 0, out.stdout + out.stderr
+    lines = [ln for ln in out.stdout.splitlines() if re.search(r"seg \d+: \+\d+ avalanches", ln)]
+    assert len(lines) >= 2
+    # one line per finished segment: totals per R, core-hours, time left to the target
+    assert all(re.search(r"ledger 2\.60:\d+/60 3\.00:\d+/60 3\.40:\d+/60 \| [\d.]+ core-h this campaign", ln) for ln in lines)
+    assert all("to target:" in ln for ln in lines)
+    assert "campaign ends (budget spent)" in out.stdout
+    assert L.check([work / "data" / "quick"]) == []
+    recs = records(work)
+    assert sum(r["avalanches"] for r in recs.values()) == 5 * len(lines)
+    assert all(r["core_seconds"] > 0 and r["physics_hash"] for r in recs.values())
+    # within the budget plus one segment (the longest measured here) and the start-up
+    longest = max(r["wall_seconds"] / r["segments"] for r in recs.values())
+    assert elapsed < BUDGET_H * 3600 + 2 * longest + 60
+
+
+def test_a_kill_9_loses_only_the_running_segments_and_seeds_are_never_reused(campaign, tmp_path):
+    work = copy_project(tmp_path / "work")
+    proc = subprocess.Popen([sys.executable, "-m", "campaign", "--hours", "0.2", "--preset", "quick", "--jobs", "2"],
+                            cwd=work, env=env(), stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                            start_new_session=True)
+    deadline = time.monotonic() + 300
+    caught = False
+    while time.monotonic() < deadline and not caught:
+        # kill in the worst moment: a segment has just finished (and another is running) but the
+        # campaign has not yet put it in the ledger, and earlier segments are there already
+        time.sleep(0.05)
+        recs, running = records(work), list((work / "results" / "quick" / "runs").glob("R*/seed*/seg*.partial"))
+        caught = bool(recs) and bool(running) and any(
+            n > recs.get(key, {}).get("segments", 0) for key, n in chains(work).items())
+    os.killpg(proc.pid, signal.SIGKILL)
+    assert caught, "no moment with a finished segment not yet in the ledger"
+    proc.wait()
+    time.sleep(1)
+    on_disk, before = chains(work), records(work)
+    assert any(n > before.get(key, {}).get("segments", 0) for key, n in on_disk.items())
+    assert processes_in(work) == []  # no LIGGGHTS (or Snakemake) outlives the kill
+    out = subprocess.run([sys.executable, "-m", "campaign", "--hours", "0.01", "--preset", "quick", "--jobs", "2"],
+                         cwd=work, env=env(), capture_output=True, text=True)
+    assert out.returncode == 0, out.stdout + out.stderr
+    after = records(work)
+    assert L.check([work / "data" / "quick"]) == []
+    for key, n in on_disk.items():  # every segment that had finished is in the ledger now
+        assert key in after and after[key]["segments"] >= n
+    for key, rec in before.items():  # the same runs, continued, never restarted under the same seed
+        assert after[key]["started"] == rec["started"] and after[key]["segments"] >= rec["segments"]
+    seeds = [s for _, s in after]
+    assert len(seeds) == len(set(seeds))
+
+
+def test_the_ledger_makes_the_papers_figures_without_liggghts(campaign, tmp_path):
+    work, _, _ = campaign
+    fake = tmp_path / "bin"
+    fake.mkdir()
+    marker = tmp_path / "liggghts-ran"
+    (fake / "liggghts").write_text(f"#!/bin/sh\ntouch {marker}\nexit 1\n")
+    (fake / "liggghts").chmod(0o755)
+    e = dict(env(), PATH=f"{fake}:{env()['PATH']}", SILO_LIGGGHTS=str(fake / "liggghts"))
+    out = subprocess.run([sys.executable, "-m", "snakemake", "--cores", "2", "ledger"], cwd=work, env=e,
+                         capture_output=True, text=True)
+    assert out.returncode == 0, out.stdout + out.stderr
+    res = work / "results" / "ledger" / "quick"
+    for f in ("histogram.png", "cumulative.png", "collapse.png", "mean_vs_R.png"):
+        assert (res / "figures" / f).stat().st_size > 1000
+    report = (res / "report.md").read_text()
+    assert "core-s per avalanche" in report and "mean_vs_R.png" in report
+    assert not marker.exists()
+    # a tampered ledger is refused, naming the file
+    rec = next((work / "data" / "quick").glob("R*/seed*.json"))
+    rec.write_text(rec.read_text().replace('"physics_hash": "', '"physics_hash": "0'))
+    out = subprocess.run([sys.executable, "-m", "snakemake", "--cores", "1", "ledger"], cwd=work, env=e,
+                         capture_output=True, text=True)
+    assert out.returncode != 0
+    log = (work / "logs" / "ledger" / "quick_table.log").read_text()
+    assert str(rec.relative_to(work)) in log and "physics hash" in log
