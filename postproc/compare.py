@@ -1,0 +1,132 @@
+"""Do two data sets give the same avalanches at one R?  (E.g. the `fast` preset against `paper`.)
+
+    python -m postproc.compare data/fast data/paper --R 3.6 [--json] [--block 10]
+
+A is the candidate, B the reference.  Reported, with the counts:
+- ⟨s⟩_A/⟨s⟩_B over non-null avalanches, with its error two ways: from the standard errors
+  (independent avalanches) and from a block bootstrap that resamples blocks of `--block`
+  consecutive avalanches of each run (avalanches of one run are correlated: nulls cluster);
+  the larger is used;
+- the null-avalanche probabilities and Fisher's exact test of their equality;
+- the size distributions (non-null): Anderson–Darling k-sample (handles the ties of integer
+  sizes), Kolmogorov–Smirnov (conservative with ties), and a permutation test of the difference
+  of the means;
+- the power: the smallest |ratio − 1| these counts detect with 80 % probability at the 5 % level,
+  (1.96 + 0.84) σ_ratio.
+
+The verdict `agree` needs |ratio − 1| ≤ 2 σ_ratio, and neither the Anderson–Darling nor the
+permutation test rejecting at 5 %.  Agreement is only as strong as the power says.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+
+import numpy as np
+from scipy import stats
+
+from .ledger import LedgerError, load
+
+Z_POWER = 1.96 + 0.8416  # two-sided 5 % test, 80 % power
+
+
+def _sizes_at(table, R: float):
+    sub = table[np.isclose(table["R"], R)]
+    if not len(sub):
+        raise LedgerError(f"no avalanches at R = {R}")
+    return sub
+
+
+def _blocks(sub, block: int) -> list[np.ndarray]:
+    out = []
+    for _, run in sub.sort_values(["seed", "index"]).groupby("seed"):
+        s = run["size"].to_numpy()
+        out += [s[i:i + block] for i in range(0, len(s), block)]
+    return out
+
+
+def _boot_means(blocks, rng, n_boot: int) -> np.ndarray:
+    """Bootstrap ⟨s⟩ (non-null) of resampled blocks."""
+    sums = np.array([b[b > 0].sum() for b in blocks], dtype=float)
+    counts = np.array([(b > 0).sum() for b in blocks], dtype=float)
+    idx = rng.integers(0, len(blocks), size=(n_boot, len(blocks)))
+    return sums[idx].sum(axis=1) / np.maximum(counts[idx].sum(axis=1), 1)
+
+
+def compare(table_a, table_b, R: float, block: int = 10, n_boot: int = 4000, seed: int = 1) -> dict:
+    a, b = _sizes_at(table_a, R), _sizes_at(table_b, R)
+    sa, sb = a["size"].to_numpy(), b["size"].to_numpy()
+    na, nb = sa[sa > 0], sb[sb > 0]
+    ma, mb = na.mean(), nb.mean()
+    sea, seb = na.std(ddof=1) / math.sqrt(len(na)), nb.std(ddof=1) / math.sqrt(len(nb))
+    ratio = ma / mb
+    err_iid = ratio * math.hypot(sea / ma, seb / mb)
+    rng = np.random.default_rng(seed)
+    boot = _boot_means(_blocks(a, block), rng, n_boot) / _boot_means(_blocks(b, block), rng, n_boot)
+    err_boot = float(np.std(boot, ddof=1))
+    err = max(err_iid, err_boot)
+    null_a, null_b = int((sa == 0).sum()), int((sb == 0).sum())
+    fisher = stats.fisher_exact([[null_a, len(sa) - null_a], [null_b, len(sb) - null_b]])
+    ad = stats.anderson_ksamp([na, nb], variant="midrank",
+                              method=stats.PermutationMethod(n_resamples=999, random_state=rng))
+    ks = stats.ks_2samp(na, nb)
+    perm = stats.permutation_test((na, nb), lambda x, y: np.mean(x) - np.mean(y), n_resamples=9999,
+                                  random_state=rng, alternative="two-sided")
+    agree = abs(ratio - 1) <= 2 * err and ad.pvalue >= 0.05 and perm.pvalue >= 0.05
+
+    def prob(k, n):
+        p = k / n
+        return {"p": p, "err": math.sqrt(p * (1 - p) / n), "nulls": k, "n": n}
+
+    return {
+        "R": R, "n_a": len(sa), "n_b": len(sb), "n_nonnull_a": len(na), "n_nonnull_b": len(nb),
+        "runs_a": int(a["seed"].nunique()), "runs_b": int(b["seed"].nunique()),
+        "mean_a": ma, "sem_a": sea, "mean_b": mb, "sem_b": seb,
+        "ratio": ratio, "ratio_err_iid": err_iid, "ratio_err_block_bootstrap": err_boot, "ratio_err": err,
+        "ratio_sigmas": (ratio - 1) / err, "block": block,
+        "null_a": prob(null_a, len(sa)), "null_b": prob(null_b, len(sb)), "null_fisher_p": float(fisher.pvalue),
+        "anderson_darling_p": float(ad.pvalue), "ks_p": float(ks.pvalue), "permutation_mean_p": float(perm.pvalue),
+        "detectable_ratio_change_80pct": Z_POWER * err,
+        "agree": bool(agree),
+    }
+
+
+def text(res: dict, name_a: str, name_b: str) -> str:
+    na, nb = res["null_a"], res["null_b"]
+    return "\n".join([
+        f"R = {res['R']:.2f}: {name_a} {res['n_a']} avalanches ({res['runs_a']} runs), {name_b} {res['n_b']} ({res['runs_b']} runs)",
+        f"  ⟨s⟩ {name_a} {res['mean_a']:.2f} ± {res['sem_a']:.2f}, {name_b} {res['mean_b']:.2f} ± {res['sem_b']:.2f}",
+        f"  ratio {res['ratio']:.3f} ± {res['ratio_err']:.3f} ({res['ratio_sigmas']:+.2f} σ; error iid {res['ratio_err_iid']:.3f}, "
+        f"block bootstrap {res['ratio_err_block_bootstrap']:.3f})",
+        f"  null probability {na['p']:.3f} ± {na['err']:.3f} vs {nb['p']:.3f} ± {nb['err']:.3f} (Fisher p = {res['null_fisher_p']:.3f})",
+        f"  sizes: Anderson-Darling p = {res['anderson_darling_p']:.3f}, KS p = {res['ks_p']:.3f}, "
+        f"permutation test of the means p = {res['permutation_mean_p']:.3f}",
+        f"  power: a change of the ratio by {100 * res['detectable_ratio_change_80pct']:.1f} % would be detected with 80 % probability",
+        f"  verdict: {'agree' if res['agree'] else 'DIFFER'}",
+    ])
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("a", help="candidate ledger folder (e.g. data/fast)")
+    ap.add_argument("b", help="reference ledger folder (e.g. data/paper)")
+    ap.add_argument("--R", type=float, required=True)
+    ap.add_argument("--block", type=int, default=10, help="avalanches per bootstrap block (default 10)")
+    ap.add_argument("--json", action="store_true")
+    args = ap.parse_args(argv)
+    try:
+        ta, _ = load([args.a])
+        tb, _ = load([args.b])
+        res = compare(ta, tb, args.R, args.block)
+    except LedgerError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 1
+    print(json.dumps(res, indent=2) if args.json else text(res, args.a, args.b))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

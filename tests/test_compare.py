@@ -1,0 +1,51 @@
+"""The fast-against-paper comparison on synthetic data of known truth."""
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from postproc.compare import compare
+
+
+def table(mean, n_runs, per_run, R=3.6, null=0.1, seed=0):
+    """Runs of geometric sizes (mean `mean` over non-null), a fraction `null` of them zero."""
+    rng = np.random.default_rng(seed)
+    rows = []
+    for run in range(n_runs):
+        s = rng.geometric(1.0 / mean, per_run)
+        s[rng.random(per_run) < null] = 0
+        rows += [(R, 1000 + run, k + 1, int(v), 0.0, 0.0, v == 0) for k, v in enumerate(s)]
+    return pd.DataFrame(rows, columns=["R", "seed", "index", "size", "start", "end", "null"])
+
+
+def test_the_power_is_stated_with_the_counts():
+    res = compare(table(50, 4, 250, seed=1), table(50, 3, 100, seed=2), 3.6)
+    assert (res["n_a"], res["n_b"], res["runs_a"], res["runs_b"]) == (1000, 300, 4, 3)
+    # ⟨s⟩/√n of each: about 3.2 % and 5.8 %, so 80 % power only for changes of ~18 %
+    assert 0.12 < res["detectable_ratio_change_80pct"] < 0.25
+
+
+def test_samples_of_one_distribution_mostly_agree():
+    """Three tests at 5 % each: a false 'differ' in roughly 10 % of replicas, not more."""
+    verdicts = [compare(table(50, 2, 150, seed=2 * k), table(50, 2, 75, seed=2 * k + 1), 3.6, n_boot=500)["agree"]
+                for k in range(30)]
+    assert sum(verdicts) >= 24
+
+
+def test_a_thirty_percent_larger_mean_is_found():
+    res = compare(table(65, 4, 250, seed=3), table(50, 3, 100, seed=4), 3.6)
+    assert not res["agree"] and res["ratio"] > 1.15 and res["permutation_mean_p"] < 0.05
+
+
+def test_a_different_null_probability_is_found_by_fishers_test():
+    res = compare(table(50, 4, 250, null=0.3, seed=5), table(50, 4, 250, null=0.1, seed=6), 3.6)
+    assert res["null_fisher_p"] < 1e-6
+
+
+def test_the_block_bootstrap_sees_correlated_avalanches():
+    """Runs whose means differ (as correlated avalanches make them) have a larger ratio error than
+    independent avalanches would: the block bootstrap reports it, and the larger error is used."""
+    a = pd.concat([table(m, 1, 200, seed=10 + i).assign(seed=i) for i, m in enumerate((30, 70, 30, 70))])
+    res = compare(a, table(50, 4, 200, seed=20), 3.6, block=50)
+    assert res["ratio_err_block_bootstrap"] > 1.3 * res["ratio_err_iid"]
+    assert res["ratio_err"] == pytest.approx(res["ratio_err_block_bootstrap"])
