@@ -73,7 +73,7 @@ def plot_mean_vs_R(ax, stats, fits: dict):
     if "params" in ex:
         f = FitResult(**ex)
         ax.semilogy(grid, exponential_curve(f, grid), ":", color="tab:blue",
-                    label=f"exponential: R_0 = {f.params['R_0']:.3f}, χ²/dof = {f.chi2_dof:.2f}")
+                    label=f"exponential: ⟨s⟩ ∝ 10^(R/{f.params['R_0_10']:.3f}), χ²/dof = {f.chi2_dof:.2f}")
     ax.set_yscale("log")
     ax.set_xlabel("R = d_h / d_ave")
     ax.set_ylabel("<s>")

@@ -1,7 +1,11 @@
 """Fits of the mean avalanche size ⟨s⟩(R), weighted by its standard errors.
 
     power law     ⟨s⟩ = s0 / (R_c - R)^γ
-    exponential   ⟨s⟩ = s0 exp(R / R_0)
+    exponential   ⟨s⟩ = s0 exp(R / R_0) = s0 10^(R / R_0_10),  R_0_10 = R_0 ln 10
+
+The paper's exponential R_0 = 0.768 is in base 10 (its own power law grows ⟨s⟩ about 27x from
+R = 3.4 to 4.5, and only 10^(1.1/0.768) = 27 agrees; e^(1.1/0.768) = 4.2 does not), so R_0_10 is
+the number to set beside it.
 
 Both are least-squares fits of ⟨s⟩ itself with σ = standard error of the mean
 (`scipy.optimize.curve_fit`, absolute_sigma=True); parameter errors are the
@@ -28,7 +32,7 @@ from .statistics import TableError, per_R, read_tables, write_csv
 
 PAPER = {
     "power_law": {"R_c": 6.7, "R_c_err": 0.4, "gamma": 8.16, "gamma_err": 1.10, "chi2_dof": 0.41},
-    "exponential": {"R_0": 0.768, "chi2_dof": 1.61},
+    "exponential": {"R_0_10": 0.768, "R_0": 0.768 / math.log(10.0), "chi2_dof": 1.61},
     "null_prob": {"R=3.4": 0.20, "R=4.4": 0.019},
 }
 
@@ -131,8 +135,9 @@ def fit_exponential(R, s, sigma) -> FitResult:
     R0 = 1.0 / p[1]
     return FitResult(
         model="exponential",
-        params={"s0": _exp(p[0]), "R_0": float(R0)},
-        errors={"s0": _exp(p[0]) * float(err[0]), "R_0": float(err[1] / p[1] ** 2)},
+        params={"s0": _exp(p[0]), "R_0": float(R0), "R_0_10": float(R0 * math.log(10.0))},
+        errors={"s0": _exp(p[0]) * float(err[0]), "R_0": float(err[1] / p[1] ** 2),
+                "R_0_10": float(err[1] / p[1] ** 2 * math.log(10.0))},
         covariance=cov.tolist(), n=len(R), dof=dof, chi2=chi2,
         chi2_dof=chi2 / dof if dof > 0 else float("nan"),
         extra={"parametrisation": "ln_s0, 1/R_0"},
@@ -187,7 +192,8 @@ def text_summary(result: dict) -> str:
         lines.append(f"exponential    {ex['error']}")
     else:
         pe = PAPER["exponential"]
-        lines.append(f"exponential R0 {_fmt(ex['params']['R_0'], ex['errors']['R_0']):<38} {pe['R_0']}")
+        lines.append(f"exp. R0 base10 {_fmt(ex['params']['R_0_10'], ex['errors']['R_0_10']):<38} {pe['R_0_10']}")
+        lines.append(f"   R0 natural  {_fmt(ex['params']['R_0'], ex['errors']['R_0']):<38} {pe['R_0']:.4g}")
         lines.append(f"      χ²/dof   {_fmt(ex['chi2_dof']):<38} {pe['chi2_dof']}")
     return "\n".join(lines)
 

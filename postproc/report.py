@@ -41,7 +41,10 @@ def render(result: dict, preset: str, figures_rel: str, summary: str | None = No
     else:
         out.append(f"| power law | {pl.get('error')} | |")
     if "params" in ex:
-        out.append(f"| exponential R_0 | {_f(ex['params']['R_0'])} ± {_f(ex['errors']['R_0'], 2)} | {paper['exponential']['R_0']} |")
+        out.append(f"| exponential R_0, base 10: ⟨s⟩ = s0·10^(R/R_0) | {_f(ex['params']['R_0_10'])} ± {_f(ex['errors']['R_0_10'], 2)} "
+                   f"| {paper['exponential']['R_0_10']} |")
+        out.append(f"| exponential R_0, natural: ⟨s⟩ = s0·e^(R/R_0) | {_f(ex['params']['R_0'])} ± {_f(ex['errors']['R_0'], 2)} "
+                   f"| {_f(paper['exponential']['R_0'])} |")
         out.append(f"| exponential χ²/dof | {_f(ex['chi2_dof'], 3)} | {paper['exponential']['chi2_dof']} |")
     else:
         out.append(f"| exponential | {ex.get('error')} | |")

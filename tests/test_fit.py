@@ -39,10 +39,11 @@ def test_exact_power_law_gives_zero_chi2():
 
 def test_exponential_parameters_are_recovered():
     R = np.arange(3.4, 4.55, 0.1)
-    s, sigma = noisy(lambda r: 2e-2 * np.exp(r / 0.768), R, 0.03, 2)
+    s, sigma = noisy(lambda r: 2e-2 * 10 ** (r / 0.768), R, 0.03, 2)  # the paper's base-10 exponential
     fit = fit_exponential(R, s, sigma)
-    assert abs(fit.params["R_0"] - 0.768) < 3 * fit.errors["R_0"]
-    assert fit.errors["R_0"] < 0.05
+    assert abs(fit.params["R_0_10"] - 0.768) < 3 * fit.errors["R_0_10"]
+    assert fit.params["R_0"] == pytest.approx(fit.params["R_0_10"] / np.log(10))
+    assert fit.errors["R_0_10"] < 0.05
 
 
 def test_exponential_data_drive_the_power_law_to_its_bound():
@@ -103,3 +104,19 @@ def test_fit_cli_refuses_a_foreign_table(tmp_path):
     path.write_text("a,b\n1,2\n")
     out = subprocess.run([sys.executable, "-m", "postproc.fit", str(path)], cwd=REPO, capture_output=True, text=True)
     assert out.returncode == 1 and "lacks column(s) R, seed, index, size" in out.stderr
+
+
+def test_the_papers_two_fits_agree_only_in_base_10():
+    """The paper's power law grows ⟨s⟩ (3.3/2.2)^8.16 ≈ 27x from R = 3.4 to 4.5; its exponential with
+    R_0 = 0.768 does the same only as 10^(R/R_0). The summary sets our base-10 R_0 beside 0.768."""
+    from postproc.fit import PAPER, analyse, text_summary
+    growth = ((6.7 - 3.4) / (6.7 - 4.5)) ** 8.16
+    assert growth == pytest.approx(10 ** (1.1 / PAPER["exponential"]["R_0_10"]), rel=0.05)
+    assert growth > 5 * np.exp(1.1 / 0.768)
+    R = np.repeat(np.arange(3.4, 4.55, 0.1), 400)
+    rng = np.random.default_rng(3)
+    sizes = rng.geometric(1.0 / (2.0 * 10 ** ((R - 3.4) / 0.768)))
+    table = pd.DataFrame({"R": R, "seed": 1, "index": np.arange(len(R)), "size": sizes})
+    res = analyse(table)
+    assert res["fits"]["exponential"]["params"]["R_0_10"] == pytest.approx(0.768, rel=0.05)
+    assert "R0 base10" in text_summary(res)
