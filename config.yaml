@@ -29,6 +29,8 @@ silo:
 time:
   dt_over_tcoll: 0.01    # time step as a fraction of t_coll = π sqrt(m_ave/κ)
   neighbor_skin: 0.2     # LIGGGHTS neighbour-list skin, in d_ave (costs time both ways; see the benchmark)
+  calibrate_damping: false # true: each pair's γ_n gives ε for the discrete (velocity-Verlet) collision at this
+                         # dt, averaged over where the contact starts within a step (README, "Speed against error")
 
 protocol:
   jam_c: 8.0             # jam when v_max < v_0/c and no exit for c t_0 (t_0 = sqrt(d_ave/g), v_0 = g t_0)
@@ -70,6 +72,9 @@ campaign:                # ./run campaign [--hours H] [--preset P] [--jobs J]: n
     fast:
       R: [3.4, 3.5, 3.6, 3.7, 3.8, 3.9, 4.0, 4.1, 4.2, 4.3, 4.4, 4.5]
       target: [250, 250, 1000, 250, 250, 250, 250, 250, 250, 250, 250, 250]  # 3.6: the validation against paper
+    fast14:              # its validation against paper, before it may take over from fast
+      R: [3.6]
+      target: 1000
     paper:               # the validation: paper-faithful avalanches at R = 3.6 to hold fast against
       R: [3.6]
       target: 300
@@ -89,6 +94,12 @@ presets:
                          # packing fraction within the runs' noise (0.4 %, 0.1 %)
     time:
       dt_over_tcoll: 0.1
+  fast14:                # candidate, not yet validated: the largest step the config allows, 0.14 t_coll, with the
+                         # damping calibrated so that the phase-averaged restitution is ε (+0.255 % without);
+                         # 9.5x fewer core-seconds per simulated second than `paper` (benchmark, 2026-12-12)
+    time:
+      dt_over_tcoll: 0.14
+      calibrate_damping: true
   quick:                 # the default: a narrower (10 d_ave), softer silo so that the whole sweep takes minutes
     disks:
       n: 300

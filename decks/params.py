@@ -13,11 +13,18 @@ For a pair of effective mass m_eff the damped oscillator gives
 and each type pair (and each type against the wall, m_eff = m_i) gets the γ_n of
 its class-centre masses: ε holds exactly at the class centres and within a few
 1e-3 inside a class (reported as `restitution_spread`).
+
+Velocity Verlet with a few steps per contact gives another restitution, which depends on where
+the contact starts within a step (its phase): at dt = 0.1 t_coll from 0.887 to 0.930 for
+ε = 0.9, but 0.9001 averaged over phases.  `restitution_discrete` reports both; with
+`time.calibrate_damping` each pair's γ_n is solved so that the phase average is ε at the
+configured dt (decks/springdashpot.py), and the continuous values stay as `gamman_analytic`.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import functools
 import json
 import math
 from dataclasses import dataclass, field
@@ -26,7 +33,7 @@ from typing import Any
 import numpy as np
 
 from .config import ConfigError
-from .refdem.analytic import SpringDashpot
+from .springdashpot import PHASES, SpringDashpot, calibrated_gamman, discrete_restitution
 
 THERMO_CHECKS = 100     # thermo line every this many checks
 GRID_GAP = 1.10          # grid spacing of the initial packing, in d_max
@@ -79,8 +86,12 @@ class RunParams:
     class_diameters: list
     wall_type: int
     n_types: int
-    gamman: list           # (n_types x n_types) damping rates [1/s]
+    gamman: list           # (n_types x n_types) damping rates [1/s] the decks use
     gammat: list
+    gamman_analytic: list  # the continuous oscillator's γ_n = 2ζ sqrt(κ/m_eff) of each pair
+    damping_calibrated: bool  # gamman calibrated to the discrete collision at dt (time.calibrate_damping)
+    restitution_discrete: dict  # the velocity-Verlet head-on restitution with `gamman` at dt (class centres):
+                           # range of the phase means over pairs and walls, and over every phase
     restitution_spread: list  # [min, max] restitution over all possible disk pairs and disk-wall
     contact_time_disk: float  # t_c of two average disks [s]
     # time
@@ -150,6 +161,29 @@ def _coprime_stride(n: int) -> int:
     return 1
 
 
+@functools.lru_cache(maxsize=4096)
+def _calibrated(kn: float, meff: float, restitution: float, dt: float) -> float:
+    try:
+        return calibrated_gamman(kn, meff, restitution, dt)
+    except ValueError as exc:
+        raise ConfigError(f"time.calibrate_damping: {exc}; lower time.dt_over_tcoll") from None
+
+
+@functools.lru_cache(maxsize=256)
+def _discrete_of(kn: float, meff: float, gamman: float, dt: float) -> tuple:
+    e = discrete_restitution(kn, meff, gamman, dt)
+    return float(e.mean()), float(e.min()), float(e.max())
+
+
+def _discrete_summary(kn, meffs, gamman, n_classes, dt) -> dict:
+    """Head-on restitution of the velocity-Verlet map with the decks' γ_n, for each class against
+    itself and against the wall (class-centre masses), averaged over PHASES contact starts."""
+    stats = [_discrete_of(kn, float(meffs[a, b]), float(gamman[a, b]), dt)
+             for a in range(n_classes) for b in (a, n_classes)]
+    means, lows, highs = zip(*stats)
+    return {"phases": PHASES, "phase_mean": [min(means), max(means)], "phase_range": [min(lows), max(highs)]}
+
+
 def segment_plan(sweep: dict) -> tuple[int, int]:
     """(avalanches per segment, number of segments) of a run."""
     per = min(sweep["segment_avalanches"], sweep["avalanches"])
@@ -210,6 +244,7 @@ def derive(cfg: dict, R: float, seed: int) -> RunParams:
     n_types = n_classes + 1
     zeta = damping_ratio(ct["restitution"])
     gamman = np.zeros((n_types, n_types))
+    meffs = np.zeros((n_types, n_types))
     for a in range(n_types):
         for b in range(n_types):
             if a < n_classes and b < n_classes:
@@ -219,7 +254,15 @@ def derive(cfg: dict, R: float, seed: int) -> RunParams:
             else:
                 meff = float(m_c.mean())  # wall-wall: never used
             gamman[a, b] = 2.0 * zeta * math.sqrt(kn / meff)
+            meffs[a, b] = meff
+    gamman_analytic = gamman.copy()
+    if tm["calibrate_damping"]:
+        for a in range(n_types):
+            for b in range(a, n_types):
+                if a < n_classes or b < n_classes:
+                    gamman[a, b] = gamman[b, a] = _calibrated(kn, float(meffs[a, b]), ct["restitution"], dt)
     gammat = ct["gammat_over_gamman"] * gamman
+    restitution_discrete = _discrete_summary(kn, meffs, gamman, n_classes, dt)
 
     def restitution_of(meff, gam):
         return SpringDashpot(kn, meff, gam).restitution
@@ -291,6 +334,8 @@ def derive(cfg: dict, R: float, seed: int) -> RunParams:
         kn=kn, kt=kt, friction=ct["friction"], restitution=ct["restitution"],
         n_classes=n_classes, class_edges=edges.tolist(), class_diameters=centres.tolist(),
         wall_type=wall_type, n_types=n_types, gamman=gamman.tolist(), gammat=gammat.tolist(),
+        gamman_analytic=gamman_analytic.tolist(), damping_calibrated=bool(tm["calibrate_damping"]),
+        restitution_discrete=restitution_discrete,
         restitution_spread=[min(spread), max(spread)], contact_time_disk=contact_time_disk,
         t_coll=t_coll, dt=dt, dt_stable=dt_stable, t0=t0, v0=v0, gravity=g,
         width=width, hole=hole, wall_height=wall_height, mesh_segment=mesh_segment, box=box,

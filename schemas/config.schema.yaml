@@ -41,6 +41,7 @@ properties:
     additionalProperties: false
     properties:
       dt_over_tcoll: {type: number, exclusiveMinimum: 0, default: 0.01, description: "Time step / t_coll, t_coll = π sqrt(m_ave/κ)."}
+      calibrate_damping: {type: boolean, default: false, description: "Choose each pair's γ_n so that the velocity-Verlet collision, averaged over where the contact starts within a step, has restitution ε at this dt (instead of the continuous oscillator's γ_n)."}
       neighbor_skin: {type: number, exclusiveMinimum: 0, default: 0.2, description: "Neighbour-list skin, in d_ave."}
   protocol:
     type: object

@@ -15,16 +15,20 @@ import argparse
 import json
 import sys
 
+import pandas as pd
+
 from ..config import REPO, ConfigError, load_config
 from ..params import derive
 from . import scenes as S
 
 
-def _params(args):
+def _config(args):
     cfg = load_config(args.config, args.preset)
     if args.dt_over_tcoll is not None:
         cfg["time"]["dt_over_tcoll"] = args.dt_over_tcoll
-    return derive(cfg, cfg["sweep"]["R"][0], 1)
+    if args.calibrate_damping:
+        cfg["time"]["calibrate_damping"] = True
+    return cfg
 
 
 def main(argv=None) -> int:
@@ -33,19 +37,24 @@ def main(argv=None) -> int:
     ap.add_argument("--config", default=str(REPO / "config.yaml"))
     ap.add_argument("--preset", default="paper")
     ap.add_argument("--dt-over-tcoll", type=float, default=None, help="override time.dt_over_tcoll")
+    ap.add_argument("--calibrate-damping", action="store_true",
+                    help="set time.calibrate_damping: γ_n calibrated to the discrete collision at this dt")
     sub = ap.add_subparsers(dest="cmd", required=True)
     c = sub.add_parser("collide", help="one binary collision")
     c.add_argument("--vn", type=float, required=True, help="impact speed in units of v0 = g sqrt(d_ave/g)")
     c.add_argument("--angle", type=float, default=0.0, help="impact angle from the normal [degrees]")
     c.add_argument("--wall", action="store_true", help="against the flat wall instead of a disk at rest")
     c.add_argument("--engine", choices=("reference", "liggghts"), default="reference")
+    c.add_argument("--phase", type=float, default=None,
+                   help="where in a step the contact starts, in (0, 1) (default: just after a step)")
     c.add_argument("--json", action="store_true")
     x = sub.add_parser("crosscheck", help="all scenes in both engines")
     x.add_argument("--out", default="results/crosscheck")
     x.add_argument("--quick", action="store_true", help="a subset of the speeds and angles")
     args = ap.parse_args(argv)
     try:
-        p = _params(args)
+        cfg = _config(args)
+        p = derive(cfg, cfg["sweep"]["R"][0], 1)
     except ConfigError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
@@ -54,21 +63,24 @@ def main(argv=None) -> int:
             print("error: --angle must be in [0, 90) degrees", file=sys.stderr)
             return 2
         speed = args.vn * p.v0
-        scene = (S.disk_wall if args.wall else S.disk_disk)(p, speed, args.angle)
+        scene = (S.disk_wall if args.wall else S.disk_disk)(p, speed, args.angle, phase=args.phase)
         traj = S.run_reference(scene, p) if args.engine == "reference" else S.run_liggghts(scene, p)
         out = S.collision_observables(traj, scene)
         out.update({"engine": args.engine, "impact_speed": speed, "angle": args.angle, "wall": args.wall,
-                    "analytic": S.collision_analytic(p, scene, speed), "dt": scene.dt})
+                    "analytic": S.collision_analytic(p, scene, speed), "dt": scene.dt,
+                    "damping_calibrated": p.damping_calibrated, "restitution_discrete": p.restitution_discrete})
         if args.json:
             print(json.dumps(out, indent=2))
         else:
             for k, v in out.items():
                 print(f"{k:14s} {v}")
         return 0
-    from .crosscheck import analytic_summary, convergence, crosscheck
+    from .crosscheck import CALIBRATED_DT, analytic_summary, calibration_rows, convergence, crosscheck
     from .report import write_outputs
 
     table = crosscheck(p, quick=args.quick)
+    cal = calibration_rows(cfg, p.R, CALIBRATED_DT, CALIBRATED_DT[-1:] if args.quick else CALIBRATED_DT)
+    table = pd.concat([table, pd.DataFrame(cal)], ignore_index=True)
     conv = convergence(p)
     d, _ = S.centre_class(p)
     meta = {"preset": args.preset, "kn": p.kn, "restitution": p.restitution, "friction": p.friction,

@@ -11,6 +11,10 @@ crosscheck.png.  Tolerances:
 - scene 5 (pile): positions within 1e-6 d_ave over the first COMPARE_STEPS steps (the first
   collisions); after that one stick/slip or contact decision taken differently at round-off
   level separates the chaotic trajectories.
+- scene 6 (calibrated damping, time.calibrate_damping): the head-on restitution averaged over
+  PHASES contact starts within a step, disk-disk and disk-wall, at dt = 0.05, 0.1, 0.14 t_coll:
+  within 0.2 % of ε in both engines; the same with the continuous γ_n beside it (no tolerance
+  against ε: that is what the calibration corrects).
 - against the analytic values at the configured dt: restitution 0.5 %, contact time and
   maximum overlap 0.5 %, static overlaps 0.5 % (the discrete scheme differs from the
   continuous oscillator by O(dt^2); the convergence rows measure that order).
@@ -23,9 +27,12 @@ import math
 import numpy as np
 import pandas as pd
 
-from ..params import RunParams, disk_mass
+import copy
+
+from ..params import RunParams, derive, disk_mass
+from ..springdashpot import PHASES
 from . import scenes as S
-from .analytic import SpringDashpot
+from ..springdashpot import SpringDashpot
 
 ENGINE_TOL = 1e-6
 ANALYTIC_TOL = 5e-3
@@ -36,6 +43,8 @@ OBLIQUE_ANGLES = (0, 10, 20, 30, 40, 50, 60, 70, 80, 85)  # degrees from the nor
 WALL_SPEEDS = (0.1, 1.0, 10.0)
 WALL_ANGLES = (15, 30, 45, 60, 75)
 CONVERGENCE_DT = (0.04, 0.02, 0.01, 0.005, 0.0025)  # dt / t_coll
+CALIBRATED_DT = (0.05, 0.1, 0.14)  # dt / t_coll of the calibrated-damping rows
+CALIBRATED_TOL = 2e-3              # phase-averaged restitution against ε
 
 
 def _rel(a, b):
@@ -101,6 +110,35 @@ def crosscheck(p: RunParams, quick: bool = False) -> pd.DataFrame:
     r["pile_steps"] = lig.steps.tolist()
     rows.append(r)
     return pd.DataFrame(rows)
+
+
+def phase_mean_restitution(p: RunParams, wall: bool, engine) -> float:
+    """Head-on restitution at v0 averaged over contact starts at (k + 1/2)/PHASES of a step."""
+    values = []
+    for k in range(PHASES):
+        sc = (S.disk_wall if wall else S.disk_disk)(p, p.v0, phase=(k + 0.5) / PHASES)
+        values.append(S.collision_observables(engine(sc, p), sc)["restitution_n"])
+    return float(np.mean(values))
+
+
+def calibration_rows(cfg: dict, R: float, fractions=CALIBRATED_DT, uncalibrated=CALIBRATED_DT) -> list[dict]:
+    """Scene 6: the phase-averaged restitution with calibrated damping, and with the continuous
+    oscillator's damping for comparison, in both engines."""
+    rows = []
+    for calibrate, fracs in ((True, fractions), (False, uncalibrated)):
+        for frac in fracs:
+            c = copy.deepcopy(cfg)
+            c["time"].update(dt_over_tcoll=frac, calibrate_damping=calibrate)
+            q = derive(c, R, 1)
+            for wall in (False, True):
+                lig = phase_mean_restitution(q, wall, S.run_liggghts)
+                ref = phase_mean_restitution(q, wall, S.run_reference)
+                label = (f"6 {'calibrated' if calibrate else 'continuous'} γ_n, {'disk-wall' if wall else 'disk-disk'} "
+                         f"dt={frac:g}t_coll")
+                kw = {"dt_over_tcoll": frac, "calibrated": calibrate, "vs_epsilon": lig / q.restitution - 1}
+                rows.append(_row(label, f"restitution_n mean of {PHASES} phases", lig, ref,
+                                 q.restitution if calibrate else None, analytic_tol=CALIBRATED_TOL, **kw))
+    return rows
 
 
 def convergence(p: RunParams) -> pd.DataFrame:

@@ -20,7 +20,7 @@ import numpy as np
 from .. import geometry
 from ..params import RunParams, disk_mass
 from ..render import contact_tables, environment, packing_atoms, render_data
-from .analytic import SpringDashpot
+from ..springdashpot import SpringDashpot
 from .contact import ContactParams
 from .integrator import run
 from .model import ForceModel
@@ -167,7 +167,16 @@ def gamman_of(p: RunParams, wall: bool = False) -> float:
     return p.gamman[t - 1][(p.wall_type if wall else t) - 1]
 
 
-def disk_disk(p: RunParams, speed: float, angle_deg: float = 0.0, dt: float | None = None) -> Scene:
+def _start(touch, v0, dt, phase):
+    """Where a body starts so that it touches after APPROACH_STEPS steps and `phase` of a step more
+    (phase None: just after the step, the scenes of the cross-check table)."""
+    if phase is None:
+        return touch - v0 * APPROACH_STEPS * dt * 1.0000001
+    return touch - v0 * dt * (APPROACH_STEPS + phase)
+
+
+def disk_disk(p: RunParams, speed: float, angle_deg: float = 0.0, dt: float | None = None,
+              phase: float | None = None) -> Scene:
     """Disk 0 hits disk 1 (at rest) with relative speed `speed` at `angle_deg` from the normal.
 
     Disk 0 starts APPROACH_STEPS steps of free flight before touching at (-(r0+r1), 0), so the
@@ -177,13 +186,14 @@ def disk_disk(p: RunParams, speed: float, angle_deg: float = 0.0, dt: float | No
     th = math.radians(angle_deg)
     v0 = np.array([speed * math.cos(th), speed * math.sin(th)])
     touch = np.array([-d, 0.0])
-    x0 = touch - v0 * APPROACH_STEPS * dt * 1.0000001
+    x0 = _start(touch, v0, dt, phase)
     st = make_state([x0, [0.0, 0.0]], [v0, [0.0, 0.0]], [0.0, 0.0], [d, d], p.density, [t, t])
     m = float(st.mass[0])
     return Scene(f"disk-disk v={speed:g} angle={angle_deg:g}", st, (), 0.0, dt, collision_steps(p, dt, m / 2))
 
 
-def disk_wall(p: RunParams, speed: float, angle_deg: float = 0.0, dt: float | None = None) -> Scene:
+def disk_wall(p: RunParams, speed: float, angle_deg: float = 0.0, dt: float | None = None,
+              phase: float | None = None) -> Scene:
     """A disk hits the flat floor y = 0 with `speed` at `angle_deg` from the normal."""
     dt = p.dt if dt is None else dt
     d, t = centre_class(p)
@@ -191,7 +201,7 @@ def disk_wall(p: RunParams, speed: float, angle_deg: float = 0.0, dt: float | No
     v0 = np.array([speed * math.sin(th), -speed * math.cos(th)])
     half = 4.0 * d
     touch = np.array([-0.5 * half, 0.5 * d])  # away from the quad's diagonal (it crosses z = 0 at x = 0)
-    x0 = touch - v0 * APPROACH_STEPS * dt * 1.0000001
+    x0 = _start(touch, v0, dt, phase)
     st = make_state([x0], [v0], [0.0], [d], p.density, [t])
     return Scene(f"disk-wall v={speed:g} angle={angle_deg:g}", st, ((-half, 0.0, half, 0.0),), 0.0, dt,
                  collision_steps(p, dt, float(st.mass[0])))
