@@ -109,7 +109,11 @@ class Campaign:
         return used | {s for _, s in self.journal_chains()}
 
     def verify_deck(self, R: str, seed: int) -> None:
-        """The deck a run used is the deck the campaign's config renders (no stale physics)."""
+        """The deck a run used is the deck the campaign's config renders (no stale physics), and the
+        templates on disk still give the physics hash the campaign started with."""
+        if physics_hash(self.cfg, self.meta["liggghts_version"]) != self.meta["physics_hash"]:
+            raise L.LedgerError("the templates changed under the running campaign (the physics hash is not the one "
+                                "it started with): stop it and start again, as a new data set if the physics changed")
         deck = self.workdir / "results" / self.plan.preset / "decks" / f"R{R}" / f"seed{seed}"
         want = render_files(derive(self.cfg, float(R), seed))
         for name in ("in.silo", "inject.in", "data.silo", "silo.stl"):

@@ -148,3 +148,22 @@ def test_the_ledger_makes_the_papers_figures_without_liggghts(campaign, tmp_path
     assert out.returncode != 0
     log = (work / "logs" / "ledger" / "quick_table.log").read_text()
     assert str(rec.relative_to(work)) in log and "physics hash" in log
+
+
+def test_a_template_changed_under_a_running_campaign_stops_what_it_would_add(tmp_path, monkeypatch):
+    import shutil
+
+    import decks.render
+    from campaign.driver import Campaign
+    from campaign.plan import load_plan
+    from decks.config import read_raw
+
+    templates = tmp_path / "templates"
+    shutil.copytree(decks.render.TEMPLATES, templates)
+    monkeypatch.setattr(decks.render, "TEMPLATES", templates)
+    plan, cfg = load_plan(read_raw(REPO / "config.yaml"), "quick")
+    c = Campaign(plan=plan, cfg=cfg, workdir=tmp_path, ledger=tmp_path / "data" / "quick", jobs=1, hours=0.01)
+    deck = templates / "in.silo.j2"
+    deck.write_text(deck.read_text().replace("neigh_modify    delay 0 every 1", "neigh_modify    delay 0 every 2"))
+    with pytest.raises(L.LedgerError, match="templates changed under the running campaign"):
+        c.verify_deck("3.00", 123)
