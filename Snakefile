@@ -1,12 +1,14 @@
 # silo-jamming sweep: render decks -> run LIGGGHTS -> avalanches -> fits -> figures -> report.
 # `snakemake --cores 2` runs the preset named in config.yaml; `--config preset=paper` another.
 import json
+import sys
 from pathlib import Path
 
 from snakemake.utils import min_version, validate
 
-from decks.config import ConfigError, resolve
-from decks.params import format_R, segment_plan
+from decks.config import ConfigError, coerce_config, resolve, shadowed
+from decks.params import derive, format_R, segment_plan
+from decks.provenance import deck_code_version
 
 min_version("9.0")
 
@@ -14,11 +16,22 @@ min_version("9.0")
 configfile: "config.yaml"
 
 
+# nested --config values arrive as strings: make them the schema's types (or name the key)
+_coerced = coerce_config(config)
+config.clear()
+config.update(_coerced)
 validate(config, schema="schemas/config.schema.yaml")
 CFG = resolve(config)
 PRESET = CFG["preset"]
+for _note in shadowed(config, PRESET):
+    print(_note, file=sys.stderr)
 RS = [format_R(r) for r in CFG["sweep"]["R"]]
 SEEDS = [str(s) for s in CFG["sweep"]["seeds"]]
+# every physical check (geometry, time step, calibration) before anything runs, `-n` included
+for _R in CFG["sweep"]["R"]:
+    for _seed in CFG["sweep"]["seeds"]:
+        derive(CFG, _R, _seed)
+DECK_CODE = deck_code_version()
 SEGMENTS = [f"{k:03d}" for k in range(segment_plan(CFG["sweep"])[1])]
 OUT = f"results/{PRESET}"
 # the committed ledgers (./run campaign): data/<dataset>/dataset.json
@@ -81,12 +94,16 @@ def figure_run(wildcards):
 def ledger_files(wildcards):
     """Every table and record of a ledger: a run added to it makes its figures again."""
     root = Path("data") / wildcards.dataset
-    return [str(root / "dataset.json")] + sorted(str(p) for p in root.glob("R*/seed*.*"))
+    return [str(root / "dataset.json")] + sorted(
+        str(p) for p in root.glob("R*/seed*.*")
+    )
 
 
 def ledger_analysis(wildcards):
     """The `analysis` settings of the ledger's preset (the top-level ones if it is not in config.yaml)."""
-    with open(Path("data") / wildcards.dataset / "dataset.json", encoding="utf-8") as fh:
+    with open(
+        Path("data") / wildcards.dataset / "dataset.json", encoding="utf-8"
+    ) as fh:
         preset = json.load(fh)["preset"]
     try:
         return resolve(config, preset)["analysis"]
@@ -161,6 +178,7 @@ rule render:
         "envs/silo.yaml"
     params:
         cfg=deck_config(),
+        code=DECK_CODE,  # templates and deck code: an edit re-renders (a campaign passes --rerun-triggers mtime)
     shell:
         "python -m decks.render --config-json '{params.cfg}' --R {wildcards.R} --seed {wildcards.seed}"
         " --out {output} > {log} 2>&1"

@@ -66,6 +66,87 @@ def _fill_defaults(instance: dict, schema: dict) -> dict:
     return out
 
 
+_TRUE, _FALSE = {"true", "yes", "on"}, {"false", "no", "off"}
+
+
+def _coerce_leaf(value, schema: dict, where: str):
+    kinds = schema.get("type")
+    kinds = [kinds] if isinstance(kinds, str) else list(kinds or [])
+    if not isinstance(value, str) or not kinds or "string" in kinds:
+        return value
+    text = value.strip()
+    for kind in kinds:
+        try:
+            if kind == "integer":
+                return int(text)
+            if kind == "number":
+                return float(text)
+        except ValueError:
+            continue
+        if kind == "boolean" and text.lower() in _TRUE | _FALSE:
+            return text.lower() in _TRUE
+    raise ConfigError(f"invalid configuration: {where} = {value!r} is not {' or '.join(kinds)}")
+
+
+def coerce(value, schema: dict, where: str = ""):
+    """`value` with the string leaves turned into the types the schema asks for.
+
+    Snakemake reads nested `--config` values (`"sweep={R: [3.6], seeds: [1]}"`) with YAML's base
+    loader, so every leaf arrives as a string; this makes them the numbers, integers and booleans
+    the schema expects, and names the key of a leaf that does not convert."""
+    if isinstance(value, dict):
+        props = schema.get("properties", {})
+        extra = schema.get("additionalProperties")
+        out = {}
+        for k, v in value.items():
+            sub = props.get(k, extra if isinstance(extra, dict) else {})
+            out[k] = coerce(v, sub, f"{where}.{k}" if where else str(k))
+        return out
+    if isinstance(value, list):
+        items = schema.get("items", {})
+        return [coerce(v, items, f"{where}[{i}]") for i, v in enumerate(value)]
+    if "oneOf" in schema and isinstance(value, str):
+        for option in schema["oneOf"]:
+            try:
+                return coerce(value, option, where)
+            except ConfigError:
+                continue
+    return _coerce_leaf(value, schema, where)
+
+
+def coerce_config(raw: dict) -> dict:
+    """Coerce a whole raw config, the presets' sections by the sections' own schemas."""
+    schema = load_schema()
+    out = coerce({k: v for k, v in raw.items() if k != "presets"}, schema)
+    if isinstance(raw.get("presets"), dict):
+        out["presets"] = {name: ({sec: coerce(val, schema["properties"].get(sec, {}), f"presets.{name}.{sec}")
+                                  for sec, val in body.items()} if isinstance(body, dict) else body)
+                          for name, body in raw["presets"].items()}
+    elif "presets" in raw:
+        out["presets"] = raw["presets"]
+    return out
+
+
+def shadowed(raw: dict, preset: str) -> list[str]:
+    """One line per top-level value that the preset replaces with a different one: an edit of the
+    top-level value does nothing while this preset is chosen, which the user should hear."""
+    body = (raw.get("presets") or {}).get(preset) or {}
+    notes = []
+
+    def walk(top, over, where):
+        for k, v in over.items():
+            here = f"{where}.{k}"
+            if isinstance(v, dict) and isinstance(top.get(k), dict):
+                walk(top[k], v, here)
+            elif k in top and top[k] != v:
+                notes.append(f"note: preset {preset!r} sets {here} = {v!r}; the top-level {top[k]!r} is not used "
+                             f"(edit presets.{preset}.{here}, or choose another preset)")
+    for section, over in body.items():
+        if isinstance(over, dict) and isinstance(raw.get(section), dict):
+            walk(raw[section], over, section)
+    return notes
+
+
 def deep_merge(base: dict, override: dict) -> dict:
     out = copy.deepcopy(base)
     for key, value in override.items():

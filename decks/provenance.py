@@ -94,6 +94,19 @@ def physics_hash(cfg: dict, version: str | None = None) -> str:
     return h.hexdigest()
 
 
+DECK_CODE = ("decks/params.py", "decks/render.py", "decks/geometry.py", "decks/springdashpot.py", "decks/config.py")
+
+
+def deck_code_version(repo: Path = REPO) -> str:
+    """SHA-256 of the templates and of the code that derives and renders the decks: the render rule's
+    parameter, so that editing any of them re-renders (and reruns) the decks of a sweep."""
+    h = hashlib.sha256()
+    for path in sorted((repo / "templates").glob("*.j2")) + [repo / f for f in DECK_CODE]:
+        h.update(f"== {path.relative_to(repo)}\n".encode())
+        h.update(path.read_bytes())
+    return h.hexdigest()
+
+
 def project_commit(repo: Path = REPO) -> str:
     """The project's git commit, with '+dirty' when tracked files differ from it ('unknown' outside git)."""
     try:

@@ -1,4 +1,5 @@
 import shutil
+import subprocess
 from pathlib import Path
 
 import pytest
@@ -42,4 +43,18 @@ def tiny_run_copy(tmp_path):
     """A writable copy of the real tiny LIGGGHTS run."""
     dst = tmp_path / "run"
     shutil.copytree(TINY_RUN, dst)
+    return dst
+
+
+def copy_project(dst: Path) -> Path:
+    """The tracked files of the project, and the project's virtual environment (linked)."""
+    files = subprocess.run(["git", "ls-files", "-z"], cwd=REPO, capture_output=True, check=True).stdout.split(b"\0")
+    for name in filter(None, files):
+        src = REPO / name.decode()
+        if src.is_file() and not name.startswith(b"data/"):
+            target = dst / name.decode()
+            target.parent.mkdir(parents=True, exist_ok=True)
+            target.write_bytes(src.read_bytes())
+            target.chmod(src.stat().st_mode)
+    (dst / ".venv").symlink_to(REPO / ".venv")
     return dst

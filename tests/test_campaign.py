@@ -14,23 +14,9 @@ import pytest
 
 from postproc import ledger as L
 
-from conftest import REPO
+from conftest import REPO, copy_project
 
 BUDGET_H = 0.02
-
-
-def copy_project(dst: Path) -> Path:
-    """The tracked files of the project, and the project's virtual environment (linked)."""
-    files = subprocess.run(["git", "ls-files", "-z"], cwd=REPO, capture_output=True, check=True).stdout.split(b"\0")
-    for name in filter(None, files):
-        src = REPO / name.decode()
-        if src.is_file() and not name.startswith(b"data/"):
-            target = dst / name.decode()
-            target.parent.mkdir(parents=True, exist_ok=True)
-            target.write_bytes(src.read_bytes())
-            target.chmod(src.stat().st_mode)
-    (dst / ".venv").symlink_to(REPO / ".venv")
-    return dst
 
 
 def env():

@@ -114,3 +114,26 @@ def test_unstable_time_step_is_refused():
         derive(cfg, 3.6, 1)
     cfg["time"]["dt_over_tcoll"] = 0.14  # below 0.35 of the limit
     derive(cfg, 3.6, 1)
+
+
+def test_string_leaves_are_coerced_by_the_schema_and_bad_ones_named(raw):
+    from decks.config import coerce_config
+    raw["sweep"] = {"R": ["3.6", "3.7"], "seeds": ["1"], "avalanches": "10"}
+    raw["time"] = {"calibrate_damping": "true", "dt_over_tcoll": "0.05"}
+    raw["presets"]["quick"]["disks"]["n"] = "310"
+    c = coerce_config(raw)
+    assert c["sweep"] == {"R": [3.6, 3.7], "seeds": [1], "avalanches": 10}
+    assert c["time"] == {"calibrate_damping": True, "dt_over_tcoll": 0.05} and c["presets"]["quick"]["disks"]["n"] == 310
+    assert resolve(c, "paper")["sweep"]["R"] == [3.6, 3.7]
+    raw["sweep"]["seeds"] = ["1.5"]
+    with pytest.raises(ConfigError, match=r"sweep.seeds\[0\] = '1.5' is not integer"):
+        coerce_config(raw)
+
+
+def test_the_notes_name_every_top_level_value_a_preset_replaces(raw):
+    from decks.config import shadowed
+    notes = shadowed(raw, "quick")
+    assert any("disks.n = 300; the top-level 2000 is not used" in n for n in notes)
+    assert not shadowed(raw, "paper")
+    raw["silo"]["width"] = 5.0  # the same value as the preset's: nothing is hidden
+    assert not any("silo.width" in n for n in shadowed(raw, "quick"))

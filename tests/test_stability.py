@@ -54,7 +54,7 @@ def test_the_speed_bound_stops_runs_before_a_disk_could_tunnel_through_a_wall(p)
     for preset in ("paper", "quick"):
         q = derive(load_config(REPO / "config.yaml", preset), 3.0, 1)
         m = q.density * math.pi * q.d_min**2 / 4
-        from decks.refdem.analytic import SpringDashpot
+        from decks.springdashpot import SpringDashpot
 
         sd = SpringDashpot(q.kn, m, q.gamman[0][q.wall_type - 1])
         assert sd.max_overlap(q.v_blowup) <= q.d_min / 2 * (1 + 1e-9)

@@ -14,7 +14,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from conftest import REPO, TINY_CONFIG, snakemake_cmd
+from conftest import REPO, TINY_CONFIG, copy_project, snakemake_cmd
 from conftest import snakemake as run_snakemake
 
 FIGURES = ["histogram.png", "cumulative.png", "collapse.png", "mean_vs_R.png", "jammed.png"]
@@ -107,3 +107,52 @@ def test_a_sweep_killed_at_a_random_moment_resumes_without_losing_or_repeating(s
         (sweep / "results" / "tiny" / "avalanches.csv").read_text()
     assert not list(runs.glob("R*/seed*/*.partial"))
     assert "found a partly written segment" in log or "segment 1 resumes" in log, out.stdout
+
+
+def test_a_nested_override_on_the_command_line_works(tmp_path):
+    """Snakemake hands nested --config values over as strings; they are coerced by the schema."""
+    shutil.copy(REPO / "config.yaml", tmp_path / "config.yaml")
+    out = snakemake(tmp_path, "-n", "--config", "preset=paper", "sweep={R: [3.6], seeds: [7]}", "disks={n: 1000}")
+    assert "results/paper/decks/R3.60/seed7" in out.stdout and planned_rules(out) >= {"render", "simulate"}
+    assert "R3.40" not in out.stdout
+    out = snakemake(tmp_path, "-n", "--config", "disks={n: many}", check=False)
+    assert out.returncode != 0 and "disks.n = 'many' is not integer" in out.stdout + out.stderr
+
+
+def test_an_edit_the_preset_shadows_is_said(sweep, tmp_path):
+    cfg = yaml.safe_load(TINY_CONFIG.read_text())
+    cfg["silo"]["width"] = 6.0  # the tiny preset sets 4.0: this edit does nothing, and the user is told
+    alt = tmp_path / "alt.yaml"
+    alt.write_text(yaml.safe_dump(cfg))
+    out = snakemake(sweep, "-n", "--configfile", str(alt))
+    assert "note: preset 'tiny' sets silo.width = 4.0; the top-level 6.0 is not used" in out.stderr
+
+
+@pytest.mark.parametrize("override,key", [("silo={width: 1.0}", "silo.width"),
+                                          ("time={dt_over_tcoll: 0.2}", "time.dt_over_tcoll")])
+def test_the_dry_run_refuses_impossible_physics_by_key(tmp_path, override, key):
+    shutil.copy(TINY_CONFIG, tmp_path / "config.yaml")
+    cfg = yaml.safe_load(TINY_CONFIG.read_text())
+    cfg["presets"]["tiny"] = {k: v for k, v in cfg["presets"]["tiny"].items() if k not in ("silo", "time")}
+    (tmp_path / "config.yaml").write_text(yaml.safe_dump(cfg))
+    out = snakemake(tmp_path, "-n", "--config", override, check=False)
+    assert out.returncode != 0 and key in out.stdout + out.stderr
+    assert not (tmp_path / "results").exists()
+
+
+def test_a_changed_template_re_renders_and_an_unchanged_one_does_not(sweep, tmp_path):
+    work = copy_project(tmp_path / "project")
+    for name in ("config.yaml", "results", ".snakemake"):
+        src = sweep / name
+        (shutil.copytree if src.is_dir() else shutil.copy)(src, work / name, **({"symlinks": True} if src.is_dir() else {}))
+    env = dict(os.environ, PYTHONPATH=str(work))
+
+    def plan():
+        out = subprocess.run([sys.executable, "-m", "snakemake", "-n"], cwd=work, env=env, capture_output=True, text=True)
+        assert out.returncode == 0, out.stdout + out.stderr
+        return planned_rules(out)
+
+    assert plan() == set()
+    inject = work / "templates" / "inject.in.j2"
+    inject.write_text(inject.read_text() + "# an edit\n")
+    assert {"render", "simulate"} <= plan()
