@@ -8,6 +8,7 @@ from __future__ import annotations
 import argparse
 import sys
 
+from .avalanches import COLUMNS
 from .statistics import TableError, read_tables, write_csv
 
 
@@ -17,11 +18,7 @@ def main(argv=None) -> int:
     ap.add_argument("--out", required=True)
     args = ap.parse_args(argv)
     try:
-        table = read_tables(args.tables)
-        dup = table.duplicated(["R", "seed", "index"])
-        if dup.any():
-            r = table[dup].iloc[0]
-            raise TableError(f"avalanche R = {r.R}, seed = {r.seed}, index = {r['index']} appears twice")
+        table = read_tables(args.tables, COLUMNS)[COLUMNS]  # refuses an avalanche given twice
     except TableError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 1

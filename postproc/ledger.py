@@ -206,7 +206,7 @@ def _runs(ledger: Path) -> tuple[list[Run], list[str]]:
 def _check_table(run: Run) -> list[str]:
     rec, path = run.record, run.table_path
     try:
-        table = read_tables([path])
+        table = read_tables([path], COLUMNS)
     except TableError as exc:
         return [str(exc)]
     out = []
@@ -264,7 +264,7 @@ def load(ledgers) -> tuple[pd.DataFrame, list[dict]]:
     runs = [r for ledger in map(Path, ledgers) for r in _runs(ledger)[0]]
     if not runs:
         raise LedgerError(f"no runs in {', '.join(map(str, ledgers))}")
-    table = read_tables([r.table_path for r in runs])
+    table = read_tables([r.table_path for r in runs], COLUMNS)
     return table[COLUMNS], [r.record for r in runs]
 
 

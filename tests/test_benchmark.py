@@ -6,6 +6,10 @@ import sys
 import pandas as pd
 import pytest
 
+from decks.config import load_config
+from decks.params import derive
+from decks.refdem import scenes as S
+
 from conftest import REPO, TINY_CONFIG
 
 
@@ -17,9 +21,14 @@ def test_benchmark_measures_cost_and_error(tmp_path):
     tab = pd.read_csv(tmp_path / "table.csv")
     assert list(tab.setting) == ["reference", "dt = 0.05 t_coll", "no jam dumps"]
     ref, dt, nodump = (tab.iloc[i] for i in range(3))
-    assert ref.worst_error == 0 and ref.speedup_per_avalanche == 1
-    assert tab.loc[tab.core_s_per_sim_s.idxmin(), "pareto"]  # the cheapest setting is always on the front
-    assert dt.dt_over_tcoll == pytest.approx(0.05, rel=1e-9) and dt.err_restitution > 1e-3  # a coarser step changes the collision
+    # each setting's collision is the one of its own time step: recomputed here with the reference DEM
+    p = derive(load_config(TINY_CONFIG), 2.8, 1)
+    for row in (ref, dt):
+        sc = S.disk_disk(p, p.v0, dt=row["dt"])
+        assert row.restitution == pytest.approx(S.collision_observables(S.run_reference(sc, p), sc)["restitution_n"], rel=1e-9)
+    assert dt.dt_over_tcoll == pytest.approx(0.05, rel=1e-9)
+    assert dt.err_restitution == pytest.approx(abs(dt.restitution - ref.restitution) / ref.restitution, rel=1e-9)
+    assert dt.err_restitution > 1e-3  # a coarser step changes the collision
     # without jam dumps the physics is that of the reference to the last digit
     assert nodump.err_restitution == 0 and nodump.mean_s == ref.mean_s and nodump.discharge_rate == ref.discharge_rate
     assert (tab.core_s_per_sim_s > 0).all() and (tab.disk_steps_per_s > 1e4).all()

@@ -120,3 +120,33 @@ def test_the_papers_two_fits_agree_only_in_base_10():
     res = analyse(table)
     assert res["fits"]["exponential"]["params"]["R_0_10"] == pytest.approx(0.768, rel=0.05)
     assert "R0 base10" in text_summary(res)
+
+
+GOOD = "R,seed,index,size,start,end,null\n3.6,1,1,5,0.1,0.2,False\n3.6,1,2,0,0.2,0.3,True\n3.7,1,1,9,0.1,0.4,False\n"
+
+
+def fit_cli(tmp_path, text, name="t.csv"):
+    path = tmp_path / name
+    path.write_text(text)
+    out = subprocess.run([sys.executable, "-m", "postproc.fit", str(path)], cwd=REPO, capture_output=True, text=True)
+    return path, out
+
+
+@pytest.mark.parametrize("bad,message", [
+    (GOOD.replace("3.6,1,2,0", "abc,1,2,0"), "line 3: R = 'abc' is not a number"),
+    (GOOD.replace("3.6,1,2,0", "3.6,1,1,0"), "line 3: avalanche R = 3.6, seed = 1, index = 1 is also at"),
+    (GOOD.replace("0,0.2,0.3,True", "0,0.2,0.3,False"), "line 3: null = 'False' with size = 0"),
+    (GOOD.replace("3.7,1,1,9", "3.7,1,1,-2"), "line 4: size = '-2' is not a non-negative integer"),
+    (GOOD.replace("3.7,1,1,9", "3.7,1.5,1,9"), "line 4: seed = '1.5' is not a non-negative integer"),
+])
+def test_malformed_tables_are_refused_with_file_and_line(tmp_path, bad, message):
+    path, out = fit_cli(tmp_path, bad)
+    assert out.returncode == 1 and "Traceback" not in out.stderr
+    assert f"{path}, {message}" in out.stderr
+
+
+def test_the_fit_asks_only_for_the_columns_it_uses(tmp_path):
+    _, out = fit_cli(tmp_path, "R,seed,index,size\n3.6,1,1,5\n3.6,1,2,0\n3.7,1,1,9\n3.7,1,2,4\n")
+    assert out.returncode == 0, out.stderr
+    _, out = fit_cli(tmp_path, "R,seed,size\n3.6,1,5\n")
+    assert out.returncode == 1 and "lacks column(s) index" in out.stderr

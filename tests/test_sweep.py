@@ -2,7 +2,6 @@
 
 import json
 import os
-import random
 import re
 import shutil
 import signal
@@ -83,7 +82,7 @@ def test_snakefile_lint_is_clean(tmp_path):
     assert "Congratulations" in out.stdout + out.stderr
 
 
-def test_a_sweep_killed_at_a_random_moment_resumes_without_losing_or_repeating(sweep, tmp_path):
+def test_a_sweep_killed_in_its_second_segment_resumes_without_losing_or_repeating(sweep, tmp_path):
     """kill -9 the whole sweep (Snakemake and LIGGGHTS) while a second segment runs, rerun it:
     the avalanche table equals the uninterrupted sweep's, row for row."""
     work = tmp_path / "killed"
@@ -97,8 +96,7 @@ def test_a_sweep_killed_at_a_random_moment_resumes_without_losing_or_repeating(s
     while time.time() < deadline and not list(runs.glob("R*/seed*/seg001.partial")):
         time.sleep(0.05)
     assert list(runs.glob("R*/seed*/seg001.partial")), "no second segment started"
-    time.sleep(random.uniform(0.0, 1.0))
-    os.killpg(proc.pid, signal.SIGKILL)
+    os.killpg(proc.pid, signal.SIGKILL)  # at once: the second segment is certainly half-written
     proc.wait()
     assert not (work / "results" / "tiny" / "avalanches.csv").exists()
     out = snakemake(work)
@@ -106,7 +104,8 @@ def test_a_sweep_killed_at_a_random_moment_resumes_without_losing_or_repeating(s
     assert (work / "results" / "tiny" / "avalanches.csv").read_text() == \
         (sweep / "results" / "tiny" / "avalanches.csv").read_text()
     assert not list(runs.glob("R*/seed*/*.partial"))
-    assert "found a partly written segment" in log or "segment 1 resumes" in log, out.stdout
+    assert "found a partly written segment" in log and "it is redone from its start" in log, out.stdout
+    assert "segment 1 resumes" in log
 
 
 def test_a_nested_override_on_the_command_line_works(tmp_path):
