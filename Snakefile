@@ -140,7 +140,7 @@ rule crosscheck:
     conda:
         "envs/silo.yaml"
     shell:
-        "python -m decks.refdem --preset paper crosscheck --out results/crosscheck > {log} 2>&1"
+        "python -m decks.refdem --config {input} --preset paper crosscheck --out results/crosscheck > {log} 2>&1"
 
 
 rule benchmark:
@@ -164,7 +164,7 @@ rule benchmark:
         "envs/silo.yaml"
     threads: 2
     shell:
-        "python -m decks.benchmark --base paper --R 3.6 --avalanches 8 --jobs {threads} --reuse"
+        "python -m decks.benchmark --config {input} --base paper --R 3.6 --avalanches 8 --jobs {threads} --reuse"
         " --out results/benchmark"
         " > {log} 2>&1"
 
@@ -198,8 +198,8 @@ rule simulate:
     conda:
         "envs/silo.yaml"
     resources:
-        runtime=24 * 60,
-        mem_mb=1000,
+        runtime=24 * 60,  # minutes; the SLURM profile's set-resources may say more or less for a cluster
+        mem_mb=2000,
     params:
         previous=previous_flag,
     shell:

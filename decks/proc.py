@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import ctypes
+import os
 import signal
 
 _PR_SET_PDEATHSIG = 1
@@ -18,3 +19,8 @@ def die_with_parent(sig: int = signal.SIGTERM):
         except (OSError, AttributeError):
             pass
     return preexec
+
+
+def liggghts_exe() -> str:
+    """The LIGGGHTS binary every part of the project runs: $SILO_LIGGGHTS, or `liggghts` on the PATH."""
+    return os.environ.get("SILO_LIGGGHTS", "liggghts")

@@ -29,6 +29,7 @@ from pathlib import Path
 
 from .config import REPO, deep_merge
 from .params import derive
+from .proc import liggghts_exe
 from .render import render_files
 
 REFERENCE_R = 3.6
@@ -64,7 +65,7 @@ def normalise(text: str) -> str:
 @functools.lru_cache(maxsize=None)
 def liggghts_version(exe: str | None = None) -> str:
     """The banner line LIGGGHTS prints, e.g. 'LIGGGHTS (Version LIGGGHTS-PUBLIC 3.8.0, compiled ...)'."""
-    exe = exe or os.environ.get("SILO_LIGGGHTS", "liggghts")
+    exe = exe or liggghts_exe()
     try:  # in a scratch folder: LIGGGHTS writes log.liggghts where it runs
         with tempfile.TemporaryDirectory() as scratch:
             out = subprocess.run([exe, "-h"], capture_output=True, text=True, timeout=60, cwd=scratch)

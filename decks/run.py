@@ -43,7 +43,7 @@ from pathlib import Path
 import numpy as np
 
 from decks.geometry import silo_panels, wall_overlaps
-from decks.proc import die_with_parent
+from decks.proc import die_with_parent, liggghts_exe
 
 DECK_FILES = ("in.silo", "inject.in", "data.silo", "silo.stl", "lid.stl", "count.stl", "params.json")
 SEGMENT_FILES = ("restart.seg", "state.seg")  # what segment k leaves for segment k+1
@@ -56,7 +56,7 @@ class RunError(RuntimeError):
 
 
 def liggghts_command(np_: int = 1, segment: int = 0) -> list[str]:
-    exe = os.environ.get("SILO_LIGGGHTS", "liggghts")
+    exe = liggghts_exe()
     cmd = [exe, "-in", "in.silo", "-echo", "none", "-log", "none", "-var", "segment", str(segment)]
     if shutil.which("stdbuf"):
         cmd = ["stdbuf", "-oL"] + cmd

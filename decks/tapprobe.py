@@ -23,6 +23,7 @@ from pathlib import Path
 from . import geometry
 from .config import load_config
 from .params import RunParams, derive
+from .proc import liggghts_exe
 from .render import contact_tables, environment, render_data
 
 PROBE_OVERLAP = 0.01  # δ_0 in units of the probe's radius
@@ -47,7 +48,7 @@ def drift(p: RunParams, taps: int) -> float:
     with tempfile.TemporaryDirectory(prefix="tapprobe-") as work:
         for name, text in probe_files(p, taps).items():
             (Path(work) / name).write_text(text, encoding="utf-8")
-        out = subprocess.run(["stdbuf", "-oL", "liggghts", "-in", "in.probe", "-log", "none", "-echo", "none"], cwd=work,
+        out = subprocess.run(["stdbuf", "-oL", liggghts_exe(), "-in", "in.probe", "-log", "none", "-echo", "none"], cwd=work,
                              capture_output=True, text=True)
     found = dict(re.findall(r"^probe (before|after) (\S+)$", out.stdout, flags=re.M))
     if out.returncode != 0 or "ERROR" in out.stdout or len(found) != 2:

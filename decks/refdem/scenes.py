@@ -20,6 +20,7 @@ import numpy as np
 from .. import geometry
 from ..params import RunParams, disk_mass
 from ..render import contact_tables, environment, packing_atoms, render_data
+from ..proc import liggghts_exe
 from ..springdashpot import SpringDashpot
 from .contact import ContactParams
 from .integrator import run
@@ -133,7 +134,7 @@ def run_liggghts(scene: Scene, p: RunParams, keep: Path | None = None) -> Trajec
     try:
         for name, text in liggghts_files(scene, p).items():
             (work / name).write_text(text, encoding="utf-8")
-        out = subprocess.run(["liggghts", "-in", "in.scene", "-log", "none", "-echo", "none"], cwd=work,
+        out = subprocess.run([liggghts_exe(), "-in", "in.scene", "-log", "none", "-echo", "none"], cwd=work,
                              capture_output=True, text=True)
         if out.returncode != 0 or "ERROR" in out.stdout:
             tail = "\n".join(out.stdout.splitlines()[-15:])

@@ -17,7 +17,7 @@ default-resources:
   slurm_partition: silo
   runtime: 30
   mem_mb: 1000
-set-resources:
-  simulate:
-    runtime: 1440
-    mem_mb: 2000
+# simulate asks for runtime 1440 and mem_mb 2000 in the Snakefile (one place); override here per cluster:
+# set-resources:
+#   simulate:
+#     runtime: 2880
