@@ -9,6 +9,7 @@ from snakemake.utils import min_version, validate
 from decks.config import ConfigError, coerce_config, resolve, shadowed
 from decks.params import derive, format_R, segment_plan
 from decks.provenance import deck_code_version
+from postproc.statistics import nearest
 
 min_version("9.0")
 
@@ -86,8 +87,7 @@ def run_tables(wildcards):
 
 
 def figure_run(wildcards):
-    target = CFG["analysis"]["figure_R"]
-    R = min(RS, key=lambda r: abs(float(r) - target))
+    R = nearest(RS, CFG["analysis"]["figure_R"])
     return f"results/{wildcards.preset}/runs/R{R}/seed{SEEDS[0]}/seg000"
 
 

@@ -55,12 +55,6 @@ def disk_mass(d, density):
     return density * math.pi * np.asarray(d, dtype=float) ** 2 / 4.0
 
 
-def damping_ratio(restitution: float) -> float:
-    """ζ of a linear spring-dashpot whose normal restitution is `restitution`."""
-    ln_e = math.log(restitution)
-    return -ln_e / math.sqrt(math.pi**2 + ln_e**2)
-
-
 @dataclass(frozen=True)
 class RunParams:
     """Parameters of one (R, seed) run, all cgs."""
@@ -242,7 +236,7 @@ def derive(cfg: dict, R: float, seed: int) -> RunParams:
     m_c = disk_mass(centres, sigma)
     wall_type = n_classes + 1
     n_types = n_classes + 1
-    zeta = damping_ratio(ct["restitution"])
+    eps = ct["restitution"]
     gamman = np.zeros((n_types, n_types))
     meffs = np.zeros((n_types, n_types))
     for a in range(n_types):
@@ -253,22 +247,19 @@ def derive(cfg: dict, R: float, seed: int) -> RunParams:
                 meff = m_c[min(a, b)]
             else:
                 meff = float(m_c.mean())  # wall-wall: never used
-            gamman[a, b] = 2.0 * zeta * math.sqrt(kn / meff)
+            gamman[a, b] = SpringDashpot.with_restitution(kn, meff, eps).gamman
             meffs[a, b] = meff
     gamman_analytic = gamman.copy()
     if tm["calibrate_damping"]:
         for a in range(n_types):
             for b in range(a, n_types):
                 if a < n_classes or b < n_classes:
-                    gamman[a, b] = gamman[b, a] = _calibrated(kn, float(meffs[a, b]), ct["restitution"], dt)
+                    gamman[a, b] = gamman[b, a] = _calibrated(kn, float(meffs[a, b]), eps, dt)
     gammat = ct["gammat_over_gamman"] * gamman
     restitution_discrete = _discrete_summary(kn, meffs, gamman, n_classes, dt)
 
     def restitution_of(meff, gam):
         return SpringDashpot(kn, meff, gam).restitution
-
-    def critical(meff):  # the spring-dashpot of damping ratio ζ for this effective mass
-        return SpringDashpot(kn, meff, 2.0 * zeta * math.sqrt(kn / meff))
 
     spread = []
     for a in range(n_classes):
@@ -282,8 +273,8 @@ def derive(cfg: dict, R: float, seed: int) -> RunParams:
                     spread.append(restitution_of(m_i * m_j / (m_i + m_j), gamman[a, b]))
     # a head-on wall impact of the smallest disk at v_tunnel would overlap by a whole radius
     # (1 % below: the smallest class's damping is that of its centre)
-    v_tunnel = 0.99 * 0.5 * d_min / critical(m_min).max_overlap(1.0)  # δ_max is linear in v
-    contact_time_disk = critical(m_ave / 2.0).contact_time
+    v_tunnel = 0.99 * 0.5 * d_min / SpringDashpot.with_restitution(kn, m_min, eps).max_overlap(1.0)  # δ_max is linear in v
+    contact_time_disk = SpringDashpot.with_restitution(kn, m_ave / 2.0, eps).contact_time
 
     # scales and protocol
     t0 = math.sqrt(d_ave / g)

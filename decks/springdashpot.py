@@ -18,11 +18,23 @@ from dataclasses import dataclass
 import numpy as np
 
 
+def damping_ratio(restitution: float) -> float:
+    """ζ of a linear spring-dashpot whose normal restitution is `restitution`."""
+    ln_e = math.log(restitution)
+    return -ln_e / math.sqrt(math.pi**2 + ln_e**2)
+
+
 @dataclass(frozen=True)
 class SpringDashpot:
     kn: float
     meff: float
     gamman: float  # damping rate [1/s] (LIGGGHTS' gamman, multiplied by m_eff in the force)
+
+    @classmethod
+    def with_restitution(cls, kn: float, meff: float, restitution: float) -> "SpringDashpot":
+        """The spring-dashpot of this stiffness and mass whose restitution is `restitution`:
+        γ_n = 2ζ sqrt(κ/m_eff)."""
+        return cls(kn, meff, 2.0 * damping_ratio(restitution) * math.sqrt(kn / meff))
 
     @property
     def omega0(self) -> float:

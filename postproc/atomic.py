@@ -20,3 +20,33 @@ def write_text_atomic(path, text: str) -> Path:
     finally:
         tmp.unlink(missing_ok=True)
     return path
+
+
+def write_csv_atomic(df, path) -> Path:
+    """A DataFrame as CSV (no index), written whole or not at all."""
+    return write_text_atomic(path, df.to_csv(index=False))
+
+
+def replace_with(path, write) -> Path:
+    """Call write(tmp) for a temporary file next to `path` (keeping its suffix), then rename it to `path`:
+    for writers that want a file name (e.g. matplotlib's savefig)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.stem}.{os.getpid()}.tmp{path.suffix}")
+    try:
+        write(tmp)
+        tmp.replace(path)
+    finally:
+        tmp.unlink(missing_ok=True)
+    return path
+
+
+def fmt(value, digits: int = 4, err=None) -> str:
+    """A number for reports and summaries: 'n/a' when missing or not finite, `value ± err` when an error is given."""
+    import math
+    if value is None or (isinstance(value, float) and not math.isfinite(value)):
+        return "n/a"
+    text = f"{value:.{digits}g}"
+    if err is not None and isinstance(err, (int, float)) and math.isfinite(err):
+        text += f" ± {err:.2g}"
+    return text

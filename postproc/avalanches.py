@@ -24,6 +24,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from .atomic import write_csv_atomic
 from .parsers import ParseError, read_events, read_params
 
 COLUMNS = ["R", "seed", "index", "size", "start", "end", "null"]
@@ -129,11 +130,7 @@ def main(argv=None) -> int:
         print(f"error: {exc}", file=sys.stderr)
         return 1
     table = pd.concat(tables, ignore_index=True) if tables else pd.DataFrame(columns=COLUMNS)
-    out = Path(args.out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = out.with_name(out.name + ".tmp")
-    table.to_csv(tmp, index=False)
-    tmp.replace(out)
+    write_csv_atomic(table, args.out)
     return 0
 
 

@@ -23,6 +23,7 @@ from matplotlib.collections import PatchCollection  # noqa: E402
 from matplotlib.patches import Circle  # noqa: E402
 
 from . import statistics as st  # noqa: E402
+from .atomic import replace_with  # noqa: E402
 from .fit import FitResult, exponential_curve, power_law_curve  # noqa: E402
 from .parsers import iter_dump_frames, read_params  # noqa: E402
 
@@ -107,11 +108,8 @@ def plot_jammed(ax, frame, params: dict, height_d: float = 12.0):
 
 
 def _save(fig, path):
-    path = Path(path)
-    tmp = path.with_name(path.stem + ".tmp.png")
-    fig.savefig(tmp, dpi=130, bbox_inches="tight")
+    replace_with(path, lambda tmp: fig.savefig(tmp, dpi=130, bbox_inches="tight"))
     plt.close(fig)
-    tmp.replace(path)
 
 
 def make_all(tables, fits_json, jam_run, bin_width, figure_R, outdir) -> list[Path]:

@@ -23,11 +23,11 @@ import json
 import math
 import sys
 from dataclasses import asdict, dataclass, field
-from pathlib import Path
 
 import numpy as np
 from scipy.optimize import curve_fit
 
+from .atomic import fmt, write_text_atomic
 from .statistics import TableError, per_R, read_tables, write_csv
 
 PAPER = {
@@ -167,9 +167,7 @@ def analyse(table) -> dict:
 
 
 def _fmt(v, e=None):
-    if v is None or (isinstance(v, float) and not math.isfinite(v)):
-        return "n/a"
-    return f"{v:.4g} ± {e:.2g}" if e is not None and math.isfinite(e) else f"{v:.4g}"
+    return fmt(v, 4, e)
 
 
 def text_summary(result: dict) -> str:
@@ -213,11 +211,7 @@ def main(argv=None) -> int:
     result = analyse(table)
     text = json.dumps(result, indent=2, allow_nan=True)
     if args.out_json:
-        path = Path(args.out_json)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        tmp = path.with_name(path.name + ".tmp")
-        tmp.write_text(text + "\n", encoding="utf-8")
-        tmp.replace(path)
+        write_text_atomic(args.out_json, text + "\n")
     if args.out_csv:
         write_csv(per_R(table), args.out_csv)
     print(text if args.json else text_summary(result))

@@ -7,17 +7,16 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import os
 import sys
 from pathlib import Path
 
-from .atomic import write_text_atomic
+from .atomic import fmt, write_text_atomic
 from .figures import FIGURES
 
 
 def _f(v, digits=4):
-    return "n/a" if v is None or (isinstance(v, float) and not math.isfinite(v)) else f"{v:.{digits}g}"
+    return fmt(v, digits)
 
 
 def render(result: dict, preset: str, figures_rel: str, summary: str | None = None,

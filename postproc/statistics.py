@@ -10,12 +10,11 @@
 
 from __future__ import annotations
 
-from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
-from .avalanches import COLUMNS
+from .atomic import write_csv_atomic
 
 
 class TableError(ValueError):
@@ -139,14 +138,15 @@ def collapse(table: pd.DataFrame) -> dict:
     return out
 
 
+def nearest(values, R: float):
+    """The entry of `values` (numbers, or texts of numbers) nearest R."""
+    values = list(values)
+    return values[int(np.argmin([abs(float(v) - R) for v in values]))]
+
+
 def nearest_R(table: pd.DataFrame, R: float) -> float:
-    values = np.unique(table["R"].to_numpy())
-    return float(values[np.argmin(np.abs(values - R))])
+    return float(nearest(np.unique(table["R"].to_numpy()), R))
 
 
 def write_csv(df: pd.DataFrame, path) -> None:
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(path.name + ".tmp")
-    df.to_csv(tmp, index=False)
-    tmp.replace(path)
+    write_csv_atomic(df, path)

@@ -1,6 +1,5 @@
 """Damping calibrated to the time step: the discrete map, both engines, and the config switch."""
 
-import copy
 import math
 
 import numpy as np

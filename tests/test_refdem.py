@@ -11,7 +11,6 @@ from hypothesis import given, settings, strategies as st
 from decks.config import load_config
 from decks.params import derive
 from decks.refdem import crosscheck as X
-from decks.refdem import scenes as S
 from decks.refdem.contact import ContactParams, hooke_history
 from decks.render import contact_tables
 

@@ -8,7 +8,6 @@ from __future__ import annotations
 
 from typing import Callable, Iterator
 
-import numpy as np
 
 from .state import State
 
