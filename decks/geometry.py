@@ -1,7 +1,7 @@
 """Generated geometry: the silo's wall panels and the initial packing.
 
 Walls are 2-D segments in the x-y plane (y up, the bottom at y = 0), extruded
-over z in [-0.4, 0.4] cm into two triangles per segment for `fix mesh/surface`.
+over z in ±0.8 d_ave ([-0.4, 0.4] cm) into two triangles per segment for `fix mesh/surface`.
 Long panels are cut into segments of `RunParams.mesh_segment`: LIGGGHTS' mesh
 neighbour binning aborts when a triangle is long compared with the box's
 thickness in z.
@@ -16,7 +16,7 @@ import numpy as np
 
 from .params import RunParams
 
-Z_HALF = 0.4  # half-thickness of the wall triangles in z [cm]; disks sit at z = 0
+WALL_Z_HALF_D = 0.8  # half-thickness of the wall triangles in z, in d_ave (0.4 cm for the paper's disks); disks sit at z = 0
 
 
 @dataclass(frozen=True)
@@ -32,12 +32,13 @@ class Packing:
     vy: np.ndarray
 
 
-def segments_to_triangles(segments):
-    """[(x0, y0, x1, y1), ...] -> list of triangles ((x, y, z) * 3), two per segment."""
+def segments_to_triangles(segments, d_ave: float):
+    """[(x0, y0, x1, y1), ...] -> list of triangles ((x, y, z) * 3), two per segment, z in ±WALL_Z_HALF_D d_ave."""
+    z_half = WALL_Z_HALF_D * d_ave
     tris = []
     for x0, y0, x1, y1 in segments:
-        a, b = (x0, y0, -Z_HALF), (x1, y1, -Z_HALF)
-        c, d = (x1, y1, Z_HALF), (x0, y0, Z_HALF)
+        a, b = (x0, y0, -z_half), (x1, y1, -z_half)
+        c, d = (x1, y1, z_half), (x0, y0, z_half)
         tris.append((a, b, c))
         tris.append((a, c, d))
     return tris

@@ -41,6 +41,12 @@ PACKING_FRACTION = 0.80  # guess of the settled 2-D packing fraction, for the wa
 MESH_SEGMENT_D = 2.0     # wall panels are cut into segments of this many d_ave
 BOX_Z_SEGMENTS = 4.0     # half-thickness of the box in z, in mesh segments (see notes: a thin box aborts)
 STABLE_FRACTION = 0.35   # dt must stay below this fraction of the velocity-Verlet limit 2/ω_max
+WALL_HEADROOM_D = 20.0   # walls reach this many d_max above the packed height plus the re-injection gap
+FLING_SPEED_V0 = 5.0     # sideways speed, in v_0, of a disk flung out of the opening (sizes the box)
+BOX_MARGIN_D = 4.0       # box margin beyond the lowest and highest points, in d_max
+SLOT_GAP = 1.05          # re-injection slot width, in d_max
+COUNT_PLANE_FRACTION = 0.75  # the counting plane lies this fraction of the re-injection depth below the bottom
+TUNNEL_MARGIN = 0.99     # the speed bound stays 1 % below the speed that overlaps a wall by a radius
 R_DECIMALS = 2           # R is written with this many decimals in file names
 DECK_DIGITS = 12         # significant digits of the numbers written into decks (decks.render.fmt_number)
 
@@ -107,6 +113,9 @@ class RunParams:
     slot_width: float
     n_slots: int
     slot_stride: int
+    slot_x0: float         # left end of the first slot [cm]
+    slot_pitch: float      # distance between slot centres [cm]
+    surface_min_slow: int  # the surface is taken from the slow disks only when more than this many are slow
     # protocol
     jam_c: float
     v_jam: float
@@ -121,6 +130,8 @@ class RunParams:
     check_steps: int
     max_relax_steps: int
     relax_chunks: int      # relaxation checks before giving up
+    relax_time_limit: float  # [s] simulated: relax_chunks checks
+    tap_first_chunk: int   # steps of the tap's first chunk (a check, or the whole tap if shorter)
     skin: float            # neighbour skin [cm]
     thermo_every: int      # thermo output interval [steps]
     surface0: float        # first guess of the packing surface (before any disk is slow)
@@ -133,6 +144,8 @@ class RunParams:
     avalanches: int
     segment_avalanches: int
     n_segments: int        # ceil(avalanches / segment_avalanches)
+    last_jam: int          # the jam that ends the run: the first discharge's, then one per avalanche
+    segment_jams: int      # jam index at which segment 0 ends (later segments: + k segment_avalanches)
     jam_dump_every: int
     grid: dict = field(default_factory=dict)
 
@@ -184,15 +197,8 @@ def segment_plan(sweep: dict) -> tuple[int, int]:
     return per, int(math.ceil(sweep["avalanches"] / per))
 
 
-def derive(cfg: dict, R: float, seed: int) -> RunParams:
-    """All derived quantities of one run; raises ConfigError naming the key at fault."""
-    dk, ct, si, tm, pr, sw = (cfg[k] for k in ("disks", "contact", "silo", "time", "protocol", "sweep"))
-    n, d_ave, delta_d, sigma = dk["n"], dk["d_ave"], dk["delta_d"], dk["density"]
-    if delta_d >= d_ave:
-        raise ConfigError(f"disks.delta_d = {delta_d} must be smaller than disks.d_ave = {d_ave} (diameters must stay positive)")
-    d_min, d_max = d_ave - delta_d, d_ave + delta_d
-    g = si["gravity"]
-    width = si["width"]
+def _check_hole(R: float, d_ave: float, d_min: float, d_max: float, width: float) -> float:
+    """The hole d_h = R d_ave [cm], refused when it cannot flow or does not fit in the bottom."""
     hole = R * d_ave
     if R <= 0:
         raise ConfigError(f"sweep.R = {R}: the hole size must be positive")
@@ -203,18 +209,16 @@ def derive(cfg: dict, R: float, seed: int) -> RunParams:
         )
     if hole <= d_min:
         raise ConfigError(f"sweep.R = {R}: the hole d_h = {hole:g} cm is narrower than the smallest disk ({d_min:g} cm); nothing can flow")
+    return hole
 
-    # masses, collision time, time step
-    m_ave = float(disk_mass(d_ave, sigma))
-    kn = ct["kn"]
-    kt = ct["kt_over_kn"] * kn
+
+def _time_step(tm: dict, kn: float, kt: float, m_ave: float, m_min: float) -> dict:
+    """t_coll, dt (as the deck writes it, DECK_DIGITS, so that the tap closes with LIGGGHTS' own dt)
+    and the velocity-Verlet limit; refuses a dt at or beyond STABLE_FRACTION of that limit."""
     t_coll = math.pi * math.sqrt(m_ave / kn)
-    # dt as the deck writes it (DECK_DIGITS), so that the tap period below closes with LIGGGHTS' own dt
     dt = float(f"{tm['dt_over_tcoll'] * t_coll:.{DECK_DIGITS}g}")
-    m_min = float(disk_mass(d_min, sigma))
-    meff_min = m_min / 2.0
-    # normal: ω² = κ/m_eff; tangential with rolling disks (I = m r²/2): ω² = 3 k_t/m_eff
-    omega_max = math.sqrt(max(kn, 3.0 * kt) / meff_min)
+    # normal: ω² = κ/m_eff; tangential with rolling disks (I = m r²/2): ω² = 3 k_t/m_eff; two smallest disks
+    omega_max = math.sqrt(max(kn, 3.0 * kt) / (m_min / 2.0))
     dt_stable = 2.0 / omega_max
     if dt >= dt_stable:
         raise ConfigError(
@@ -228,15 +232,18 @@ def derive(cfg: dict, R: float, seed: int) -> RunParams:
             f"stability limit 2/ω_max = {dt_stable:.3e} s; from about 0.4 of it a collision can gain energy "
             f"(restitution > 1, tests/test_stability.py); use dt_over_tcoll < {STABLE_FRACTION * dt_stable / t_coll:.4f}"
         )
+    return {"t_coll": t_coll, "dt": dt, "dt_stable": dt_stable}
 
-    # size classes and per-pair damping
-    n_classes = dk["size_classes"] if delta_d > 0 else 1
+
+def _contact(dk: dict, ct: dict, tm: dict, d_min: float, d_max: float, dt: float) -> dict:
+    """Size classes and the per-type-pair damping (class-centre masses; the wall is the last type),
+    calibrated to the discrete collision if asked, with the restitution spread over all pairs."""
+    kn, sigma, eps = ct["kn"], dk["density"], ct["restitution"]
+    n_classes = dk["size_classes"] if dk["delta_d"] > 0 else 1
     edges = np.linspace(d_min, d_max, n_classes + 1)
     centres = 0.5 * (edges[:-1] + edges[1:])
     m_c = disk_mass(centres, sigma)
-    wall_type = n_classes + 1
     n_types = n_classes + 1
-    eps = ct["restitution"]
     gamman = np.zeros((n_types, n_types))
     meffs = np.zeros((n_types, n_types))
     for a in range(n_types):
@@ -255,31 +262,26 @@ def derive(cfg: dict, R: float, seed: int) -> RunParams:
             for b in range(a, n_types):
                 if a < n_classes or b < n_classes:
                     gamman[a, b] = gamman[b, a] = _calibrated(kn, float(meffs[a, b]), eps, dt)
-    gammat = ct["gammat_over_gamman"] * gamman
-    restitution_discrete = _discrete_summary(kn, meffs, gamman, n_classes, dt)
-
-    def restitution_of(meff, gam):
-        return SpringDashpot(kn, meff, gam).restitution
-
     spread = []
     for a in range(n_classes):
-        lo, hi = edges[a], edges[a + 1]
-        for dd in (lo, hi):
+        for dd in (edges[a], edges[a + 1]):
             m_i = float(disk_mass(dd, sigma))
-            spread.append(restitution_of(m_i, gamman[a, wall_type - 1]))
+            spread.append(SpringDashpot(kn, m_i, gamman[a, n_types - 1]).restitution)
             for b in range(n_classes):
                 for dd2 in (edges[b], edges[b + 1]):
                     m_j = float(disk_mass(dd2, sigma))
-                    spread.append(restitution_of(m_i * m_j / (m_i + m_j), gamman[a, b]))
-    # a head-on wall impact of the smallest disk at v_tunnel would overlap by a whole radius
-    # (1 % below: the smallest class's damping is that of its centre)
-    v_tunnel = 0.99 * 0.5 * d_min / SpringDashpot.with_restitution(kn, m_min, eps).max_overlap(1.0)  # δ_max is linear in v
-    contact_time_disk = SpringDashpot.with_restitution(kn, m_ave / 2.0, eps).contact_time
+                    spread.append(SpringDashpot(kn, m_i * m_j / (m_i + m_j), gamman[a, b]).restitution)
+    return {"n_classes": n_classes, "class_edges": edges.tolist(), "class_diameters": centres.tolist(),
+            "wall_type": n_types, "n_types": n_types, "gamman": gamman.tolist(),
+            "gammat": (ct["gammat_over_gamman"] * gamman).tolist(), "gamman_analytic": gamman_analytic.tolist(),
+            "damping_calibrated": bool(tm["calibrate_damping"]),
+            "restitution_discrete": _discrete_summary(kn, meffs, gamman, n_classes, dt),
+            "restitution_spread": [min(spread), max(spread)]}
 
-    # scales and protocol
+
+def _protocol(pr: dict, d_ave: float, g: float, dt: float) -> dict:
+    """Scales t_0, v_0 and the protocol's step counts: checks, the tap, the relaxation's limit."""
     t0 = math.sqrt(d_ave / g)
-    v0 = g * t0
-    c = pr["jam_c"]
     check_steps = max(1, int(round(pr["check_every"] * t0 / dt)))
     # fix move/mesh wiggle moves the mesh by A ω cos(ω i dt) dt at steps i = 1..M, and
     # sum_{i=1..M} cos(i ω dt) = 0 exactly when (M + 1) ω dt = π.  So M = round(1/(2ν dt)) - 1 and the
@@ -289,8 +291,14 @@ def derive(cfg: dict, R: float, seed: int) -> RunParams:
     tap_period = 2.0 * (tap_steps + 1) * dt
     max_relax_steps = int(math.ceil(pr["max_relax_time"] / dt))
     relax_chunks = int(math.ceil(max_relax_steps / check_steps))
+    return {"t0": t0, "v0": g * t0, "check_steps": check_steps, "tap_steps": tap_steps, "tap_period": tap_period,
+            "max_relax_steps": max_relax_steps, "relax_chunks": relax_chunks,
+            "relax_time_limit": relax_chunks * check_steps * dt, "tap_first_chunk": min(check_steps, tap_steps)}
 
-    # initial grid and walls
+
+def _walls_and_grid(dk: dict, pr: dict, width: float, d_max: float, g: float, v0: float, t_fall: float) -> dict:
+    """The initial grid, the walls' height, the counting and re-injection planes, the box and the slots."""
+    n, d_ave = dk["n"], dk["d_ave"]
     spacing = GRID_GAP * d_max
     ncols = int(math.floor(width / spacing))
     if ncols < 1:
@@ -301,47 +309,67 @@ def derive(cfg: dict, R: float, seed: int) -> RunParams:
     grid_top = d_max + nrows * spacing
     packed_height = n * math.pi * d_ave**2 / 4.0 / (PACKING_FRACTION * width)
     reinject_gap = pr["reinject_above"] * d_ave
-    wall_height = max(grid_top + d_max, packed_height + reinject_gap + 20.0 * d_max)
+    wall_height = max(grid_top + d_max, packed_height + reinject_gap + WALL_HEADROOM_D * d_max)
     mesh_segment = MESH_SEGMENT_D * d_ave
-    t_fall = 0.5 * tap_period + 2.0 * check_steps * dt
-    fall = 5.0 * v0 * t_fall + 0.5 * g * t_fall**2
+    fall = FLING_SPEED_V0 * v0 * t_fall + 0.5 * g * t_fall**2
     y_reinject = -pr["reinject_below"] * d_ave
-    y_count = -min(d_ave, 0.75 * pr["reinject_below"] * d_ave)
     box = {
         # disks shot sideways out of the opening fly below the bottom until re-injected
         "xlo": -0.5 * width - 2.0 * d_max - fall,
         "xhi": 0.5 * width + 2.0 * d_max + fall,
-        "ylo": y_reinject - fall - 4.0 * d_max,
-        "yhi": wall_height + pr["tap_amplitude"] + 4.0 * d_max,
+        "ylo": y_reinject - fall - BOX_MARGIN_D * d_max,
+        "yhi": wall_height + pr["tap_amplitude"] + BOX_MARGIN_D * d_max,
         "zlo": -BOX_Z_SEGMENTS * mesh_segment,
         "zhi": BOX_Z_SEGMENTS * mesh_segment,
     }
-    slot_width = 1.05 * d_max
+    slot_width = SLOT_GAP * d_max
     n_slots = int(math.floor(width / slot_width))
+    return {"wall_height": wall_height, "mesh_segment": mesh_segment, "box": box,
+            "slot_x0": -0.5 * width, "slot_pitch": width / n_slots, "surface_min_slow": int(n / 2),
+            "y_count": -min(d_ave, COUNT_PLANE_FRACTION * pr["reinject_below"] * d_ave),
+            "y_reinject": y_reinject, "reinject_gap": reinject_gap, "slot_width": slot_width, "n_slots": n_slots,
+            "slot_stride": _coprime_stride(n_slots), "surface0": packed_height, "ys_max": wall_height - d_max,
+            "grid": {"spacing": spacing, "ncols": ncols, "nrows": nrows, "top": grid_top}}
 
+
+def derive(cfg: dict, R: float, seed: int) -> RunParams:
+    """All derived quantities of one run; raises ConfigError naming the key at fault."""
+    dk, ct, si, tm, pr, sw = (cfg[k] for k in ("disks", "contact", "silo", "time", "protocol", "sweep"))
+    d_ave, delta_d, sigma = dk["d_ave"], dk["delta_d"], dk["density"]
+    if delta_d >= d_ave:
+        raise ConfigError(f"disks.delta_d = {delta_d} must be smaller than disks.d_ave = {d_ave} (diameters must stay positive)")
+    d_min, d_max = d_ave - delta_d, d_ave + delta_d
+    g, width = si["gravity"], si["width"]
+    hole = _check_hole(R, d_ave, d_min, d_max, width)
+    m_ave, m_min = float(disk_mass(d_ave, sigma)), float(disk_mass(d_min, sigma))
+    kn, eps = ct["kn"], ct["restitution"]
+    kt = ct["kt_over_kn"] * kn
+    ts = _time_step(tm, kn, kt, m_ave, m_min)
+    dt = ts["dt"]
+    contact = _contact(dk, ct, tm, d_min, d_max, dt)
+    # a head-on wall impact of the smallest disk at v_tunnel would overlap by a whole radius
+    # (1 % below: the smallest class's damping is that of its centre); δ_max is linear in v
+    v_tunnel = TUNNEL_MARGIN * 0.5 * d_min / SpringDashpot.with_restitution(kn, m_min, eps).max_overlap(1.0)
+    proto = _protocol(pr, d_ave, g, dt)
+    v0 = proto["v0"]
+    # a disk leaving during a tap falls for half its period and two checks before it is re-injected
+    t_fall = 0.5 * proto["tap_period"] + 2.0 * proto["check_steps"] * dt
+    walls = _walls_and_grid(dk, pr, width, d_max, g, v0, t_fall)
+    walls["grid"]["initial_speed"] = pr["initial_speed"] * v0
+    c = pr["jam_c"]
+    per, n_segments = segment_plan(sw)
     return RunParams(
         R=float(R), seed=int(seed), preset=cfg.get("preset", ""),
-        n=n, d_ave=d_ave, delta_d=delta_d, d_min=d_min, d_max=d_max, density=sigma, m_ave=m_ave,
-        kn=kn, kt=kt, friction=ct["friction"], restitution=ct["restitution"],
-        n_classes=n_classes, class_edges=edges.tolist(), class_diameters=centres.tolist(),
-        wall_type=wall_type, n_types=n_types, gamman=gamman.tolist(), gammat=gammat.tolist(),
-        gamman_analytic=gamman_analytic.tolist(), damping_calibrated=bool(tm["calibrate_damping"]),
-        restitution_discrete=restitution_discrete,
-        restitution_spread=[min(spread), max(spread)], contact_time_disk=contact_time_disk,
-        t_coll=t_coll, dt=dt, dt_stable=dt_stable, t0=t0, v0=v0, gravity=g,
-        width=width, hole=hole, wall_height=wall_height, mesh_segment=mesh_segment, box=box,
-        y_count=y_count, y_reinject=y_reinject, reinject_gap=reinject_gap,
-        slot_width=slot_width, n_slots=n_slots, slot_stride=_coprime_stride(n_slots),
-        jam_c=c, v_jam=v0 / c, jam_quiet_time=c * t0, v_relax=pr["relax_speed"] * v0, v_slow=v0,
-        tap_amplitude=pr["tap_amplitude"], tap_frequency=1.0 / tap_period,
-        tap_frequency_nominal=pr["tap_frequency"], tap_period=tap_period,
-        tap_steps=tap_steps, check_steps=check_steps, max_relax_steps=max_relax_steps,
-        relax_chunks=relax_chunks, skin=tm["neighbor_skin"] * d_ave, thermo_every=THERMO_CHECKS * check_steps,
-        surface0=packed_height, ys_max=wall_height - d_max,
+        n=dk["n"], d_ave=d_ave, delta_d=delta_d, d_min=d_min, d_max=d_max, density=sigma, m_ave=m_ave,
+        kn=kn, kt=kt, friction=ct["friction"], restitution=eps, **contact,
+        contact_time_disk=SpringDashpot.with_restitution(kn, m_ave / 2.0, eps).contact_time,
+        **ts, gravity=g, width=width, hole=hole, **walls,
+        jam_c=c, v_jam=v0 / c, jam_quiet_time=c * proto["t0"], v_relax=pr["relax_speed"] * v0, v_slow=v0,
+        tap_amplitude=pr["tap_amplitude"], tap_frequency=1.0 / proto["tap_period"],
+        tap_frequency_nominal=pr["tap_frequency"], **proto,
+        skin=tm["neighbor_skin"] * d_ave, thermo_every=THERMO_CHECKS * proto["check_steps"],
         max_time=pr["max_time"], max_overlap=pr["max_overlap"] * d_ave, v_blowup=min(pr["max_speed"] * v0, v_tunnel),
         max_null_taps=pr["max_null_taps"], avalanches=sw["avalanches"],
-        segment_avalanches=segment_plan(sw)[0], n_segments=segment_plan(sw)[1],
+        segment_avalanches=per, n_segments=n_segments, last_jam=1 + sw["avalanches"], segment_jams=1 + per,
         jam_dump_every=cfg["output"]["jam_dump_every"],
-        grid={"spacing": spacing, "ncols": ncols, "nrows": nrows, "top": grid_top,
-              "initial_speed": pr["initial_speed"] * v0},
     )

@@ -98,9 +98,9 @@ def render_files(p: RunParams) -> dict[str, str]:
         "inject.in": env.get_template("inject.in.j2").render(p=p),
         "data.silo": render_data(env, f"R = {fmt_number(p.R)}, seed = {p.seed}, {p.n} disks on a grid", p.n_types,
                                  p.box, p.density, packing_atoms(packing)),
-        "silo.stl": mesh.render(name="silo", triangles=geometry.segments_to_triangles(geometry.silo_segments(p))),
-        "lid.stl": mesh.render(name="lid", triangles=geometry.segments_to_triangles(geometry.lid_segments(p))),
-        "count.stl": mesh.render(name="count", triangles=geometry.segments_to_triangles(geometry.count_plane_segments(p))),
+        "silo.stl": mesh.render(name="silo", triangles=geometry.segments_to_triangles(geometry.silo_segments(p), p.d_ave)),
+        "lid.stl": mesh.render(name="lid", triangles=geometry.segments_to_triangles(geometry.lid_segments(p), p.d_ave)),
+        "count.stl": mesh.render(name="count", triangles=geometry.segments_to_triangles(geometry.count_plane_segments(p), p.d_ave)),
         "params.json": p.to_json() + "\n",
     }
 

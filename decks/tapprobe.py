@@ -39,7 +39,7 @@ def probe_files(p: RunParams, taps: int) -> dict[str, str]:
     return {
         "in.probe": env.get_template("tapprobe.in.j2").render(p=p, ct=contact_tables(p), taps=taps),
         "data.probe": render_data(env, "tap probe", p.n_types, p.box, p.density, [atom]),
-        "silo.stl": mesh.render(name="silo", triangles=geometry.segments_to_triangles(geometry.silo_segments(p))),
+        "silo.stl": mesh.render(name="silo", triangles=geometry.segments_to_triangles(geometry.silo_segments(p), p.d_ave)),
     }
 
 

@@ -110,7 +110,7 @@ def liggghts_files(scene: Scene, p: RunParams) -> dict[str, str]:
     if scene.panels:
         # one quad per whole panel: collinear panels are one flat wall in both engines
         files["walls.stl"] = env.get_template("mesh.stl.j2").render(
-            name="walls", triangles=geometry.segments_to_triangles(scene.panels))
+            name="walls", triangles=geometry.segments_to_triangles(scene.panels, p.d_ave))
     return files
 
 
