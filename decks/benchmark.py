@@ -39,7 +39,7 @@ from .config import REPO, deep_merge, load_config
 from .params import derive
 from .refdem import scenes as S
 from .render import contact_tables, environment, write_deck
-from .run import RunError, liggghts_command, liggghts_environment, pair_overlaps, run_deck
+from .run import TIMING, RunError, liggghts_command, liggghts_environment, pair_overlaps, run_deck
 
 # soft contacts compress the 2000-disk packing beyond the runs' safety bound on overlaps (0.1 d_ave):
 # raised here so that the benchmark measures the overlap instead of refusing the run
@@ -63,7 +63,6 @@ SETTINGS = [
     ("κ = 4e5 and dt = 0.05 t_coll", {"contact": {"kn": 4e5}, "time": {"dt_over_tcoll": 0.05}, "protocol": SOFT}),
 ]
 OVERHEAD_REPEATS = 3
-STAMP = re.compile(r"^\[\s*([0-9.]+) s wall\] silo: (.*)$")
 BAND_D = (2.0, 12.0)  # packing fraction measured in this band above the bottom, in d_ave
 
 
@@ -99,17 +98,16 @@ def run_setting(name: str, cfg: dict, R: float, seed: int, out: Path, reuse: boo
         with open(log, "w", encoding="utf-8") as fh:
             run = run_deck(deck, run, log=fh)
     except RunError as exc:
-        return {"name": name, "params": p, "error": str(exc).split("; the run folder")[0]}
+        return {"name": name, "params": p, "error": exc.reason}
     return {"name": name, "params": p, "run": run, "log": log, "wall": time.monotonic() - start}
 
 
-def _stamps(log: Path) -> list[tuple[float, str]]:
-    out = []
-    for line in log.read_text(encoding="utf-8").splitlines():
-        m = STAMP.match(line)
-        if m:
-            out.append((float(m.group(1)), m.group(2)))
-    return out
+def event_wall(timing: dict, kind: str, index: int | None = None) -> float:
+    """Wall seconds into the segment at which its first event `kind` (with `index`) was reported."""
+    for wall, k, i in timing["events"]:
+        if k == kind and (index is None or i == index):
+            return wall
+    raise RunError(f"no '{kind}' event in the segment's timing.json")
 
 
 def measure(res: dict) -> dict:
@@ -119,10 +117,10 @@ def measure(res: dict) -> dict:
 
     p, run = res["params"], res["run"]
     ev = read_events(run / "events.txt")
-    stamps = _stamps(res["log"])
-    wall_relaxed = next(w for w, text in stamps if text.startswith("relaxed"))
-    wall_first = next(w for w, text in stamps if text.startswith("first discharge"))
-    wall_end = stamps[-1][0]
+    timing = json.loads((run / TIMING).read_text(encoding="utf-8"))
+    wall_relaxed = event_wall(timing, "relaxed")
+    wall_first = event_wall(timing, "jam", 1)
+    wall_end = timing["events"][-1][0]
     t_open = float(ev.loc[ev.kind == "open", "time"].iloc[0])
     t_first = float(ev.loc[ev.kind == "jam", "time"].iloc[0])
     t_end = float(ev.time.iloc[-1])
@@ -227,7 +225,7 @@ def overhead(base: dict, R: float, seed: int, out: Path) -> dict:
     for k in range(OVERHEAD_REPEATS):  # interleaved; the fastest of each is the least disturbed
         with open(work / f"log{k}.txt", "w", encoding="utf-8") as log:
             run_deck(deck, work / f"silo{k}", log=log)
-        silo_walls.append(next(w for w, text in _stamps(work / f"log{k}.txt") if text.startswith("relaxed")))
+        silo_walls.append(event_wall(json.loads((work / f"silo{k}" / TIMING).read_text(encoding="utf-8")), "relaxed"))
         ev = read_events(work / f"silo{k}" / "events.txt")
         relaxed = ev[ev.kind == "relaxed"].iloc[0]
         nsteps = int(round(relaxed.time / p.dt))

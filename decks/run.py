@@ -13,7 +13,8 @@ configuration with all N disks and no overlap, disk-disk or disk-wall, above pro
 deterministic on one machine, the redone segment is the one that was lost.  An flock on
 `RUN_DIR.lock` (released by the kernel even on kill -9) keeps two processes from running
 the same segment, which is why the workflow profile can run Snakemake with `nolock`.
-The wall and CPU seconds of LIGGGHTS are written to RUN_DIR/timing.json.  A failed run is kept as `RUN_DIR.failed`
+The wall and CPU seconds of LIGGGHTS are written to RUN_DIR/timing.json, with the wall time at
+which each event of events.txt was reported (what the benchmark reads).  A failed run is kept as `RUN_DIR.failed`
 for inspection and the command exits non-zero with the reason.  An existing
 RUN_DIR is refused unless --overwrite is given, and even then only a clean run
 replaces it.
@@ -52,7 +53,11 @@ TIMING = "timing.json"  # wall and CPU seconds of the segment's LIGGGHTS process
 
 
 class RunError(RuntimeError):
-    """LIGGGHTS failed or the run did not end cleanly."""
+    """LIGGGHTS failed or the run did not end cleanly; `reason` says why, without where the folder is kept."""
+
+    def __init__(self, message: str, reason: str | None = None):
+        super().__init__(message)
+        self.reason = reason or message
 
 
 def liggghts_command(np_: int = 1, segment: int = 0) -> list[str]:
@@ -78,6 +83,17 @@ def _children_cpu() -> float:
     """User + system CPU seconds of this process's finished children (LIGGGHTS and its MPI ranks)."""
     ru = resource.getrusage(resource.RUSAGE_CHILDREN)
     return ru.ru_utime + ru.ru_stime
+
+
+def _stamp_events(path: Path, seen: int, wall: float, out: list) -> int:
+    """Append (wall, kind, index) for the events written to `path` since line `seen`; the new count."""
+    try:
+        lines = [ln.split() for ln in path.read_text(encoding="utf-8").splitlines() if ln.strip() and not ln.startswith("#")]
+    except OSError:
+        return seen
+    for fields in lines[seen:]:
+        out.append([round(wall, 3), fields[0], int(fields[1]) if len(fields) > 1 and fields[1].isdigit() else None])
+    return len(lines)
 
 
 def _interesting(line: str) -> bool:
@@ -214,16 +230,21 @@ def _run_locked(deck: Path, out: Path, log, np_: int, segment: int, previous, pa
                             text=True, errors="replace", preexec_fn=die_with_parent(signal.SIGKILL))
     assert proc.stdout is not None
     start = time.monotonic()
+    events, seen = [], 0  # (wall seconds, kind, index) of every event of events.txt, stamped when the deck reports it
     for line in proc.stdout:
         line = line.rstrip("\n")
         tail.append(line)
         if _interesting(line):
-            print(f"[{time.monotonic() - start:9.1f} s wall] {line}", file=log, flush=True)
+            wall = time.monotonic() - start
+            print(f"[{wall:9.1f} s wall] {line}", file=log, flush=True)
             if "ERROR" in line or "WARNING" in line:
                 errors.append(line)
+            seen = _stamp_events(partial / "events.txt", seen, wall, events)
     status = proc.wait()
     (partial / "screen.tail").write_text("\n".join(tail) + "\n", encoding="utf-8")
-    timing = {"wall_s": time.monotonic() - start, "cpu_s": _children_cpu() - cpu0, "ranks": np_}
+    wall = time.monotonic() - start
+    _stamp_events(partial / "events.txt", seen, wall, events)
+    timing = {"wall_s": wall, "cpu_s": _children_cpu() - cpu0, "ranks": np_, "events": events}
     (partial / TIMING).write_text(json.dumps(timing, indent=2) + "\n", encoding="utf-8")
 
     end = last_event(partial / "events.txt")
@@ -246,7 +267,7 @@ def _run_locked(deck: Path, out: Path, log, np_: int, segment: int, previous, pa
         print("---- last lines of the LIGGGHTS screen output ----", file=log)
         print("\n".join(tail), file=log, flush=True)
         partial.rename(failed)
-        raise RunError(f"{deck}: {reason}; the run folder is kept as {failed}")
+        raise RunError(f"{deck}: {reason}; the run folder is kept as {failed}", reason)
     if out.exists():
         shutil.rmtree(out)
     partial.rename(out)

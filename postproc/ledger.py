@@ -31,13 +31,14 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from decks.run import TIMING  # the timings decks.run writes beside each segment's output
+
 from .atomic import write_text_atomic
 from .avalanches import COLUMNS, SequenceError, run_table
 from .parsers import ParseError, read_events
 from .statistics import TableError, per_R, read_tables
 
 DATASET_FILE = "dataset.json"
-TIMING = "timing.json"  # written by decks.run beside each segment's output
 RUN_NAME = re.compile(r"^seed(\d+)\.(csv|json)$")
 R_NAME = re.compile(r"^R(\d+\.\d+)$")
 

@@ -270,3 +270,16 @@ def test_a_wall_overlap_above_the_bound_fails_the_segment(tiny_run, tmp_path):
         run_deck(deck, tmp_path / "seg000", log=open(tmp_path / "log", "w"))
     assert (tmp_path / "seg000.failed" / "jams.csv").is_file()
     assert not (tmp_path / "seg000").exists()
+
+
+def test_each_segment_times_itself_and_stamps_every_event(tiny_run):
+    """timing.json: LIGGGHTS' wall and CPU seconds, and the wall time of each event of events.txt, in order."""
+    import json
+    _, run, _ = tiny_run
+    for seg in segments(run):
+        timing = json.loads((seg / "timing.json").read_text())
+        assert timing["wall_s"] > 0 and 0 < timing["cpu_s"] < 2 * timing["wall_s"] + 1
+        ev = read_events(seg / "events.txt")
+        assert [k for _, k, _ in timing["events"]] == list(ev.kind)
+        walls = [w for w, _, _ in timing["events"]]
+        assert walls == sorted(walls) and walls[-1] <= timing["wall_s"]
