@@ -35,6 +35,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from postproc.atomic import replace_with
+
 from .config import REPO, deep_merge, load_config
 from .params import derive
 from .refdem import scenes as S
@@ -279,26 +281,44 @@ def markdown(tab: pd.DataFrame, ov: dict, meta: dict) -> str:
 
 
 def figure(tab: pd.DataFrame, path: Path) -> None:
+    """Cost against error, one numbered point per setting and a key beside the axes (no label can
+    lie on another). The reference is a vertical line at its cost, not a point at an invented error;
+    settings whose errors are all zero (the same physics to the last digit) sit on the bottom strip."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(8, 5.5))
-    tab = tab[tab.failed == ""]
-    err = np.maximum(tab.worst_error, 1e-6)
-    ax.loglog(tab.core_s_per_sim_s, err, "o", color="tab:blue")
-    front = tab[tab.pareto].sort_values("core_s_per_sim_s")
-    ax.loglog(front.core_s_per_sim_s, np.maximum(front.worst_error, 1e-6), "-", color="tab:red", label="Pareto front")
-    for _, r in tab.iterrows():
-        ax.annotate(r.setting, (r.core_s_per_sim_s, max(r.worst_error, 1e-6)), fontsize=7, xytext=(4, 3),
-                    textcoords="offset points")
+    tab = tab[tab.failed == ""].reset_index(drop=True)
+    ref = tab[tab.setting == "reference"]
+    others = tab[tab.setting != "reference"].reset_index(drop=True)
+    fig, (ax, key) = plt.subplots(1, 2, figsize=(11, 5.5), gridspec_kw={"width_ratios": [2.2, 1]})
+    exact = others.worst_error <= 0
+    floor = 0.5 * others.loc[~exact, "worst_error"].min() if (~exact).any() else 1e-3
+    if len(ref):
+        ax.axvline(float(ref.core_s_per_sim_s.iloc[0]), color="0.4", ls="--", lw=1)
+        ax.text(float(ref.core_s_per_sim_s.iloc[0]), 0.98, "reference ", transform=ax.get_xaxis_transform(),
+                va="top", ha="right", rotation=90, fontsize=8, color="0.3")
+    y = np.where(exact, floor, others.worst_error)
+    ax.loglog(others.core_s_per_sim_s, y, "o", color="tab:blue", ms=9, mfc="white")
+    front = others[others.pareto & ~exact].sort_values("core_s_per_sim_s")
+    ax.loglog(front.core_s_per_sim_s, front.worst_error, "-", color="tab:red", label="Pareto front", zorder=0)
+    for i, r in others.iterrows():
+        ax.annotate(str(i + 1), (r.core_s_per_sim_s, y[i]), fontsize=7, ha="center", va="center")
+    if exact.any():
+        ax.axhline(floor, color="0.8", lw=6, zorder=-1)
+        ax.text(0.01, floor, " no change from the reference", transform=ax.get_yaxis_transform(), va="bottom",
+                fontsize=7, color="0.4")
     ax.set_xlabel("core-seconds per simulated second (discharging silo)")
     ax.set_ylabel("largest relative error (restitution, mean overlap, packing fraction)")
-    ax.set_title("Cost against error of each setting (reference at 1e-6)")
-    ax.legend()
+    ax.set_title("Cost against error of each setting")
+    if len(front) > 1:
+        ax.legend(loc="lower left", fontsize=8)
+    key.axis("off")
+    lines = [f"{i + 1:>2}  {r.setting}" for i, r in others.iterrows()]
+    key.text(0.0, 1.0, "\n".join(lines), va="top", family="monospace", fontsize=8, transform=key.transAxes)
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
+    replace_with(path, lambda tmp: fig.savefig(tmp, dpi=120))
     plt.close(fig)
 
 
