@@ -13,7 +13,9 @@ square roots of the covariance diagonal; χ²/dof = Σ((⟨s⟩ − model)/σ)²
 
     python -m postproc.fit AVALANCHES.csv... [--json] [--out-json F] [--out-csv F]
 
-prints the per-R statistics and both fits beside the paper's values.
+prints the per-R statistics and both fits beside the paper's values, and the four models of
+postproc.models (power law, exponential, exp_R2, essential) fitted both ways (weighted means, and
+maximum likelihood of the avalanches) ranked by AIC; --json gains `models` and `ranking`.
 """
 
 from __future__ import annotations
@@ -28,6 +30,7 @@ import numpy as np
 from scipy.optimize import curve_fit
 
 from .atomic import fmt, write_text_atomic
+from .models import compare as compare_models
 from .statistics import TableError, per_R, read_tables, write_csv
 
 PAPER = {
@@ -163,6 +166,8 @@ def analyse(table) -> dict:
             out["fits"][name] = fn(stats["R"], stats["mean"], stats["sem"]).to_dict()
         except (FitError, RuntimeError, ValueError, OverflowError) as exc:
             out["fits"][name] = {"model": name, "error": str(exc)}
+    with np.errstate(all="ignore"):
+        out.update(compare_models(table, stats))  # models, ranking, geometric_gof (postproc.models)
     return out
 
 
@@ -193,6 +198,12 @@ def text_summary(result: dict) -> str:
         lines.append(f"exp. R0 base10 {_fmt(ex['params']['R_0_10'], ex['errors']['R_0_10']):<38} {pe['R_0_10']}")
         lines.append(f"   R0 natural  {_fmt(ex['params']['R_0'], ex['errors']['R_0']):<38} {pe['R_0']:.4g}")
         lines.append(f"      χ²/dof   {_fmt(ex['chi2_dof']):<38} {pe['chi2_dof']}")
+    if result.get("ranking"):
+        lines += ["", "models by AIC (maximum likelihood of the avalanches, geometric sizes):"]
+        for r in result["ranking"]:
+            m = result["models"][r["model"]]
+            par = ", ".join(f"{k} = {_fmt(v, m['errors'].get(k))}" for k, v in m["params"].items() if k not in ("ln_s0", "s0"))
+            lines.append(f"  {r['model']:<12} ΔAIC {r['delta_aic']:7.2f}   {par}")
     return "\n".join(lines)
 
 

@@ -47,6 +47,22 @@ def render(result: dict, preset: str, figures_rel: str, summary: str | None = No
         out.append(f"| exponential χ²/dof | {_f(ex['chi2_dof'], 3)} | {paper['exponential']['chi2_dof']} |")
     else:
         out.append(f"| exponential | {ex.get('error')} | |")
+    if result.get("ranking"):
+        out += ["", "## Models of ⟨s⟩(R) ranked by AIC", "",
+                "Maximum likelihood of the avalanches (non-null sizes geometric with mean μ(R)); the weighted fit "
+                "of the means beside it. The paper could not decide between its power law and exponential.", "",
+                "| model | ΔAIC | parameters (maximum likelihood) | χ²/dof of the means (weighted fit) |",
+                "|---|---|---|---|"]
+        for r in result["ranking"]:
+            m = result["models"][r["model"]]
+            par = ", ".join(f"{k} = {_f(v)} ± {_f(m['errors'].get(k), 2)}" for k, v in m["params"].items()
+                            if k not in ("ln_s0", "s0"))
+            wls = m.get("wls", {})
+            out.append(f"| {r['model']} | {r['delta_aic']:.2f} | {par} | {_f(wls.get('chi2_dof'), 3)} |")
+        out += ["", "⟨s⟩ with the null avalanches counted as 0 (the paper does not say which it used):", "",
+                "| R | ⟨s⟩ non-null | ⟨s⟩ all |", "|---|---|---|"]
+        for r in result["per_R"]:
+            out.append(f"| {r['R']:.2f} | {_f(r['mean'])} ± {_f(r['sem'], 2)} | {_f(r['mean_all'])} ± {_f(r['sem_all'], 2)} |")
     out += ["", "## Figures", ""]
     for name in (FIGURES if figures is None else figures):
         out.append(f"![{name}]({figures_rel}/{name})")

@@ -1,0 +1,268 @@
+"""Models of ⟨s⟩(R) and the two ways of fitting them; the ranking by AIC.
+
+    power_law    μ = s0 / (R_c − R)^γ              (the paper's critical divergence)
+    exponential  μ = s0 e^(R/R_0) = s0 10^(R/R_0_10)  (the paper's R_0 = 0.768 is R_0_10)
+    exp_R2       μ = s0 exp(a R²)                   (no critical size; ln⟨s⟩ ∝ R^d in d = 2)
+    essential    μ = s0 exp[b / (R_c − R)]          (an essential singularity at R_c)
+
+Fits, both reported:
+- `wls`: the paper's, weighted least squares of the per-R means ⟨s⟩ (non-null avalanches) with
+  σ = their standard errors; its log-likelihood is that of independent Gaussian means.
+- `mle`: maximum likelihood of the avalanches themselves: each non-null size s ≥ 1 at R is
+  geometric with mean μ(R; θ), P(s) = p (1 − p)^(s−1), p = 1/μ (the paper's exponential n(s),
+  for integers).  Its errors come from the inverse Hessian of −ln L.
+
+AIC = 2k − 2 ln L and BIC = k ln n − 2 ln L of each; `ranking` orders the models by the MLE's AIC
+(the one that uses every avalanche), with ΔAIC to the best.  `geometric_gof` tests, per R, the
+geometric distribution against the sizes (χ² over bins with ≥ 5 expected).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+from scipy import optimize, stats
+
+MODELS = ("power_law", "exponential", "exp_R2", "essential")
+N_PARAMS = {"power_law": 3, "exponential": 2, "exp_R2": 2, "essential": 3}
+RC_SPAN = 100.0  # R_c is searched in (max R, max R + RC_SPAN)
+
+
+def log_mu(model: str, R, theta) -> np.ndarray:
+    """ln μ(R; θ); θ = (ln s0, ...) in the order of `names(model)`."""
+    R = np.asarray(R, dtype=float)
+    if model == "power_law":
+        ln_s0, Rc, gamma = theta
+        return ln_s0 - gamma * np.log(np.clip(Rc - R, 1e-300, None))
+    if model == "exponential":
+        ln_s0, inv_R0 = theta
+        return ln_s0 + inv_R0 * R
+    if model == "exp_R2":
+        ln_s0, a = theta
+        return ln_s0 + a * R**2
+    if model == "essential":
+        ln_s0, b, Rc = theta
+        return ln_s0 + b / np.clip(Rc - R, 1e-300, None)
+    raise ValueError(f"unknown model {model!r} (have: {', '.join(MODELS)})")
+
+
+def names(model: str) -> tuple:
+    return {"power_law": ("ln_s0", "R_c", "gamma"), "exponential": ("ln_s0", "inv_R_0"),
+            "exp_R2": ("ln_s0", "a"), "essential": ("ln_s0", "b", "R_c")}[model]
+
+
+def _bounds(model: str, R_max: float):
+    inf = np.inf
+    return {"power_law": [(-inf, inf), (R_max + 1e-6, R_max + RC_SPAN), (0.0, 200.0)],
+            "exponential": [(-inf, inf), (-inf, inf)],
+            "exp_R2": [(-inf, inf), (-inf, inf)],
+            "essential": [(-inf, inf), (0.0, inf), (R_max + 1e-6, R_max + RC_SPAN)]}[model]
+
+
+def _line(x, y, w):
+    A = np.vstack([np.ones_like(x), x]).T * np.sqrt(w)[:, None]
+    coef, *_ = np.linalg.lstsq(A, y * np.sqrt(w), rcond=None)
+    return coef
+
+
+def start(model: str, R, mean, sem) -> np.ndarray:
+    """A starting point from weighted straight lines of ln⟨s⟩ (a scan of R_c where the model has one)."""
+    R, mean, sem = map(np.asarray, (R, mean, sem))
+    y, w = np.log(mean), (mean / sem) ** 2
+    if model == "exponential":
+        return _line(R, y, w)
+    if model == "exp_R2":
+        return _line(R**2, y, w)
+    best = None
+    for Rc in R.max() + np.geomspace(0.01, RC_SPAN, 300):
+        x = np.log(Rc - R) if model == "power_law" else 1.0 / (Rc - R)
+        b0, b1 = _line(x, y, w)
+        theta = (b0, Rc, -b1) if model == "power_law" else (b0, b1, Rc)
+        if (model == "power_law" and theta[2] < 0) or (model == "essential" and theta[1] < 0):
+            continue
+        c2 = float(np.sum(w * (y - log_mu(model, R, theta)) ** 2))
+        if best is None or c2 < best[0]:
+            best = (c2, np.array(theta, dtype=float))
+    if best is None:
+        raise ValueError(f"{model}: no starting point with a positive exponent")
+    return best[1]
+
+
+@dataclass
+class ModelFit:
+    model: str
+    method: str
+    params: dict
+    errors: dict
+    log_likelihood: float
+    aic: float
+    bic: float
+    n: int                   # data points: values of R (wls) or avalanches (mle)
+    chi2_dof: float          # of the per-R means against the fitted curve
+    at_bound: bool = False
+    extra: dict = field(default_factory=dict)
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+
+def _report(model: str, theta, cov) -> tuple[dict, dict]:
+    """Parameters in the models' own terms (s0, R_0 and R_0_10 for the exponential), with errors."""
+    err = np.sqrt(np.clip(np.diag(cov), 0, None)) if cov is not None else np.full(len(theta), np.nan)
+    p = dict(zip(names(model), map(float, theta)))
+    e = dict(zip(names(model), map(float, err)))
+    s0 = math.exp(p["ln_s0"]) if p["ln_s0"] < 700 else float("inf")  # a fit run to its bound can push it there
+    p["s0"], e["s0"] = s0, s0 * e["ln_s0"]
+    if model == "exponential":
+        inv = p.pop("inv_R_0")
+        einv = e.pop("inv_R_0")
+        p["R_0"], e["R_0"] = 1.0 / inv, einv / inv**2
+        p["R_0_10"], e["R_0_10"] = p["R_0"] * math.log(10.0), e["R_0"] * math.log(10.0)
+    return p, e
+
+
+def _at_bound(model, theta, R_max) -> bool:
+    b = _bounds(model, R_max)
+    return any(np.isfinite(hi) and v > hi - 1e-3 * (hi - lo if np.isfinite(lo) else 1) for v, (lo, hi) in zip(theta, b))
+
+
+def _chi2_dof(model, theta, R, mean, sem) -> float:
+    dof = len(R) - N_PARAMS[model]
+    c2 = float(np.sum(((mean - np.exp(log_mu(model, R, theta))) / sem) ** 2))
+    return c2 / dof if dof > 0 else float("nan")
+
+
+def fit_wls(model: str, R, mean, sem) -> ModelFit:
+    """The paper's fit: least squares of the means with σ = s.e."""
+    R, mean, sem = (np.asarray(a, dtype=float) for a in (R, mean, sem))
+    k = N_PARAMS[model]
+    if len(R) < k:
+        raise ValueError(f"{model} has {k} parameters; {len(R)} values of R")
+    bounds = _bounds(model, R.max())
+    lo, hi = zip(*bounds)
+    th0 = np.clip(start(model, R, mean, sem), np.array(lo) + 1e-9, np.array(hi) - 1e-9)
+    th, cov = optimize.curve_fit(lambda r, *t: np.exp(log_mu(model, r, t)), R, mean, p0=th0, sigma=sem,
+                                 absolute_sigma=True, bounds=(lo, hi), maxfev=20000)
+    c2 = float(np.sum(((mean - np.exp(log_mu(model, R, th))) / sem) ** 2))
+    lnL = -0.5 * c2 - float(np.sum(np.log(sem * math.sqrt(2 * math.pi))))
+    p, e = _report(model, th, cov)
+    return ModelFit(model, "wls", p, e, lnL, 2 * k - 2 * lnL, k * math.log(len(R)) - 2 * lnL, len(R),
+                    _chi2_dof(model, th, R, mean, sem), _at_bound(model, th, R.max()), {"theta": th.tolist()})
+
+
+def geometric_loglik(sizes, mu) -> float:
+    """Σ ln P(s) of sizes s ≥ 1, geometric with means mu (μ > 1; a mean of 1 or less is impossible)."""
+    s, mu = np.asarray(sizes, dtype=float), np.asarray(mu, dtype=float)
+    if np.any(mu <= 1.0):
+        return -np.inf
+    p = 1.0 / mu
+    return float(np.sum(np.log(p) + (s - 1.0) * np.log1p(-p)))
+
+
+def _hessian(f, x, rel=1e-4):
+    x = np.asarray(x, dtype=float)
+    h = rel * np.maximum(np.abs(x), 1e-2)
+    n = len(x)
+    H = np.zeros((n, n))
+    for i in range(n):
+        for j in range(i, n):
+            ei, ej = np.eye(n)[i] * h[i], np.eye(n)[j] * h[j]
+            H[i, j] = H[j, i] = (f(x + ei + ej) - f(x + ei - ej) - f(x - ei + ej) + f(x - ei - ej)) / (4 * h[i] * h[j])
+    return H
+
+
+def fit_mle(model: str, R_each, sizes, per_R_stats=None, theta0=None) -> ModelFit:
+    """Maximum likelihood of the non-null sizes (R_each: the R of each), geometric with mean μ(R; θ)."""
+    R_each, sizes = np.asarray(R_each, dtype=float), np.asarray(sizes, dtype=float)
+    keep = sizes > 0
+    R_each, sizes = R_each[keep], sizes[keep]
+    Rs = np.unique(R_each)
+    k = N_PARAMS[model]
+    if len(Rs) < k:
+        raise ValueError(f"{model} has {k} parameters; {len(Rs)} values of R")
+    mean = np.array([sizes[R_each == r].mean() for r in Rs])
+    sem = np.array([max(sizes[R_each == r].std(ddof=1), 1e-9) / math.sqrt((R_each == r).sum()) if (R_each == r).sum() > 1
+                    else max(mean[i], 1.0) for i, r in enumerate(Rs)])
+    th0 = np.asarray(theta0 if theta0 is not None else start(model, Rs, mean, sem), dtype=float)
+    # sufficient statistics per R: the number of sizes and their sum
+    n_R = np.array([(R_each == r).sum() for r in Rs], dtype=float)
+    sum_R = np.array([sizes[R_each == r].sum() for r in Rs])
+
+    def nll(th):
+        mu = np.exp(log_mu(model, Rs, th))
+        if not np.all(np.isfinite(mu)) or np.any(mu <= 1.0):
+            return 1e300
+        p = 1.0 / mu
+        return -float(np.sum(n_R * np.log(p) + (sum_R - n_R) * np.log1p(-p)))
+
+    bounds = _bounds(model, Rs.max())
+    lo, hi = zip(*bounds)
+    th0 = np.clip(th0, np.array(lo) + 1e-9, np.array(hi) - 1e-9)
+    res = optimize.minimize(nll, th0, method="L-BFGS-B", bounds=bounds)
+    res = optimize.minimize(nll, res.x, method="Nelder-Mead", options={"xatol": 1e-10, "fatol": 1e-10, "maxiter": 20000})
+    th = res.x
+    try:
+        cov = np.linalg.inv(_hessian(nll, th))
+        if np.any(np.diag(cov) < 0):
+            cov = None
+    except np.linalg.LinAlgError:
+        cov = None
+    lnL = -nll(th)
+    n = int(len(sizes))
+    p, e = _report(model, th, cov)
+    return ModelFit(model, "mle", p, e, lnL, 2 * k - 2 * lnL, k * math.log(n) - 2 * lnL, n,
+                    _chi2_dof(model, th, Rs, mean, sem), _at_bound(model, th, Rs.max()), {"theta": th.tolist()})
+
+
+def geometric_gof(sizes) -> dict:
+    """χ² test of a geometric distribution (mean fitted) against non-null sizes, bins with ≥ 5 expected."""
+    s = np.asarray(sizes, dtype=int)
+    s = s[s > 0]
+    n = len(s)
+    if n < 20:
+        return {"n": n, "chi2": float("nan"), "dof": 0, "p_value": float("nan")}
+    p = 1.0 / s.mean()
+    q = np.quantile(s, np.linspace(0, 1, min(12, n // 5) + 1)[1:-1])
+    edges = np.unique(np.r_[1, np.ceil(q).astype(int), s.max() + 1])
+    cdf = lambda x: 1.0 - (1.0 - p) ** (x - 1)  # noqa: E731  P(S < x)
+    expected = n * np.diff(np.r_[cdf(edges[:-1]), 1.0])
+    observed = np.histogram(s, bins=np.r_[edges[:-1], np.inf])[0]
+    dof = len(observed) - 2
+    if dof < 1:
+        return {"n": n, "chi2": float("nan"), "dof": 0, "p_value": float("nan")}
+    c2 = float(np.sum((observed - expected) ** 2 / expected))
+    return {"n": n, "chi2": c2, "dof": int(dof), "p_value": float(stats.chi2.sf(c2, dof))}
+
+
+def compare(table, per_R) -> dict:
+    """Every model by both methods, the ranking (MLE AIC) and the geometric test per R."""
+    nz = table[table["size"] > 0]
+    out = {"models": {}, "ranking": [], "geometric_gof": {}}
+    for m in MODELS:
+        entry = {}
+        try:
+            w = fit_wls(m, per_R["R"], per_R["mean"], per_R["sem"])
+            entry["wls"] = w.to_dict()
+            theta0 = w.extra["theta"]
+        except (ValueError, RuntimeError) as exc:
+            entry["wls"] = {"error": str(exc)}
+            theta0 = None
+        try:
+            entry["mle"] = fit_mle(m, nz["R"], nz["size"], theta0=theta0).to_dict()
+        except (ValueError, RuntimeError) as exc:
+            entry["mle"] = {"error": str(exc)}
+        best = entry["mle"] if "aic" in entry["mle"] else entry["wls"]
+        for key in ("params", "errors", "chi2_dof", "log_likelihood", "aic", "bic"):
+            if key in best:
+                entry[key] = best[key]
+        out["models"][m] = entry
+    ranked = sorted((m for m in MODELS if "aic" in out["models"][m]), key=lambda m: out["models"][m]["aic"])
+    if ranked:
+        a0 = out["models"][ranked[0]]["aic"]
+        out["ranking"] = [{"model": m, "aic": out["models"][m]["aic"], "delta_aic": out["models"][m]["aic"] - a0}
+                          for m in ranked]
+    for R, grp in table.groupby("R"):
+        out["geometric_gof"][f"{R:.2f}"] = geometric_gof(grp["size"].to_numpy())
+    return out

@@ -1,0 +1,74 @@
+"""The four models of ⟨s⟩(R), fitted by weighted means and by maximum likelihood, on synthetic
+avalanches of known truth (geometric sizes)."""
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from postproc import models as M
+from postproc.statistics import per_R
+
+RS = np.round(np.arange(3.4, 4.55, 0.1), 2)
+TRUTH = {  # ⟨s⟩(3.4) = 20 for each
+    "power_law": {"R_c": 6.7, "gamma": 8.16},
+    "exponential": {"R_0_10": 0.768},
+    "exp_R2": {"a": 0.5},
+    "essential": {"b": 7.0, "R_c": 6.0},
+}
+THETA = {"power_law": (np.log(20.0) + 8.16 * np.log(3.3), 6.7, 8.16),
+         "exponential": (np.log(20.0) - 3.4 * np.log(10) / 0.768, np.log(10) / 0.768),
+         "exp_R2": (np.log(20.0) - 0.5 * 3.4**2, 0.5),
+         "essential": (np.log(20.0) - 7.0 / (6.0 - 3.4), 7.0, 6.0)}
+
+
+def synthetic(model, n_per_R, seed):
+    rng = np.random.default_rng(seed)
+    mu = np.exp(M.log_mu(model, RS, THETA[model]))
+    rows = [(r, 1 + i // 200, i + 1, int(s)) for r, m in zip(RS, mu) for i, s in enumerate(rng.geometric(1 / m, n_per_R))]
+    return pd.DataFrame(rows, columns=["R", "seed", "index", "size"])
+
+
+@pytest.fixture(scope="module")
+def results():
+    out = {}
+    with np.errstate(all="ignore"):
+        for k, model in enumerate(TRUTH):
+            tab = synthetic(model, 1500, seed=10 + k)
+            out[model] = M.compare(tab, per_R(tab))
+    return out
+
+
+@pytest.mark.parametrize("model", list(TRUTH))
+def test_each_model_recovers_its_parameters_within_its_errors(results, model):
+    for method in ("mle", "wls"):
+        fit = results[model]["models"][model][method]
+        for name, true in TRUTH[model].items():
+            assert abs(fit["params"][name] - true) < 3.5 * fit["errors"][name], (method, name, fit["params"], fit["errors"])
+
+
+@pytest.mark.parametrize("model", ["exponential", "exp_R2", "essential"])
+def test_with_enough_data_the_ranking_picks_the_model_that_made_it(results, model):
+    assert results[model]["ranking"][0]["model"] == model
+
+
+def test_a_power_law_is_among_the_best_but_this_range_of_R_cannot_single_it_out(results):
+    """18 000 avalanches from the paper's own power law: the essential singularity fits them as well
+    (ΔAIC < 2), the exponential and exp_R2 do not: what the design of more data must break."""
+    rank = {r["model"]: r["delta_aic"] for r in results["power_law"]["ranking"]}
+    assert rank["power_law"] < 2 and rank["exponential"] > 10
+
+
+def test_the_interface_gives_every_model_its_numbers(results):
+    res = results["exponential"]
+    assert set(res["models"]) == set(M.MODELS)
+    for m in M.MODELS:
+        for key in ("params", "errors", "chi2_dof", "log_likelihood", "aic", "bic"):
+            assert key in res["models"][m], (m, key)
+    assert [r["delta_aic"] for r in res["ranking"]][0] == 0
+    assert all(b["delta_aic"] >= a["delta_aic"] for a, b in zip(res["ranking"], res["ranking"][1:]))
+
+
+def test_the_geometric_test_accepts_geometric_sizes_and_rejects_others():
+    rng = np.random.default_rng(5)
+    assert M.geometric_gof(rng.geometric(1 / 30, 2000))["p_value"] > 0.01
+    assert M.geometric_gof(rng.poisson(30, 2000) + 1)["p_value"] < 1e-6
