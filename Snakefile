@@ -242,8 +242,12 @@ rule fit:
         "logs/fit/{preset}.log",
     conda:
         "envs/silo.yaml"
+    params:
+        bootstrap=CFG["analysis"]["bootstrap"],
+        lr_sims=CFG["analysis"]["lr_sims"],
     shell:
-        "python -m postproc.fit {input} --out-json {output.fits} --out-csv {output.stats} > {log} 2>&1"
+        "python -m postproc.fit {input} --out-json {output.fits} --out-csv {output.stats}"
+        " --bootstrap {params.bootstrap} --lr-sims {params.lr_sims} > {log} 2>&1"
 
 
 rule figures:
@@ -323,8 +327,12 @@ rule ledger_fit:
         "logs/ledger/{dataset}_fit.log",
     conda:
         "envs/silo.yaml"
+    params:
+        bootstrap=lambda wildcards: ledger_analysis(wildcards)["bootstrap"],
+        lr_sims=lambda wildcards: ledger_analysis(wildcards)["lr_sims"],
     shell:
-        "python -m postproc.fit {input} --out-json {output.fits} --out-csv {output.stats} > {log} 2>&1"
+        "python -m postproc.fit {input} --out-json {output.fits} --out-csv {output.stats}"
+        " --bootstrap {params.bootstrap} --lr-sims {params.lr_sims} > {log} 2>&1"
 
 
 rule ledger_figures:

@@ -60,6 +60,8 @@ output:
 analysis:
   histogram_bin: 4       # bin width of n(s) [disks]
   figure_R: 3.6          # R of the histogram and cumulative figures (nearest swept R is used)
+  bootstrap: 200         # block-bootstrap replicates of the models' parameter intervals (postproc.models)
+  lr_sims: 100           # simulations of the likelihood ratio per rival model: P(the preferred model is wrong)
 
 campaign:                # ./run campaign [--hours H] [--preset P] [--jobs J]: new runs (fresh seeds) whose
                          # avalanches accumulate in the committed ledger data/<preset>/, segment by segment
@@ -118,3 +120,5 @@ presets:
       segment_avalanches: 30
     analysis:
       figure_R: 3.0
+      bootstrap: 50
+      lr_sims: 20

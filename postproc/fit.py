@@ -157,8 +157,9 @@ def exponential_curve(fit: FitResult, R):
     return p["s0"] * np.exp(np.asarray(R) / p["R_0"])
 
 
-def analyse(table) -> dict:
-    """Per-R statistics and both fits as plain data (what --json prints)."""
+def analyse(table, n_boot: int = 0, n_lr: int = 0) -> dict:
+    """Per-R statistics and both fits as plain data (what --json prints); with n_boot and n_lr the
+    block-bootstrap intervals and the probability that the preferred model is wrong (postproc.models)."""
     stats = per_R(table)
     out = {"per_R": json.loads(stats.to_json(orient="records")), "fits": {}, "paper": PAPER}
     for name, fn in (("power_law", fit_power_law), ("exponential", fit_exponential)):
@@ -167,7 +168,7 @@ def analyse(table) -> dict:
         except (FitError, RuntimeError, ValueError, OverflowError) as exc:
             out["fits"][name] = {"model": name, "error": str(exc)}
     with np.errstate(all="ignore"):
-        out.update(compare_models(table, stats))  # models, ranking, geometric_gof (postproc.models)
+        out.update(compare_models(table, stats, n_boot, n_lr))  # models, ranking, geometric_gof, p_wrong
     return out
 
 
@@ -204,6 +205,10 @@ def text_summary(result: dict) -> str:
             m = result["models"][r["model"]]
             par = ", ".join(f"{k} = {_fmt(v, m['errors'].get(k))}" for k, v in m["params"].items() if k not in ("ln_s0", "s0"))
             lines.append(f"  {r['model']:<12} ΔAIC {r['delta_aic']:7.2f}   {par}")
+        pw = result.get("p_wrong")
+        if pw:
+            lines.append(f"  P(preferring {pw['best']} is wrong): " + ", ".join(
+                f"vs {m} {v['p_wrong']:.3f}" for m, v in pw["against"].items()))
     return "\n".join(lines)
 
 
@@ -213,13 +218,17 @@ def main(argv=None) -> int:
     ap.add_argument("--json", action="store_true", help="print JSON instead of a text table")
     ap.add_argument("--out-json", help="also write the JSON here")
     ap.add_argument("--out-csv", help="also write the per-R statistics here")
+    ap.add_argument("--bootstrap", type=int, default=0, metavar="N",
+                    help="block-bootstrap replicates for the models' parameter intervals (0: none)")
+    ap.add_argument("--lr-sims", type=int, default=0, metavar="N",
+                    help="parametric-bootstrap simulations of the likelihood ratio per rival model (0: none)")
     args = ap.parse_args(argv)
     try:
         table = read_tables(args.tables)
     except TableError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 1
-    result = analyse(table)
+    result = analyse(table, args.bootstrap, args.lr_sims)
     text = json.dumps(result, indent=2, allow_nan=True)
     if args.out_json:
         write_text_atomic(args.out_json, text + "\n")

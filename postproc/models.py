@@ -23,6 +23,7 @@ import math
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
+import pandas as pd
 from scipy import optimize, stats
 
 MODELS = ("power_law", "exponential", "exp_R2", "essential")
@@ -173,7 +174,7 @@ def _hessian(f, x, rel=1e-4):
     return H
 
 
-def fit_mle(model: str, R_each, sizes, per_R_stats=None, theta0=None) -> ModelFit:
+def fit_mle(model: str, R_each, sizes, per_R_stats=None, theta0=None, polish: bool = True) -> ModelFit:
     """Maximum likelihood of the non-null sizes (R_each: the R of each), geometric with mean μ(R; θ)."""
     R_each, sizes = np.asarray(R_each, dtype=float), np.asarray(sizes, dtype=float)
     keep = sizes > 0
@@ -201,14 +202,17 @@ def fit_mle(model: str, R_each, sizes, per_R_stats=None, theta0=None) -> ModelFi
     lo, hi = zip(*bounds)
     th0 = np.clip(th0, np.array(lo) + 1e-9, np.array(hi) - 1e-9)
     res = optimize.minimize(nll, th0, method="L-BFGS-B", bounds=bounds)
-    res = optimize.minimize(nll, res.x, method="Nelder-Mead", options={"xatol": 1e-10, "fatol": 1e-10, "maxiter": 20000})
+    if polish:  # bootstrap replicates skip the polish and the Hessian: only their parameters are used
+        res = optimize.minimize(nll, res.x, method="Nelder-Mead", options={"xatol": 1e-10, "fatol": 1e-10, "maxiter": 20000})
     th = res.x
-    try:
-        cov = np.linalg.inv(_hessian(nll, th))
-        if np.any(np.diag(cov) < 0):
+    cov = None
+    if polish:
+        try:
+            cov = np.linalg.inv(_hessian(nll, th))
+            if np.any(np.diag(cov) < 0):
+                cov = None
+        except np.linalg.LinAlgError:
             cov = None
-    except np.linalg.LinAlgError:
-        cov = None
     lnL = -nll(th)
     n = int(len(sizes))
     p, e = _report(model, th, cov)
@@ -236,8 +240,10 @@ def geometric_gof(sizes) -> dict:
     return {"n": n, "chi2": c2, "dof": int(dof), "p_value": float(stats.chi2.sf(c2, dof))}
 
 
-def compare(table, per_R) -> dict:
-    """Every model by both methods, the ranking (MLE AIC) and the geometric test per R."""
+def compare(table, per_R, n_boot: int = 0, n_lr: int = 0) -> dict:
+    """Every model by both methods, the ranking (MLE AIC) and the geometric test per R; with n_boot
+    block-bootstrap intervals of each model's parameters, with n_lr the probability that the best
+    model is wrong against each rival."""
     nz = table[table["size"] > 0]
     out = {"models": {}, "ranking": [], "geometric_gof": {}}
     for m in MODELS:
@@ -265,4 +271,102 @@ def compare(table, per_R) -> dict:
                           for m in ranked]
     for R, grp in table.groupby("R"):
         out["geometric_gof"][f"{R:.2f}"] = geometric_gof(grp["size"].to_numpy())
+    mle = {m: out["models"][m]["mle"] for m in MODELS if "aic" in out["models"][m].get("mle", {})}
+    if n_boot and mle:
+        for m, iv in bootstrap_intervals(table, mle, n_boot).items():
+            out["models"][m]["bootstrap_intervals"] = iv
+    if n_lr and ranked and ranked[0] in mle:
+        out["p_wrong"] = {"best": ranked[0], "against": lr_bootstrap(table, mle, ranked[0], n_lr)}
+    return out
+
+
+# ---------------------------------------------------------------- errors that respect the data
+
+BLOCK = 25     # avalanches per block when an R has few runs
+MIN_RUNS = 10  # with at least this many runs at an R, whole runs are the bootstrap's units
+
+
+def _resample(table, rng, block: int = BLOCK):
+    """One block-bootstrap replicate, stratified by R: the runs (seeds) at an R drawn with replacement
+    when there are MIN_RUNS or more, else blocks of `block` consecutive avalanches of its runs
+    (avalanches of one run are correlated, so single avalanches are never the unit)."""
+    parts = []
+    for _, grp in table.groupby("R"):
+        runs = [g for _, g in grp.sort_values(["seed", "index"]).groupby("seed")]
+        if len(runs) >= MIN_RUNS:
+            units = runs
+        else:
+            units = [r.iloc[i:i + block] for r in runs for i in range(0, len(r), block)]
+        parts += [units[i] for i in rng.integers(0, len(units), len(units))]
+    return pd.concat(parts, ignore_index=True)
+
+
+def bootstrap_intervals(table, fits: dict, n_boot: int = 200, seed: int = 1, level: float = 0.95,
+                        block: int = BLOCK) -> dict:
+    """Percentile intervals of each model's maximum-likelihood parameters over block-bootstrap
+    replicates (runs, or blocks of one run).  fits: model -> its MLE ModelFit dict (the start)."""
+    rng = np.random.default_rng(seed)
+    draws: dict = {m: [] for m in fits}
+    for _ in range(n_boot):
+        rep = _resample(table, rng, block)
+        nz = rep[rep["size"] > 0]
+        for m, f in fits.items():
+            try:
+                draws[m].append(fit_mle(m, nz["R"], nz["size"], theta0=f["extra"]["theta"], polish=False).params)
+            except (ValueError, RuntimeError):
+                continue
+    lo, hi = 50 * (1 - level), 50 * (1 + level)
+    z = float(stats.norm.ppf(0.5 + level / 2))
+    out = {}
+    for m, rows in draws.items():
+        if len(rows) < 2:
+            continue
+        est = fits[m]["params"]
+        out[m] = {"replicates": len(rows), "level": level, "interval": {}, "percentile": {}, "se": {}}
+        for k in rows[0]:
+            v = np.array([r[k] for r in rows], dtype=float)
+            se = float(np.std(v, ddof=1))
+            # the normal interval from the bootstrap's standard error: right with few replicates, where
+            # the percentiles of a few dozen draws are too narrow; the percentiles are given beside it
+            out[m]["se"][k] = se
+            out[m]["interval"][k] = [est[k] - z * se, est[k] + z * se]
+            out[m]["percentile"][k] = [float(np.percentile(v, lo)), float(np.percentile(v, hi))]
+    return out
+
+
+def simulate(model: str, theta, counts: dict, rng) -> pd.DataFrame:
+    """Non-null geometric sizes with mean μ(R; θ), `counts[R]` of them at each R."""
+    rows = []
+    for R, n in counts.items():
+        mu = float(np.exp(log_mu(model, [R], theta))[0])
+        if not 1.0 < mu < 1e12:
+            raise ValueError(f"{model}: mean {mu:g} at R = {R} cannot be simulated")
+        rows.append(pd.DataFrame({"R": R, "seed": 1, "index": np.arange(1, n + 1), "size": rng.geometric(1.0 / mu, n)}))
+    return pd.concat(rows, ignore_index=True)
+
+
+def lr_bootstrap(table, fits: dict, best: str, n_sim: int = 100, seed: int = 2) -> dict:
+    """For each rival of the best model: the probability that data made by the rival (its MLE fit,
+    the same numbers of avalanches per R) favour `best` at least as much as ours do, i.e. that the
+    preference is wrong (parametric bootstrap of the log-likelihood ratio)."""
+    rng = np.random.default_rng(seed)
+    nz = table[table["size"] > 0]
+    counts = nz.groupby("R").size().to_dict()
+    out = {}
+    for rival, f in fits.items():
+        if rival == best:
+            continue
+        observed = fits[best]["log_likelihood"] - f["log_likelihood"]
+        hits = done = 0
+        for _ in range(n_sim):
+            try:
+                sim = simulate(rival, f["extra"]["theta"], counts, rng)
+                lb = fit_mle(best, sim["R"], sim["size"], theta0=fits[best]["extra"]["theta"], polish=False).log_likelihood
+                lr = fit_mle(rival, sim["R"], sim["size"], theta0=f["extra"]["theta"], polish=False).log_likelihood
+            except (ValueError, RuntimeError):
+                continue
+            done += 1
+            hits += (lb - lr) >= observed
+        out[rival] = {"delta_log_likelihood": observed, "simulations": done,
+                      "p_wrong": (hits + 1) / (done + 1) if done else float("nan")}
     return out

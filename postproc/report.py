@@ -59,6 +59,18 @@ def render(result: dict, preset: str, figures_rel: str, summary: str | None = No
                             if k not in ("ln_s0", "s0"))
             wls = m.get("wls", {})
             out.append(f"| {r['model']} | {r['delta_aic']:.2f} | {par} | {_f(wls.get('chi2_dof'), 3)} |")
+        pw = result.get("p_wrong")
+        if pw:
+            out += ["", f"Probability that preferring `{pw['best']}` is wrong (parametric bootstrap of the likelihood "
+                        "ratio: data made by the rival favour it as much as ours): " +
+                    ", ".join(f"{m} {_f(v['p_wrong'], 3)} ({v['simulations']} simulations)" for m, v in pw["against"].items())]
+        iv = {m: e["bootstrap_intervals"] for m, e in result["models"].items() if "bootstrap_intervals" in e}
+        if iv:
+            out += ["", "95 % block-bootstrap intervals (runs, or blocks of 25 consecutive avalanches where an R has "
+                        "fewer than 10 runs):", ""]
+            for m, b in iv.items():
+                out.append(f"- {m} ({b['replicates']} replicates): " + ", ".join(
+                    f"{k} [{_f(lo)}, {_f(hi)}]" for k, (lo, hi) in b["interval"].items() if k not in ("ln_s0", "s0")))
         out += ["", "⟨s⟩ with the null avalanches counted as 0 (the paper does not say which it used):", "",
                 "| R | ⟨s⟩ non-null | ⟨s⟩ all |", "|---|---|---|"]
         for r in result["per_R"]:

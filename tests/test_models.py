@@ -21,10 +21,10 @@ THETA = {"power_law": (np.log(20.0) + 8.16 * np.log(3.3), 6.7, 8.16),
          "essential": (np.log(20.0) - 7.0 / (6.0 - 3.4), 7.0, 6.0)}
 
 
-def synthetic(model, n_per_R, seed):
+def synthetic(model, n_per_R, seed, Rs=RS):
     rng = np.random.default_rng(seed)
-    mu = np.exp(M.log_mu(model, RS, THETA[model]))
-    rows = [(r, 1 + i // 200, i + 1, int(s)) for r, m in zip(RS, mu) for i, s in enumerate(rng.geometric(1 / m, n_per_R))]
+    mu = np.exp(M.log_mu(model, Rs, THETA[model]))
+    rows = [(r, 1 + i // 200, i + 1, int(s)) for r, m in zip(Rs, mu) for i, s in enumerate(rng.geometric(1 / m, n_per_R))]
     return pd.DataFrame(rows, columns=["R", "seed", "index", "size"])
 
 
@@ -72,3 +72,31 @@ def test_the_geometric_test_accepts_geometric_sizes_and_rejects_others():
     rng = np.random.default_rng(5)
     assert M.geometric_gof(rng.geometric(1 / 30, 2000))["p_value"] > 0.01
     assert M.geometric_gof(rng.poisson(30, 2000) + 1)["p_value"] < 1e-6
+
+
+def test_block_bootstrap_intervals_cover_the_truth_in_about_95_percent_of_replicas():
+    """60 small replicas (6 R x 150 avalanches of one run each, exponential truth), 25 bootstrap
+    draws each, blocks of 5 avalanches: the 95 % interval of R_0_10 holds 0.768 in 52-60 of them
+    (57 expected, binomial s.d. 1.7)."""
+    hits, n_rep = 0, 60
+    with np.errstate(all="ignore"):
+        for k in range(n_rep):
+            tab = synthetic("exponential", 150, seed=1000 + k, Rs=RS[::2]).assign(seed=1)
+            nz = tab[tab["size"] > 0]
+            fit = M.fit_mle("exponential", nz["R"], nz["size"]).to_dict()
+            iv = M.bootstrap_intervals(tab, {"exponential": fit}, n_boot=25, seed=k, block=5)["exponential"]["interval"]["R_0_10"]
+            hits += iv[0] <= 0.768 <= iv[1]
+    assert 52 <= hits <= 60, hits
+
+
+def test_the_probability_that_the_preferred_model_is_wrong():
+    """exp_R2 data, 600 avalanches per R: preferred, and the exponential's chance of having made such
+    data is small; with 30 avalanches per R some rival keeps a large chance."""
+    with np.errstate(all="ignore"):
+        big = synthetic("exp_R2", 600, seed=7, Rs=RS[::2])
+        res = M.compare(big, per_R(big), n_lr=15)
+        assert res["p_wrong"]["best"] == "exp_R2"
+        assert res["p_wrong"]["against"]["exponential"]["p_wrong"] < 0.1
+        small = synthetic("exp_R2", 30, seed=8, Rs=RS[::2])
+        res = M.compare(small, per_R(small), n_lr=15)
+        assert np.nanmax([v["p_wrong"] for v in res["p_wrong"]["against"].values()]) > 0.2

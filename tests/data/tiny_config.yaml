@@ -77,3 +77,5 @@ presets:
       segment_avalanches: 2
     analysis:
       figure_R: 2.8
+      bootstrap: 10
+      lr_sims: 5
