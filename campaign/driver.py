@@ -41,6 +41,10 @@ POLL_SECONDS = 1.0
 NEW_RUN_OVERHEAD = 1.5  # a new run's first segment also relaxes the packing and discharges it once
 
 
+class PhysicsChanged(L.LedgerError):
+    """The decks on disk no longer give the campaign's physics: nothing more can be added."""
+
+
 @dataclass
 class Slot:
     R: str
@@ -111,11 +115,17 @@ class Campaign:
     def verify_deck(self, R: str, seed: int) -> None:
         """The deck a run used is the deck the campaign's config renders (no stale physics), and the
         templates on disk still give the physics hash the campaign started with."""
-        if physics_hash(self.cfg, self.meta["liggghts_version"]) != self.meta["physics_hash"]:
-            raise L.LedgerError("the templates changed under the running campaign (the physics hash is not the one "
-                                "it started with): stop it and start again, as a new data set if the physics changed")
+        changed = ("the templates changed under the running campaign (the physics hash is not the one it started "
+                   "with): stop it and start again, as a new data set if the physics changed")
+        try:  # with the code this campaign runs: templates edited for newer code may not even render
+            if physics_hash(self.cfg, self.meta["liggghts_version"]) != self.meta["physics_hash"]:
+                raise PhysicsChanged(changed)
+            want = render_files(derive(self.cfg, float(R), seed))
+        except L.LedgerError:
+            raise
+        except Exception as exc:  # noqa: BLE001 - any failure to render is a changed template, not a crash
+            raise PhysicsChanged(f"{changed} ({type(exc).__name__}: {exc})") from None
         deck = self.workdir / "results" / self.plan.preset / "decks" / f"R{R}" / f"seed{seed}"
-        want = render_files(derive(self.cfg, float(R), seed))
         for name in ("in.silo", "inject.in", "data.silo", "silo.stl"):
             have = (deck / name).read_text(encoding="utf-8")
             if normalise(have) != normalise(want[name]):
@@ -249,6 +259,8 @@ class Campaign:
         except (L.LedgerError, OSError) as exc:
             self.say(f"R={slot.R} seed {slot.seed}: not added to the ledger: {exc}")
             rec, status = None, status or 1
+            if isinstance(exc, PhysicsChanged):
+                self.stopping = True  # every later segment would be refused too
         tot = L.totals(self.ledger)
         added = tot.get(slot.R, {}).get("avalanches", 0) - before.get(slot.R, {}).get("avalanches", 0)
         self.core_seconds += tot.get(slot.R, {}).get("core_seconds", 0.0) - before.get(slot.R, {}).get("core_seconds", 0.0)

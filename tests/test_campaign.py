@@ -153,3 +153,8 @@ def test_a_template_changed_under_a_running_campaign_stops_what_it_would_add(tmp
     deck.write_text(deck.read_text().replace("neigh_modify    delay 0 every 1", "neigh_modify    delay 0 every 2"))
     with pytest.raises(L.LedgerError, match="templates changed under the running campaign"):
         c.verify_deck("3.00", 123)
+    # a template written for newer code (it asks for a parameter this code does not derive) is refused
+    # the same way, not a crash of the campaign
+    deck.write_text(deck.read_text().replace("{{ p.last_jam }}", "{{ p.no_such_parameter }}"))
+    with pytest.raises(L.LedgerError, match="templates changed under the running campaign.*UndefinedError"):
+        c.verify_deck("3.00", 123)
