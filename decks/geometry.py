@@ -89,12 +89,22 @@ def count_plane_segments(p: RunParams):
     return split_panel(-0.5 * p.width, p.y_count, 0.5 * p.width, p.y_count, p.mesh_segment)
 
 
+def sample_diameters(p: RunParams, rng, n: int) -> np.ndarray:
+    """n diameters d = d_ave + x Δd, x uniform in [-1, 1] (the paper's polydispersity) [cm]."""
+    return p.d_ave + p.delta_d * rng.uniform(-1.0, 1.0, n)
+
+
+def size_class(p: RunParams, diameters) -> np.ndarray:
+    """The atom type (1 .. n_classes) of each diameter: its bin among p.class_edges."""
+    return np.clip(np.searchsorted(p.class_edges, diameters, side="right"), 1, p.n_classes).astype(int)
+
+
 def initial_packing(p: RunParams) -> Packing:
     """N disks d_i = d_ave + x Δd (x ~ U[-1, 1]) on a grid, velocities ~ N(0, initial_speed)."""
     rng = np.random.default_rng(p.seed)
     n = p.n
-    diam = p.d_ave + p.delta_d * rng.uniform(-1.0, 1.0, n)
-    types = np.clip(np.searchsorted(p.class_edges, diam, side="right"), 1, p.n_classes)
+    diam = sample_diameters(p, rng, n)
+    types = size_class(p, diam)
     ncols = p.grid["ncols"]
     spacing = p.grid["spacing"]
     col = np.arange(n) % ncols
@@ -104,4 +114,4 @@ def initial_packing(p: RunParams) -> Packing:
     y = 0.5 * p.d_max + 0.5 * spacing + row * spacing
     vx = rng.normal(0.0, p.grid["initial_speed"], n)
     vy = rng.normal(0.0, p.grid["initial_speed"], n)
-    return Packing(ids=np.arange(1, n + 1), types=types.astype(int), diameters=diam, x=x, y=y, vx=vx, vy=vy)
+    return Packing(ids=np.arange(1, n + 1), types=types, diameters=diam, x=x, y=y, vx=vx, vy=vy)

@@ -255,8 +255,8 @@ def pile(p: RunParams, n_side: int = 5, seed: int = 1, duration_tc: float = 400.
     """n_side^2 polydisperse disks dropped into a box (floor and side walls) under gravity."""
     rng = np.random.default_rng(seed)
     n = n_side * n_side
-    diam = p.d_ave + p.delta_d * rng.uniform(-1, 1, n)
-    types = np.clip(np.searchsorted(p.class_edges, diam, side="right"), 1, p.n_classes)
+    diam = geometry.sample_diameters(p, rng, n)
+    types = geometry.size_class(p, diam)
     sp = 1.15 * p.d_max
     col, row = np.arange(n) % n_side, np.arange(n) // n_side
     x = (col - (n_side - 1) / 2) * sp + rng.uniform(-0.05, 0.05, n) * p.d_ave
