@@ -92,7 +92,7 @@ def _stamp_events(path: Path, seen: int, wall: float, out: list) -> int:
     except OSError:
         return seen
     for fields in lines[seen:]:
-        out.append([round(wall, 3), fields[0], int(fields[1]) if len(fields) > 1 and fields[1].isdigit() else None])
+        out.append([wall, fields[0], int(fields[1]) if len(fields) > 1 and fields[1].isdigit() else None])
     return len(lines)
 
 
