@@ -43,7 +43,8 @@ protocol:
   check_every: 0.1       # jam / re-injection checks every check_every t_0 of simulated time
   max_relax_time: 20.0   # [s] simulated; a packing that does not relax by then is an error
   max_time: 20000.0      # [s] simulated time limit of one run: reaching it is an error (never jams again?)
-  max_overlap: 0.1       # a jammed configuration with an overlap above this many d_ave is an error
+  max_overlap: 0.1       # a jammed configuration with a disk-disk overlap above this many d_ave is an error
+  max_wall_overlap: 0.1  # ... or a disk-wall overlap (panels, the opening's edges) above this many d_ave
   max_speed: 50.0        # a disk faster than this many v_0 means the integration blew up: an error
   max_null_taps: 200     # more consecutive null avalanches than this: the silo never unjams, an error
 
@@ -113,6 +114,8 @@ presets:
       dt_over_tcoll: 0.02
     protocol:
       max_time: 300.0
+      max_wall_overlap: 0.2  # κ 10x softer than the paper's: the disk on the opening's edge under an arch
+                             # overlaps it by up to 0.118 d_ave (measured, R = 2.8); the pairs stay below 0.1
     sweep:
       R: [2.6, 2.8, 3.0, 3.2, 3.4]
       seeds: [1, 2]

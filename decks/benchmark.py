@@ -45,7 +45,7 @@ from .run import TIMING, RunError, liggghts_command, liggghts_environment, pair_
 
 # soft contacts compress the 2000-disk packing beyond the runs' safety bound on overlaps (0.1 d_ave):
 # raised here so that the benchmark measures the overlap instead of refusing the run
-SOFT = {"max_overlap": 0.5}
+SOFT = {"max_overlap": 0.5, "max_wall_overlap": 0.5}
 SETTINGS = [
     ("reference", {}),
     ("dt = 0.02 t_coll", {"time": {"dt_over_tcoll": 0.02}}),

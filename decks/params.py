@@ -137,7 +137,8 @@ class RunParams:
     surface0: float        # first guess of the packing surface (before any disk is slow)
     ys_max: float          # re-injection above this height means the silo is overfull
     max_time: float
-    max_overlap: float     # [cm] largest overlap allowed in a jammed configuration
+    max_overlap: float     # [cm] largest disk-disk overlap allowed in a jammed configuration
+    max_wall_overlap: float  # [cm] largest disk-wall overlap allowed in a jammed configuration
     v_blowup: float        # [cm/s] a faster disk means the integration blew up: max_speed v0, or less
                            # if a disk that fast could tunnel through a wall (overlap of a radius)
     max_null_taps: int
@@ -368,7 +369,8 @@ def derive(cfg: dict, R: float, seed: int) -> RunParams:
         tap_amplitude=pr["tap_amplitude"], tap_frequency=1.0 / proto["tap_period"],
         tap_frequency_nominal=pr["tap_frequency"], **proto,
         skin=tm["neighbor_skin"] * d_ave, thermo_every=THERMO_CHECKS * proto["check_steps"],
-        max_time=pr["max_time"], max_overlap=pr["max_overlap"] * d_ave, v_blowup=min(pr["max_speed"] * v0, v_tunnel),
+        max_time=pr["max_time"], max_overlap=pr["max_overlap"] * d_ave,
+        max_wall_overlap=pr["max_wall_overlap"] * d_ave, v_blowup=min(pr["max_speed"] * v0, v_tunnel),
         max_null_taps=pr["max_null_taps"], avalanches=sw["avalanches"],
         segment_avalanches=per, n_segments=n_segments, last_jam=1 + sw["avalanches"], segment_jams=1 + per,
         jam_dump_every=cfg["output"]["jam_dump_every"],

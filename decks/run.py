@@ -6,7 +6,8 @@ The deck is copied into `RUN_DIR.partial` (with, for segment K > 0, the previous
 segment's restart.seg and state.seg as restart.prev and state.prev), LIGGGHTS runs
 there, and only a run that ended cleanly is renamed to RUN_DIR: exit status 0, no
 ERROR or WARNING line, the `end` event the segment should end with, every jammed
-configuration with all N disks and no overlap, disk-disk or disk-wall, above protocol.max_overlap
+configuration with all N disks, no disk-disk overlap above protocol.max_overlap and no disk-wall one
+above protocol.max_wall_overlap
 (the largest of each jam are written to jams.csv).  A
 `.partial` folder left by a killed run is removed and the segment redone from its start
 (the log says so); since a segment starts from a restart file and LIGGGHTS is
@@ -118,7 +119,7 @@ def check_jams(run: Path, params: dict) -> str | None:
     """Why the jammed configurations of a finished segment are not to be trusted, or None.
 
     Every dumped jam must hold all N disks, and neither two disks nor a disk and the silo's walls
-    (panels and the opening's edges) may overlap by more than protocol.max_overlap.  The largest
+    (panels and the opening's edges) may overlap by more than protocol.max_overlap (max_wall_overlap).  The largest
     overlaps of each jam are written to jams.csv in the run folder (step, pair and wall, in d_ave)."""
     from postproc.parsers import ParseError, iter_dump_frames
 
@@ -126,6 +127,7 @@ def check_jams(run: Path, params: dict) -> str | None:
     if not dump.exists():
         return None
     bound, d = params["max_overlap"], params["d_ave"]
+    wall_bound = params.get("max_wall_overlap", bound)
     panels = silo_panels(params["width"], params["hole"], params["wall_height"])
     rows = ["step,pair_overlap_d,wall_overlap_d"]
     reason = None
@@ -138,9 +140,9 @@ def check_jams(run: Path, params: dict) -> str | None:
             pair = max_overlap(xy, f["radius"])
             wall = max(0.0, float(wall_overlaps(xy, f["radius"], panels).max()))
             rows.append(f"{f.timestep},{pair / d:.6g},{wall / d:.6g}")
-            if wall > bound:
+            if wall > wall_bound:
                 reason = (f"a disk overlaps the silo's wall by {wall:.3g} cm ({wall / d:.3g} d_ave) in the jam dumped "
-                          f"at step {f.timestep}, more than protocol.max_overlap = {bound / d:g} d_ave")
+                          f"at step {f.timestep}, more than protocol.max_wall_overlap = {wall_bound / d:g} d_ave")
                 break
             if pair > bound:
                 reason = (f"disks overlap by {pair:.3g} cm in the jam dumped at step {f.timestep}, more than "

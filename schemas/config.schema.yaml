@@ -57,7 +57,8 @@ properties:
       check_every: {type: number, exclusiveMinimum: 0, default: 0.1, description: "Interval of jam and re-injection checks, in t_0."}
       max_relax_time: {type: number, exclusiveMinimum: 0, default: 20.0, description: "Simulated time [s] allowed for the initial relaxation."}
       max_time: {type: number, exclusiveMinimum: 0, default: 20000.0, description: "Simulated time limit [s] of one run; reaching it is an error."}
-      max_overlap: {type: number, exclusiveMinimum: 0, default: 0.1, description: "Largest overlap allowed in a jammed configuration, in d_ave."}
+      max_overlap: {type: number, exclusiveMinimum: 0, default: 0.1, description: "Largest disk-disk overlap allowed in a jammed configuration, in d_ave."}
+      max_wall_overlap: {type: number, exclusiveMinimum: 0, default: 0.1, description: "Largest disk-wall overlap (panels and the opening's edges) allowed in a jammed configuration, in d_ave."}
       max_speed: {type: number, exclusiveMinimum: 0, default: 50.0, description: "Largest disk speed allowed, in v_0 (beyond: the integration blew up)."}
       max_null_taps: {type: integer, minimum: 1, default: 200, description: "Largest number of consecutive null avalanches (beyond: the silo never unjams)."}
   sweep:

@@ -253,7 +253,7 @@ def test_each_jams_largest_overlaps_are_written_beside_it(tiny_run):
         side = r - (p.width / 2 - np.abs(x))
         brute = max(0.0, floor.max(), side.max()) / p.d_ave
         assert row["wall_overlap_d"] == pytest.approx(brute, rel=1e-5, abs=1e-9)
-        assert 0 < row["wall_overlap_d"] < p.max_overlap / p.d_ave  # disks rest on the floor
+        assert 0 < row["wall_overlap_d"] < p.max_wall_overlap / p.d_ave  # disks rest on the floor
         assert 0 < row["pair_overlap_d"] < p.max_overlap / p.d_ave
 
 
@@ -263,10 +263,10 @@ def test_a_wall_overlap_above_the_bound_fails_the_segment(tiny_run, tmp_path):
     p, run, _ = tiny_run
     worst = pd.read_csv(segments(run)[0] / "jams.csv")["wall_overlap_d"].iloc[0]
     cfg = load_config(TINY_CONFIG)
-    cfg["protocol"]["max_overlap"] = 0.5 * worst
+    cfg["protocol"]["max_wall_overlap"] = 0.5 * worst
     q = derive(cfg, 3.0, 3)
     deck = write_deck(q, tmp_path / "deck")
-    with pytest.raises(RunError, match=r"overlaps the silo's wall by .* more than protocol.max_overlap"):
+    with pytest.raises(RunError, match=r"overlaps the silo's wall by .* more than protocol.max_wall_overlap"):
         run_deck(deck, tmp_path / "seg000", log=open(tmp_path / "log", "w"))
     assert (tmp_path / "seg000.failed" / "jams.csv").is_file()
     assert not (tmp_path / "seg000").exists()
