@@ -29,7 +29,7 @@ import yaml
 
 from decks.config import REPO
 from decks.proc import die_with_parent
-from decks.provenance import hash_config, liggghts_version, machine, normalise, physics_hash, project_commit
+from decks.provenance import HASHED_FILES, hash_config, liggghts_version, machine, normalise, physics_hash, project_commit
 from decks.params import derive
 from decks.render import render_files
 from postproc import ledger as L
@@ -98,6 +98,9 @@ class Campaign:
     def chain_dir(self, R: str, seed: int) -> Path:
         return self.workdir / "results" / self.plan.preset / "runs" / f"R{R}" / f"seed{seed}"
 
+    def deck_dir(self, R: str, seed: int) -> Path:
+        return self.workdir / "results" / self.plan.preset / "decks" / f"R{R}" / f"seed{seed}"
+
     def journal_chains(self) -> list[tuple[str, int]]:
         if not self.journal.exists():
             return []
@@ -125,8 +128,8 @@ class Campaign:
             raise
         except Exception as exc:  # noqa: BLE001 - any failure to render is a changed template, not a crash
             raise PhysicsChanged(f"{changed} ({type(exc).__name__}: {exc})") from None
-        deck = self.workdir / "results" / self.plan.preset / "decks" / f"R{R}" / f"seed{seed}"
-        for name in ("in.silo", "inject.in", "data.silo", "silo.stl"):
+        deck = self.deck_dir(R, seed)
+        for name in HASHED_FILES:
             have = (deck / name).read_text(encoding="utf-8")
             if normalise(have) != normalise(want[name]):
                 raise L.LedgerError(f"{deck / name} is not what the campaign's config renders for R = {R}, seed = "
@@ -192,8 +195,7 @@ class Campaign:
 
     def can_continue(self, R: str, seed: int, k: int) -> bool:
         chain = self.chain_dir(R, seed)
-        deck = self.workdir / "results" / self.plan.preset / "decks" / f"R{R}" / f"seed{seed}"
-        if not (deck / "params.json").is_file():
+        if not (self.deck_dir(R, seed) / "params.json").is_file():
             return False
         if k > 0 and not all((chain / f"seg{k - 1:03d}" / f).is_file() for f in ("restart.seg", "state.seg")):
             return False

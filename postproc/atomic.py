@@ -40,13 +40,3 @@ def replace_with(path, write) -> Path:
         tmp.unlink(missing_ok=True)
     return path
 
-
-def fmt(value, digits: int = 4, err=None) -> str:
-    """A number for reports and summaries: 'n/a' when missing or not finite, `value ± err` when an error is given."""
-    import math
-    if value is None or (isinstance(value, float) and not math.isfinite(value)):
-        return "n/a"
-    text = f"{value:.{digits}g}"
-    if err is not None and isinstance(err, (int, float)) and math.isfinite(err):
-        text += f" ± {err:.2g}"
-    return text

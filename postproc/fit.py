@@ -29,7 +29,8 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 from scipy.optimize import curve_fit
 
-from .atomic import fmt, write_text_atomic
+from .atomic import write_text_atomic
+from .formatting import fmt
 from .models import compare as compare_models
 from .statistics import TableError, per_R, read_tables, write_csv
 

@@ -11,7 +11,8 @@ import os
 import sys
 from pathlib import Path
 
-from .atomic import fmt, write_text_atomic
+from .atomic import write_text_atomic
+from .formatting import fmt
 from .figures import FIGURES
 
 
