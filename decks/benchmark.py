@@ -9,8 +9,10 @@ under the same load in one invocation. For each setting:
 
 - cost: core-seconds per simulated second of the discharging silo (after the relaxation),
   disk-steps per second, core-seconds per avalanche;
-- error against the base setting: normal restitution and contact time of a binary collision
-  (LIGGGHTS scene at the setting's κ and dt), mean and maximum overlap in the jammed
+- error against the base setting: normal restitution of a head-on binary collision averaged over
+  where the contact starts between two steps (16 phases, as in a packing, where contacts start
+  anywhere), the restitution and contact time of the cross-check's one scene (all LIGGGHTS at the
+  setting's κ, dt and damping), mean and maximum overlap in the jammed
   packings, discharge rate during avalanches, packing fraction near the bottom, and ⟨s⟩ with
   its statistical error (a difference within the combined error says so);
 - the workflow's overhead: disk-steps per second of a silo segment against a bare LIGGGHTS
@@ -40,6 +42,7 @@ from postproc.atomic import replace_with
 from .config import REPO, deep_merge, load_config
 from .params import derive
 from .refdem import scenes as S
+from .refdem.crosscheck import phase_mean_restitution
 from .render import contact_tables, environment, write_deck
 from .run import TIMING, RunError, liggghts_command, liggghts_environment, pair_overlaps, run_deck
 
@@ -52,6 +55,8 @@ SETTINGS = [
     ("dt = 0.05 t_coll", {"time": {"dt_over_tcoll": 0.05}}),
     ("dt = 0.1 t_coll", {"time": {"dt_over_tcoll": 0.1}}),
     ("dt = 0.14 t_coll (edge)", {"time": {"dt_over_tcoll": 0.14}}),
+    ("dt = 0.1 t_coll, calibrated", {"time": {"dt_over_tcoll": 0.1, "calibrate_damping": True}}),
+    ("dt = 0.14 t_coll, calibrated", {"time": {"dt_over_tcoll": 0.14, "calibrate_damping": True}}),
     ("κ = 1.3e6", {"contact": {"kn": 1.3e6}}),
     ("κ = 4e5", {"contact": {"kn": 4e5}, "protocol": SOFT}),
     ("κ = 1.3e5", {"contact": {"kn": 1.3e5}, "protocol": SOFT}),
@@ -154,6 +159,7 @@ def measure(res: dict) -> dict:
         phis.append(float(np.sum(np.pi * r[band] ** 2)) / (p.width * (hi - lo)))
     sc = S.disk_disk(p, p.v0)
     col = S.collision_observables(S.run_liggghts(sc, p), sc)
+    phase_mean = _phase_mean(p)
     flow_wall = wall_end - wall_relaxed
     flow_sim = t_end - t_open
     return {
@@ -169,12 +175,27 @@ def measure(res: dict) -> dict:
         "discharge_rate": exits / flow_time if flow_time > 0 else np.nan,
         "packing_fraction": float(np.mean(phis)) if phis else np.nan,
         "max_overlap_d": ov_max / p.d_ave if ov_all else np.nan, "mean_overlap_d": float(np.mean(ov_all)) / p.d_ave if ov_all else np.nan,
-        "restitution": col["restitution_n"], "contact_time": col["contact_time"],
+        "restitution": phase_mean, "restitution_one_phase": col["restitution_n"], "contact_time": col["contact_time"],
+        "damping_calibrated": p.damping_calibrated,
         "wall_s": res["wall"],
     }
 
 
-ERROR_COLUMNS = ("restitution", "contact_time", "mean_overlap_d", "max_overlap_d", "discharge_rate", "packing_fraction")
+_PHASE_MEANS: dict = {}
+
+
+def _phase_mean(p) -> float:
+    """The phase-averaged head-on restitution (LIGGGHTS), once per contact law and time step: the
+    settings that change only the protocol share the reference's collisions."""
+    key = (p.kn, p.dt, json.dumps(p.gamman), json.dumps(p.gammat))
+    if key not in _PHASE_MEANS:
+        _PHASE_MEANS[key] = phase_mean_restitution(p, False, S.run_liggghts)
+    return _PHASE_MEANS[key]
+
+
+ERROR_COLUMNS = ("restitution", "restitution_one_phase", "contact_time", "mean_overlap_d", "max_overlap_d",
+                 "discharge_rate", "packing_fraction")
+COLLISION_COLUMNS = ("restitution", "restitution_one_phase", "contact_time")
 # the cost-error front uses the errors that a run of 8 avalanches measures well; the maximum overlap
 # (one contact in a few jams) and the discharge rate (a few avalanches) mostly show chaos: their
 # spread over the settings that leave the physics alone (skin, checks, c, dumps) is the noise floor
@@ -251,27 +272,30 @@ def markdown(tab: pd.DataFrame, ov: dict, meta: dict) -> str:
            f"{meta['avalanches']} avalanches per setting, {meta['jobs']} runs at a time)", "",
            f"Measured {meta['date']} on {meta['machine']}. Errors are relative to the reference setting; "
            "⟨s⟩ is compared with the combined statistical error.", "",
-           "| setting | core-s / sim-s | speed-up / sim-s | disk-steps/s | core-s / avalanche | restitution err | "
+           "| setting | core-s / sim-s | speed-up / sim-s | disk-steps/s | core-s / avalanche | restitution (16 phases) | "
+           "restitution err | one-phase restitution err | "
            "mean overlap err | max overlap err | discharge-rate err | packing-fraction err | ⟨s⟩ ± s.e. | "
            "within stat. error | Pareto |",
-           "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+           "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for _, r in tab.iterrows():
         if r.failed:
-            out.append(f"| {r.setting} | failed: {r.failed} |" + " |" * 11)
+            out.append(f"| {r.setting} | failed: {r.failed} |" + " |" * 13)
             continue
         out.append(f"| {r.setting} | {r.core_s_per_sim_s:.3g} | {r.speedup_per_sim_s:.2f} | {r.disk_steps_per_s:.3g} | "
-                   f"{r.core_s_per_avalanche:.3g} | {r.err_restitution:.2e} | {r.err_mean_overlap_d:.2e} | "
+                   f"{r.core_s_per_avalanche:.3g} | {r.restitution:.5f} | {r.err_restitution:.2e} | "
+                   f"{r.err_restitution_one_phase:.2e} | {r.err_mean_overlap_d:.2e} | "
                    f"{r.err_max_overlap_d:.2e} | {r.err_discharge_rate:.2e} | {r.err_packing_fraction:.2e} | "
                    f"{r.mean_s:.3g} ± {r.sem_s:.2g} | "
                    f"{'yes' if r.mean_s_within_stat_error else 'no'} | {'*' if r.pareto else ''} |")
     same = tab[tab.setting.str.startswith(SAME_PHYSICS)]
-    floor = ", ".join(f"{c} {same[f'err_{c}'].max():.1e}" for c in ERROR_COLUMNS if c not in ("restitution", "contact_time"))
+    floor = ", ".join(f"{c} {same[f'err_{c}'].max():.1e}" for c in ERROR_COLUMNS if c not in COLLISION_COLUMNS)
     out += ["", "Contact time error: " + ", ".join(f"{r.setting} {r.err_contact_time:.1e}" for _, r in tab.iterrows()
                                                  if not r.failed and r.err_contact_time > 0) + ".",
             "", f"Noise floor (largest error among the settings that leave the contact physics alone, whose runs "
             f"differ only by chaos): {floor}. Errors below it are not resolved by {meta['avalanches']} avalanches.",
-            "", "Pareto front (*): cost per simulated second against the largest of the restitution, mean-overlap and "
-            "packing-fraction errors."]
+            "", "Pareto front (*): cost per simulated second against the largest of the restitution (16 phases), "
+            "mean-overlap and packing-fraction errors. ⟨s⟩ of a few avalanches resolves only gross changes; whether "
+            "a preset keeps ⟨s⟩ within 10 % is the campaign's validation (`python -m postproc.compare`)."]
     out += ["", f"Workflow overhead: the silo deck relaxed its packing at {ov['silo_disk_steps_per_s']:.4g} disk-steps/s, "
             f"a bare LIGGGHTS run of the same packing and steps ({ov['steps']}) at {ov['bare_disk_steps_per_s']:.4g}: "
             f"throughput ratio {ov['ratio']:.3f}, fastest of {OVERHEAD_REPEATS} interleaved runs each (silo "

@@ -6,9 +6,10 @@ import sys
 import pandas as pd
 import pytest
 
-from decks.config import load_config
+from decks.config import deep_merge, load_config
 from decks.params import derive
 from decks.refdem import scenes as S
+from decks.refdem.crosscheck import phase_mean_restitution
 
 from conftest import REPO, TINY_CONFIG
 
@@ -25,10 +26,16 @@ def test_benchmark_measures_cost_and_error(tmp_path):
     p = derive(load_config(TINY_CONFIG), 2.8, 1)
     for row in (ref, dt):
         sc = S.disk_disk(p, p.v0, dt=row["dt"])
-        assert row.restitution == pytest.approx(S.collision_observables(S.run_reference(sc, p), sc)["restitution_n"], rel=1e-9)
+        assert row.restitution_one_phase == pytest.approx(
+            S.collision_observables(S.run_reference(sc, p), sc)["restitution_n"], rel=1e-9)
+    # the restitution the front uses is the mean over where contacts start between steps
+    q = derive(deep_merge(load_config(TINY_CONFIG), {"time": {"dt_over_tcoll": 0.05}}), 2.8, 1)
+    assert dt.restitution == pytest.approx(phase_mean_restitution(q, False, S.run_reference), rel=1e-9)
+    assert abs(dt.restitution - dt.restitution_one_phase) > 1e-4  # the one phase is not the mean
     assert dt.dt_over_tcoll == pytest.approx(0.05, rel=1e-9)
     assert dt.err_restitution == pytest.approx(abs(dt.restitution - ref.restitution) / ref.restitution, rel=1e-9)
-    assert dt.err_restitution > 1e-3  # a coarser step changes the collision
+    assert dt.err_restitution_one_phase > 1e-3  # a coarser step changes the one collision ...
+    assert dt.err_restitution < dt.err_restitution_one_phase / 3  # ... far more than the phase mean
     # without jam dumps the physics is that of the reference to the last digit
     assert nodump.err_restitution == 0 and nodump.mean_s == ref.mean_s and nodump.discharge_rate == ref.discharge_rate
     assert (tab.core_s_per_sim_s > 0).all() and (tab.disk_steps_per_s > 1e4).all()
