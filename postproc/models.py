@@ -49,6 +49,59 @@ def log_mu(model: str, R, theta) -> np.ndarray:
     raise ValueError(f"unknown model {model!r} (have: {', '.join(MODELS)})")
 
 
+def dlog_mu(model: str, R, theta) -> np.ndarray:
+    """∂ ln μ / ∂θ at each R: shape (len(R), len(θ))."""
+    R = np.asarray(R, dtype=float)
+    one = np.ones_like(R)
+    if model == "power_law":
+        _, Rc, gamma = theta
+        d = np.clip(Rc - R, 1e-300, None)
+        return np.c_[one, -gamma / d, -np.log(d)]
+    if model == "exponential":
+        return np.c_[one, R]
+    if model == "exp_R2":
+        return np.c_[one, R**2]
+    if model == "essential":
+        _, b, Rc = theta
+        d = np.clip(Rc - R, 1e-300, None)
+        return np.c_[one, 1.0 / d, -b / d**2]
+    raise ValueError(f"unknown model {model!r} (have: {', '.join(MODELS)})")
+
+
+def suff_nll(model: str, Rs, n_R, sum_R):
+    """−ln L of geometric sizes (s ≥ 1) from their sufficient statistics per R (count n, sum S),
+    with its gradient: −ln L = Σ_R [S ln μ − (S − n) ln(μ − 1)].  Returns
+    f(θ) -> (value, gradient); a mean of 1 or less is impossible (value 1e300)."""
+    Rs, n_R, sum_R = (np.asarray(a, dtype=float) for a in (Rs, n_R, sum_R))
+
+    def f(th):
+        lm = log_mu(model, Rs, th)
+        mu = np.exp(lm)
+        if not np.all(np.isfinite(mu)) or np.any(mu <= 1.0 + 1e-12):
+            return 1e300, np.zeros(len(th))
+        value = float(np.sum(sum_R * lm - (sum_R - n_R) * np.log(mu - 1.0)))
+        g = sum_R - (sum_R - n_R) * mu / (mu - 1.0)
+        return value, g @ dlog_mu(model, Rs, th)
+    return f
+
+
+def fit_suff(model: str, Rs, n_R, sum_R, theta0, polish: bool = False):
+    """The maximum-likelihood θ and −ln L from sufficient statistics (L-BFGS-B with the analytic
+    gradient; `polish`: then Nelder–Mead, kept if it goes lower)."""
+    f = suff_nll(model, Rs, n_R, sum_R)
+    bounds = _bounds(model, float(np.max(Rs)))
+    lo, hi = zip(*bounds)
+    th0 = np.clip(np.asarray(theta0, dtype=float), np.array(lo) + 1e-9, np.array(hi) - 1e-9)
+    res = optimize.minimize(f, th0, jac=True, method="L-BFGS-B", bounds=bounds,
+                            options={"ftol": 1e-15, "gtol": 1e-10, "maxiter": 5000})
+    if polish:
+        res2 = optimize.minimize(lambda t: f(t)[0], res.x, method="Nelder-Mead",
+                                 options={"xatol": 1e-10, "fatol": 1e-10, "maxiter": 20000})
+        if res2.fun <= res.fun:
+            res = res2
+    return np.asarray(res.x, dtype=float), float(f(res.x)[0])
+
+
 def names(model: str) -> tuple:
     return {"power_law": ("ln_s0", "R_c", "gamma"), "exponential": ("ln_s0", "inv_R_0"),
             "exp_R2": ("ln_s0", "a"), "essential": ("ln_s0", "b", "R_c")}[model]
@@ -190,21 +243,9 @@ def fit_mle(model: str, R_each, sizes, per_R_stats=None, theta0=None, polish: bo
     # sufficient statistics per R: the number of sizes and their sum
     n_R = np.array([(R_each == r).sum() for r in Rs], dtype=float)
     sum_R = np.array([sizes[R_each == r].sum() for r in Rs])
-
-    def nll(th):
-        mu = np.exp(log_mu(model, Rs, th))
-        if not np.all(np.isfinite(mu)) or np.any(mu <= 1.0):
-            return 1e300
-        p = 1.0 / mu
-        return -float(np.sum(n_R * np.log(p) + (sum_R - n_R) * np.log1p(-p)))
-
-    bounds = _bounds(model, Rs.max())
-    lo, hi = zip(*bounds)
-    th0 = np.clip(th0, np.array(lo) + 1e-9, np.array(hi) - 1e-9)
-    res = optimize.minimize(nll, th0, method="L-BFGS-B", bounds=bounds)
-    if polish:  # bootstrap replicates skip the polish and the Hessian: only their parameters are used
-        res = optimize.minimize(nll, res.x, method="Nelder-Mead", options={"xatol": 1e-10, "fatol": 1e-10, "maxiter": 20000})
-    th = res.x
+    f = suff_nll(model, Rs, n_R, sum_R)
+    nll = lambda th: f(th)[0]  # noqa: E731  (exactly −ln L: Σ ln[p (1−p)^(s−1)] has no other term)
+    th, _ = fit_suff(model, Rs, n_R, sum_R, th0, polish=polish)
     cov = None
     if polish:
         try:

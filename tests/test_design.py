@@ -1,0 +1,94 @@
+"""The price of a decision (postproc.design): its predicted counts, simulated with the production
+fit, give the decision it promised; its paper truths are the paper's."""
+
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from postproc import design as D
+from postproc import models as M
+
+from conftest import REPO
+
+RS = np.round(np.arange(3.4, 4.55, 0.1), 2)
+
+
+def one_R_table(path, mean=47.0, n=400, seed=1):
+    sizes = np.random.default_rng(seed).geometric(1 / mean, n)
+    sizes[::25] = 0  # some nulls
+    pd.DataFrame({"R": 3.6, "seed": 1, "index": np.arange(1, n + 1), "size": sizes}).to_csv(path, index=False)
+    return path
+
+
+def test_the_paper_truths_are_the_paper_s_power_law_and_its_closest_rivals(tmp_path):
+    data = D.load([one_R_table(tmp_path / "a.csv")], cost=4.7)
+    tr = D.truths_from_paper(data)
+    assert tr["power_law"][1:] == pytest.approx([6.7, 8.16])
+    mu = np.exp(M.log_mu("power_law", [3.6], tr["power_law"]))[0]
+    assert mu == pytest.approx(data.S[0] / data.n[0], rel=1e-12)  # through the measured ⟨s⟩
+    # the exponential closest to the paper's power law on its range has the paper's own base-10 R_0
+    assert math.log(10) / tr["exponential"][1] == pytest.approx(0.768, abs=0.01)
+    for m in M.MODELS:  # every rival imitates it within 11 % on the paper's range (the exponential: 10.2 %)
+        ratio = np.exp(M.log_mu(m, RS, tr[m]) - M.log_mu("power_law", RS, tr["power_law"]))
+        assert np.all(np.abs(ratio - 1) < 0.11), m
+
+
+def test_an_exponential_cannot_be_told_from_a_far_divergence():
+    """An exponential truth is a limit of the power law and of the essential singularity: those
+    pairs are never asked to be decided, the rest are."""
+    data = D.Data(RS, np.full(len(RS), 200.0), 200.0 * np.exp(0.8 * RS), np.full(len(RS), 220.0), np.full(len(RS), 0.1))
+    truths = {"power_law": np.array([13.0, 6.7, 8.16]), "exponential": np.array([0.0, 3.0]),
+              "exp_R2": np.array([-1.1, 0.38]), "essential": np.array([-11.4, 88.0, 9.4])}
+    d = [x for x in D.designs(data, 4.5) if x.family == "grid"][0]
+    pairs = D.decidable_pairs(truths, d, 10.0, 1e6)
+    assert "power_law" not in pairs["exponential"] and "essential" not in pairs["exponential"]
+    assert "exp_R2" in pairs["exponential"] and "exponential" in pairs["power_law"]
+
+
+def production_fraction(truth, theta, rival, counts, target, replicas, seed):
+    """The fraction of full avalanche tables made by `truth` in which the production fit
+    (models.fit_mle, L-BFGS-B on the analytic gradient) prefers it to `rival` by ΔAIC ≥ target."""
+    rng = np.random.default_rng(seed)
+    hits = 0
+    for _ in range(replicas):
+        rows = [(r, rng.geometric(1.0 / float(np.exp(M.log_mu(truth, [r], theta[truth]))[0]), int(n)))
+                for r, n in zip(RS, counts)]
+        R_each = np.concatenate([np.full(len(s), r) for r, s in rows])
+        sizes = np.concatenate([s for _, s in rows])
+        ft = M.fit_mle(truth, R_each, sizes, theta0=theta[truth], polish=False)
+        fq = M.fit_mle(rival, R_each, sizes, theta0=theta[rival], polish=False)
+        hits += fq.aic - ft.aic >= target
+    return hits / replicas
+
+
+def test_the_predicted_count_when_simulated_gives_the_decision_it_promised():
+    """exp_R2 against the exponential, on the paper's grid, with the paper's truths: the design's N
+    makes each win by ΔAIC ≥ 6 in ≥ 95 % of 120 full simulated tables fitted the production way
+    (binomial s.d. 2 %: pass above 90 %), and a third of it does not (below 90 %)."""
+    data = D.Data(np.array([3.6]), np.array([380.0]), np.array([380.0 * 46.0]), np.array([400.0]), np.array([0.05]),
+                  3.6, 4.7)
+    truths = D.truths_from_paper(data)
+    d = [x for x in D.designs(D.Data(RS, np.zeros(len(RS)), np.zeros(len(RS)), np.zeros(len(RS)), np.zeros(len(RS))), 4.5)
+         if x.family == "grid"][0]
+    pairs = {"exp_R2": {"exponential"}, "exponential": {"exp_R2"}}
+    res = D.required_N(truths, d, 6.0, 0.95, 120, 1e6, pairs)
+    N = res["N"]
+    assert N is not None and res["worst_probability"] >= 0.95
+    counts = d.counts(N)
+    with np.errstate(all="ignore"):
+        for truth, rival in (("exp_R2", "exponential"), ("exponential", "exp_R2")):
+            assert production_fraction(truth, truths, rival, counts, 6.0, 120, seed=11) > 0.90, truth
+        assert production_fraction("exp_R2", truths, "exponential", d.counts(N / 3), 6.0, 120, seed=12) < 0.90
+
+
+def test_the_command_prices_a_ledger_and_refuses_what_it_cannot_price(tmp_path):
+    table = one_R_table(tmp_path / "a.csv")
+    out = subprocess.run([sys.executable, "-m", "postproc.design", str(table)], cwd=REPO, capture_output=True, text=True)
+    assert out.returncode == 1 and "no cost" in out.stderr
+    out = subprocess.run([sys.executable, "-m", "postproc.design", str(tmp_path / "missing.csv")], cwd=REPO,
+                         capture_output=True, text=True)
+    assert out.returncode == 1 and "missing.csv" in out.stderr
