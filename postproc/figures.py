@@ -25,9 +25,12 @@ from matplotlib.patches import Circle  # noqa: E402
 from . import statistics as st  # noqa: E402
 from .atomic import replace_with  # noqa: E402
 from .fit import FitResult, exponential_curve, power_law_curve  # noqa: E402
+from .models import MODELS, log_mu  # noqa: E402
 from .parsers import iter_dump_frames, read_params  # noqa: E402
 
-FIGURES = ("histogram.png", "cumulative.png", "collapse.png", "mean_vs_R.png", "jammed.png")
+FIGURES = ("histogram.png", "cumulative.png", "collapse.png", "mean_vs_R.png", "models.png", "jammed.png")
+MODEL_STYLE = {"power_law": ("tab:red", "-"), "exponential": ("tab:blue", ":"), "exp_R2": ("tab:green", "--"),
+               "essential": ("tab:purple", "-.")}
 
 
 def plot_histogram(ax, edges, counts, bin_width, R):
@@ -80,6 +83,62 @@ def plot_mean_vs_R(ax, stats, fits: dict):
     ax.set_ylabel("<s>")
     ax.set_title("Mean avalanche size against the hole size")
     ax.legend(fontsize=8)
+
+
+def _mle(result: dict):
+    """(model, θ, bootstrap θ draws) of every model with a maximum-likelihood fit."""
+    for m in MODELS:
+        entry = result.get("models", {}).get(m, {})
+        if "extra" in entry.get("mle", {}):
+            yield m, entry["mle"]["extra"]["theta"], entry.get("bootstrap_intervals", {}).get("theta_draws", [])
+
+
+def model_band(model, draws, grid, level=0.95):
+    """The pointwise `level` band of μ(R) over bootstrap θ draws (None with fewer than 10)."""
+    if len(draws) < 10:
+        return None
+    curves = np.exp(np.array([log_mu(model, grid, th) for th in draws]))
+    q = 50 * (1 - level)
+    return np.percentile(curves, q, axis=0), np.percentile(curves, 100 - q, axis=0)
+
+
+def plot_models(axes, stats, result: dict):
+    """(a) ⟨s⟩(R) with the four MLE curves and their bootstrap bands; (b) the residuals of each
+    model per R, in standard errors; (c) ln⟨s⟩ against R², straight for exp_R2."""
+    ax, res, sq = axes
+    R = np.asarray(stats["R"], dtype=float)
+    mean, sem = np.asarray(stats["mean"], dtype=float), np.asarray(stats["sem"], dtype=float)
+    grid = np.linspace(R.min() - 0.05, R.max() + 0.05, 200)
+    rank = {r["model"]: r["delta_aic"] for r in result.get("ranking", [])}
+    ax.errorbar(R, mean, yerr=sem, fmt="o", color="k", capsize=3, label="⟨s⟩ (non-null)", zorder=5)
+    sq.errorbar(R**2, np.log(mean), yerr=sem / mean, fmt="o", color="k", capsize=3, zorder=5)
+    fitted = list(_mle(result))
+    width = 0.6 / max(1, len(fitted))
+    for k, (m, th, draws) in enumerate(fitted):
+        color, ls = MODEL_STYLE[m]
+        label = f"{m} (ΔAIC {rank[m]:.1f})" if m in rank else m
+        ax.semilogy(grid, np.exp(log_mu(m, grid, th)), ls, color=color, label=label)
+        band = model_band(m, draws, grid)
+        if band is not None:
+            ax.fill_between(grid, *band, color=color, alpha=0.15, lw=0)
+        res.plot(R + (k - (len(fitted) - 1) / 2) * width * 0.1, (mean - np.exp(log_mu(m, R, th))) / sem, "o",
+                 color=color, label=m)
+        sq.plot(grid**2, log_mu(m, grid, th), ls, color=color)
+    ax.set_yscale("log")
+    ax.set_xlabel("R = d_h / d_ave")
+    ax.set_ylabel("⟨s⟩")
+    ax.set_title("(a) the four models (MLE), 95 % bootstrap bands")
+    ax.legend(fontsize=7)
+    res.axhline(0, color="0.5", lw=1)
+    for y in (-2, 2):
+        res.axhline(y, color="0.8", lw=1, ls="--")
+    res.set_xlabel("R")
+    res.set_ylabel("(⟨s⟩ − model) / s.e.")
+    res.set_title("(b) residuals")
+    res.legend(fontsize=7)
+    sq.set_xlabel("R²")
+    sq.set_ylabel("ln ⟨s⟩")
+    sq.set_title("(c) ln⟨s⟩ against R² (exp_R2 is straight)")
 
 
 def plot_jammed(ax, frame, params: dict, height_d: float = 12.0):
@@ -138,6 +197,10 @@ def make_all(tables, fits_json, jam_run, bin_width, figure_R, outdir) -> list[Pa
     stats = st.per_R(table)
     plot_mean_vs_R(ax, stats, result["fits"])
     _save(fig, outdir / "mean_vs_R.png")
+
+    fig, axes = plt.subplots(1, 3, figsize=(16, 4.8))
+    plot_models(axes, stats, result)
+    _save(fig, outdir / "models.png")
 
     if jam_run is None:  # e.g. figures of a ledger, which keeps avalanches, not configurations
         return [outdir / f for f in FIGURES if f != "jammed.png"]

@@ -348,14 +348,17 @@ def bootstrap_intervals(table, fits: dict, n_boot: int = 200, seed: int = 1, lev
     replicates (runs, or blocks of one run).  fits: model -> its MLE ModelFit dict (the start)."""
     rng = np.random.default_rng(seed)
     draws: dict = {m: [] for m in fits}
+    thetas: dict = {m: [] for m in fits}
     for _ in range(n_boot):
         rep = _resample(table, rng, block)
         nz = rep[rep["size"] > 0]
         for m, f in fits.items():
             try:
-                draws[m].append(fit_mle(m, nz["R"], nz["size"], theta0=f["extra"]["theta"], polish=False).params)
+                fit = fit_mle(m, nz["R"], nz["size"], theta0=f["extra"]["theta"], polish=False)
             except (ValueError, RuntimeError):
                 continue
+            draws[m].append(fit.params)
+            thetas[m].append(fit.extra["theta"])
     lo, hi = 50 * (1 - level), 50 * (1 + level)
     z = float(stats.norm.ppf(0.5 + level / 2))
     out = {}
@@ -363,7 +366,8 @@ def bootstrap_intervals(table, fits: dict, n_boot: int = 200, seed: int = 1, lev
         if len(rows) < 2:
             continue
         est = fits[m]["params"]
-        out[m] = {"replicates": len(rows), "level": level, "interval": {}, "percentile": {}, "se": {}}
+        out[m] = {"replicates": len(rows), "level": level, "interval": {}, "percentile": {}, "se": {},
+                  "theta_draws": thetas[m]}  # the replicates' θ: bands of the fitted curve
         for k in rows[0]:
             v = np.array([r[k] for r in rows], dtype=float)
             se = float(np.std(v, ddof=1))

@@ -100,3 +100,30 @@ def test_the_probability_that_the_preferred_model_is_wrong():
         small = synthetic("exp_R2", 30, seed=8, Rs=RS[::2])
         res = M.compare(small, per_R(small), n_lr=15)
         assert np.nanmax([v["p_wrong"] for v in res["p_wrong"]["against"].values()]) > 0.2
+
+
+def test_the_bootstrap_band_of_each_curve_brackets_its_fit_and_the_figure_draws_it(tmp_path):
+    """30 block-bootstrap replicates of 300 exponential avalanches per R: each model's 95 % band
+    holds its own MLE curve over the data's R, and the models figure is drawn from the fits."""
+    import matplotlib.pyplot as plt
+
+    from postproc.figures import model_band, plot_models
+
+    tab = synthetic("exponential", 300, seed=3)
+    stats = per_R(tab)
+    with np.errstate(all="ignore"):
+        res = M.compare(tab, stats, n_boot=30)
+    grid = np.linspace(RS.min(), RS.max(), 50)
+    for m in M.MODELS:
+        draws = res["models"][m]["bootstrap_intervals"]["theta_draws"]
+        assert len(draws) >= 25
+        lo, hi = model_band(m, draws, grid)
+        mu = np.exp(M.log_mu(m, grid, res["models"][m]["mle"]["extra"]["theta"]))
+        assert np.all(lo <= mu * 1.001) and np.all(mu <= hi * 1.001) and np.all(hi > lo), m
+    assert model_band("exponential", draws[:5], grid) is None  # too few draws for a band
+    res["ranking"] = M.compare(tab, stats)["ranking"]
+    fig, axes = plt.subplots(1, 3)
+    plot_models(axes, stats, res)
+    assert len(axes[0].collections) >= 4 and len(axes[1].lines) >= 4  # four bands, four residual series
+    fig.savefig(tmp_path / "models.png")
+    plt.close(fig)

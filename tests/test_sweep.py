@@ -15,7 +15,7 @@ import yaml
 from conftest import REPO, TINY_CONFIG, copy_project, snakemake_cmd
 from conftest import snakemake as run_snakemake
 
-FIGURES = ["histogram.png", "cumulative.png", "collapse.png", "mean_vs_R.png", "jammed.png"]
+FIGURES = ["histogram.png", "cumulative.png", "collapse.png", "mean_vs_R.png", "models.png", "jammed.png"]
 
 
 def snakemake(workdir, *args, check=True):
