@@ -8,7 +8,9 @@ real silo deck at R with the same seed, `--jobs` at a time, so that every timing
 under the same load in one invocation. For each setting:
 
 - cost: core-seconds per simulated second of the discharging silo (after the relaxation),
-  disk-steps per second, core-seconds per avalanche;
+  disk-steps per core-second, core-seconds per avalanche: CPU seconds of LIGGGHTS (the wall
+  interval times the segment's CPU share), so that a machine shared with other work still
+  prices each setting by the cores it used;
 - error against the base setting: normal restitution of a head-on binary collision averaged over
   where the contact starts between two steps (16 phases, as in a packing, where contacts start
   anywhere), the restitution and contact time of the cross-check's one scene (all LIGGGHTS at the
@@ -44,7 +46,7 @@ from .params import derive
 from .refdem import scenes as S
 from .refdem.crosscheck import phase_mean_restitution
 from .render import contact_tables, environment, write_deck
-from .run import TIMING, RunError, liggghts_command, liggghts_environment, pair_overlaps, run_deck
+from .run import TIMING, RunError, children_cpu_seconds, liggghts_command, liggghts_environment, pair_overlaps, run_deck
 
 # soft contacts compress the 2000-disk packing beyond the runs' safety bound on overlaps (0.1 d_ave):
 # raised here so that the benchmark measures the overlap instead of refusing the run
@@ -117,6 +119,13 @@ def event_wall(timing: dict, kind: str, index: int | None = None) -> float:
     raise RunError(f"no '{kind}' event in the segment's timing.json")
 
 
+def core_seconds(timing: dict, wall0: float, wall1: float) -> float:
+    """CPU seconds spent between two wall stamps of a segment: the interval times the segment's
+    CPU share (cpu_s / wall_s, all ranks), so that a machine shared with other work (a campaign
+    under nice) still prices each setting by the cores it used, not by the wall clock."""
+    return (wall1 - wall0) * timing["cpu_s"] / timing["wall_s"]
+
+
 def measure(res: dict) -> dict:
     """Cost and physics observables of one finished setting."""
     from postproc.avalanches import run_table
@@ -160,14 +169,15 @@ def measure(res: dict) -> dict:
     sc = S.disk_disk(p, p.v0)
     col = S.collision_observables(S.run_liggghts(sc, p), sc)
     phase_mean = _phase_mean(p)
-    flow_wall = wall_end - wall_relaxed
+    flow_core = core_seconds(timing, wall_relaxed, wall_end)
     flow_sim = t_end - t_open
     return {
         "setting": res["name"], "kn": p.kn, "dt": p.dt, "dt_over_tcoll": p.dt / p.t_coll, "skin_d": p.skin / p.d_ave,
         "check_every_t0": p.check_steps * p.dt / p.t0, "jam_c": p.jam_c,
-        "core_s_per_sim_s": flow_wall / flow_sim,
-        "disk_steps_per_s": p.n * flow_sim / p.dt / flow_wall,
-        "core_s_per_avalanche": (wall_end - wall_first) / max(1, len(tab)),
+        "core_s_per_sim_s": flow_core / flow_sim,
+        "disk_steps_per_s": p.n * flow_sim / p.dt / flow_core,
+        "core_s_per_avalanche": core_seconds(timing, wall_first, wall_end) / max(1, len(tab)),
+        "cpu_share": timing["cpu_s"] / timing["wall_s"],
         "sim_s_per_avalanche": (t_end - t_first) / max(1, len(tab)),
         "avalanches": len(tab), "null_prob": float(np.mean(sizes == 0)) if len(sizes) else np.nan,
         "mean_s": float(nz.mean()) if len(nz) else np.nan,
@@ -230,7 +240,8 @@ def overhead(base: dict, R: float, seed: int, out: Path) -> dict:
     """The workflow's own cost: the silo deck's relaxation (chunked runs, checks, outputs) against a
     bare LIGGGHTS run of the same packing for the same steps (contacts, walls, gravity, integration
     only). Both start from data.silo with the opening closed and integrate the same trajectory
-    (the final maximum speeds are compared to show it), so the time difference is overhead."""
+    (the final maximum speeds are compared to show it), so the difference in CPU seconds is
+    overhead (the *_wall_s keys hold CPU seconds, the cores each run used)."""
     from postproc.parsers import read_events
 
     cfg = setting_config(base, {}, 1)
@@ -248,14 +259,15 @@ def overhead(base: dict, R: float, seed: int, out: Path) -> dict:
     for k in range(OVERHEAD_REPEATS):  # interleaved; the fastest of each is the least disturbed
         with open(work / f"log{k}.txt", "w", encoding="utf-8") as log:
             run_deck(deck, work / f"silo{k}", log=log)
-        silo_walls.append(event_wall(json.loads((work / f"silo{k}" / TIMING).read_text(encoding="utf-8")), "relaxed"))
+        timing = json.loads((work / f"silo{k}" / TIMING).read_text(encoding="utf-8"))
+        silo_walls.append(core_seconds(timing, 0.0, event_wall(timing, "relaxed")))
         ev = read_events(work / f"silo{k}" / "events.txt")
         relaxed = ev[ev.kind == "relaxed"].iloc[0]
         nsteps = int(round(relaxed.time / p.dt))
         (bare / "in.silo").write_text(env.get_template("bare.in.j2").render(p=p, ct=contact_tables(p), nsteps=nsteps))
-        start = time.monotonic()
+        cpu0 = children_cpu_seconds()
         proc = subprocess.run(liggghts_command(1), cwd=bare, env=liggghts_environment(), capture_output=True, text=True)
-        bare_walls.append(time.monotonic() - start)
+        bare_walls.append(children_cpu_seconds() - cpu0)
         if proc.returncode != 0 or "ERROR" in proc.stdout:
             raise RuntimeError(f"bare run failed: {proc.stdout[-2000:]}")
     silo_wall, bare_wall = min(silo_walls), min(bare_walls)
@@ -298,7 +310,7 @@ def markdown(tab: pd.DataFrame, ov: dict, meta: dict) -> str:
             "a preset keeps ⟨s⟩ within 10 % is the campaign's validation (`python -m postproc.compare`)."]
     out += ["", f"Workflow overhead: the silo deck relaxed its packing at {ov['silo_disk_steps_per_s']:.4g} disk-steps/s, "
             f"a bare LIGGGHTS run of the same packing and steps ({ov['steps']}) at {ov['bare_disk_steps_per_s']:.4g}: "
-            f"throughput ratio {ov['ratio']:.3f}, fastest of {OVERHEAD_REPEATS} interleaved runs each (silo "
+            f"throughput ratio {ov['ratio']:.3f}, fastest of {OVERHEAD_REPEATS} interleaved runs each in CPU seconds (silo "
             f"{', '.join(f'{w:.1f}' for w in ov['silo_walls_s'])} s, bare {', '.join(f'{w:.1f}' for w in ov['bare_walls_s'])} s; "
             f"same trajectory: final v_max {ov['silo_vmax_end']:.6g} and {ov['bare_vmax_end']:.6g} cm/s).", ""]
     return "\n".join(out)

@@ -80,7 +80,7 @@ def liggghts_environment() -> dict:
     return {k: v for k, v in os.environ.items() if not k.startswith(("SLURM_", "PMI_", "PMIX_"))}
 
 
-def _children_cpu() -> float:
+def children_cpu_seconds() -> float:
     """User + system CPU seconds of this process's finished children (LIGGGHTS and its MPI ranks)."""
     ru = resource.getrusage(resource.RUSAGE_CHILDREN)
     return ru.ru_utime + ru.ru_stime
@@ -227,7 +227,6 @@ def _run_locked(deck: Path, out: Path, log, np_: int, segment: int, previous, pa
 
     tail: collections.deque[str] = collections.deque(maxlen=TAIL_LINES)
     errors: list[str] = []
-    cpu0 = _children_cpu()
     proc = subprocess.Popen(liggghts_command(np_, segment), cwd=partial, env=liggghts_environment(), stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                             text=True, errors="replace", preexec_fn=die_with_parent(signal.SIGKILL))
     assert proc.stdout is not None
@@ -242,11 +241,15 @@ def _run_locked(deck: Path, out: Path, log, np_: int, segment: int, previous, pa
             if "ERROR" in line or "WARNING" in line:
                 errors.append(line)
             seen = _stamp_events(partial / "events.txt", seen, wall, events)
-    status = proc.wait()
+    # this child's own CPU seconds (its MPI ranks included): other threads' children, which
+    # RUSAGE_CHILDREN would add in when they end meanwhile (the benchmark runs two at a time), are not
+    _, wstatus, usage = os.wait4(proc.pid, 0)
+    status = proc.returncode = os.waitstatus_to_exitcode(wstatus)
+    cpu = usage.ru_utime + usage.ru_stime
     (partial / "screen.tail").write_text("\n".join(tail) + "\n", encoding="utf-8")
     wall = time.monotonic() - start
     _stamp_events(partial / "events.txt", seen, wall, events)
-    timing = {"wall_s": wall, "cpu_s": _children_cpu() - cpu0, "ranks": np_, "events": events}
+    timing = {"wall_s": wall, "cpu_s": cpu, "ranks": np_, "events": events}
     (partial / TIMING).write_text(json.dumps(timing, indent=2) + "\n", encoding="utf-8")
 
     end = last_event(partial / "events.txt")

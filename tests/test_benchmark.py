@@ -38,6 +38,8 @@ def test_benchmark_measures_cost_and_error(tmp_path):
     assert dt.err_restitution < dt.err_restitution_one_phase / 3  # ... far more than the phase mean
     # without jam dumps the physics is that of the reference to the last digit
     assert nodump.err_restitution == 0 and nodump.mean_s == ref.mean_s and nodump.discharge_rate == ref.discharge_rate
+    # each run's own CPU, not its neighbour's too (two run at a time; a single-rank run uses ≤ 1 core)
+    assert ((tab.cpu_share > 0.05) & (tab.cpu_share < 1.05)).all(), tab.cpu_share.tolist()
     assert (tab.core_s_per_sim_s > 0).all() and (tab.disk_steps_per_s > 1e4).all()
     assert 0.3 < tab.packing_fraction.min() <= tab.packing_fraction.max() < 0.95
     md = (tmp_path / "table.md").read_text()
