@@ -79,6 +79,7 @@ class Data:
     null_prob: np.ndarray
     cost_R: float | None = None          # R of the measured cost
     core_s_per_avalanche: float | None = None
+    preset: str = "design"               # the ledger's preset: the name of the campaign plan
 
     def at(self, R: float) -> int | None:
         hit = np.flatnonzero(np.isclose(self.R, R))
@@ -117,6 +118,8 @@ def load(paths, cost: float | None = None, cost_R: float | None = None) -> Data:
         rec = pd.DataFrame(records).groupby("R").agg(core_seconds=("core_seconds", "sum"), avalanches=("avalanches", "sum"))
         best = rec.core_seconds.idxmax()
         data.cost_R, data.core_s_per_avalanche = float(best), float(rec.core_seconds[best] / rec.avalanches[best])
+        presets = sorted({r["preset"] for r in records})
+        data.preset = presets[0] if len(presets) == 1 else "design"
     return data
 
 
@@ -377,12 +380,13 @@ def design_all(data: Data, truth_mode: str, target: float, prob: float, R_max: f
             "decided": {t: sorted(qs) for t, qs in pairs.items()}, "undecidable": undecidable,
             "target_delta_aic": target, "prob": prob, "sims": sims, "R_max": R_max,
             "cost": {"R": data.cost_R, "core_s_per_avalanche": data.core_s_per_avalanche},
-            "designs": rows, "cheapest": best}
+            "designs": rows, "cheapest": best, "preset": data.preset}
 
 
 def plan_yaml(best: dict, name: str = "design") -> str:
+    """The design as an entry of config.yaml's campaign.plans (named by the preset it prices)."""
     c = best["cost"]
-    return (f"    {name}:              # postproc.design: {best['family']} to R = {best['R_hi']}, "
+    return (f"    {name}:  # postproc.design: {best['family']} to R = {best['R_hi']}, "
             f"{c['core_hours']:.0f} core-h more\n"
             f"      R: [{', '.join(f'{r:g}' for r in c['R'])}]\n"
             f"      target: [{', '.join(str(t) for t in c['target_avalanches'])}]\n")
@@ -407,7 +411,8 @@ def text(res: dict) -> str:
         b = res["cheapest"]
         lines += ["", f"cheapest: {b['family']} to R = {b['R_hi']}: {b['N']:.0f} more non-null avalanches at each of "
                   f"R = {', '.join(f'{r:g}' for r in b['R_added'])}; {b['cost']['core_hours']:.4g} core-hours",
-                  "as a campaign plan (config.yaml, campaign.plans):", plan_yaml(b).rstrip()]
+                  "as a campaign plan (replace the entry of config.yaml's campaign.plans):",
+                  plan_yaml(b, res["preset"]).rstrip()]
     return "\n".join(lines)
 
 
@@ -436,7 +441,7 @@ def main(argv=None) -> int:
         print(f"error: {exc}", file=sys.stderr)
         return 1
     if args.plan_yaml and res["cheapest"]:
-        write_text_atomic(args.plan_yaml, plan_yaml(res["cheapest"]))
+        write_text_atomic(args.plan_yaml, plan_yaml(res["cheapest"], res["preset"]))
     print(json.dumps(res, indent=2, default=float) if args.json else text(res))
     return 0
 

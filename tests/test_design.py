@@ -92,3 +92,17 @@ def test_the_command_prices_a_ledger_and_refuses_what_it_cannot_price(tmp_path):
     out = subprocess.run([sys.executable, "-m", "postproc.design", str(tmp_path / "missing.csv")], cwd=REPO,
                          capture_output=True, text=True)
     assert out.returncode == 1 and "missing.csv" in out.stderr
+
+
+def test_the_cheapest_design_is_a_plan_the_campaign_takes():
+    import yaml
+
+    from campaign.plan import load_plan
+    from decks.config import read_raw
+
+    best = {"family": "grid", "R_hi": 4.5, "cost": {"core_hours": 12.0, "R": [3.4, 3.5, 4.5],
+                                                     "target_avalanches": [1200, 900, 700]}}
+    raw = read_raw(REPO / "config.yaml")
+    raw["campaign"]["plans"]["fast"] = yaml.safe_load(D.plan_yaml(best, "fast"))["fast"]
+    plan, _ = load_plan(raw, "fast")
+    assert plan.target == {"3.40": 1200, "3.50": 900, "4.50": 700}
