@@ -204,7 +204,7 @@ def _aic(model: str, nll: float) -> float:
     return 2 * N_PARAMS[model] + 2 * nll
 
 
-def asimov(truths: dict, truth: str, R, n, fits: dict | None = None) -> dict:
+def asimov(truths: dict, truth: str, R, n, fits: dict | None = None, rivals=None) -> dict:
     """ΔAIC of each rival against the truth on the expected data (S = n μ): the median's.  With
     `fits`, each rival's best θ on those data is put there (the start of its fits to simulations)."""
     mu = np.exp(log_mu(truth, R, truths[truth]))
@@ -213,7 +213,7 @@ def asimov(truths: dict, truth: str, R, n, fits: dict | None = None) -> dict:
     R, n, S = R[keep], n[keep], S[keep]
     _, nll_t = fit_suff(truth, R, n, S, truths[truth])
     out = {}
-    for q in MODELS:
+    for q in (rivals if rivals is not None else MODELS):
         if q == truth:
             continue
         starts = [truths[q], start(q, R, mu[keep], mu[keep] / np.sqrt(n))]
@@ -240,7 +240,7 @@ def decision_probability(truths: dict, truth: str, R, n, target: float, sims: in
     rng = np.random.default_rng(seed)
     rivals = [q for q in (rivals if rivals is not None else MODELS) if q != truth]
     starts: dict = {}
-    asimov(truths, truth, R, n, starts)  # each rival starts from its best imitation of the truth
+    asimov(truths, truth, R, n, starts, rivals)  # each rival starts from its best imitation of the truth
     mu = np.exp(log_mu(truth, R, truths[truth]))
     keep = n > 0
     R, n = R[keep], n[keep]
@@ -273,12 +273,12 @@ def decidable_pairs(truths: dict, design: Design, target: float, n_max: float) -
 def _median_N(truths, design, t, q, target, n_max) -> float:
     """The N at which the Asimov ΔAIC of truth t against q reaches the target (bisection in log N)."""
     base = design.counts(0)
-    if (base > 0).sum() >= max(N_PARAMS.values()) and asimov(truths, t, design.R, base)[q] >= target:
+    if (base > 0).sum() >= max(N_PARAMS.values()) and asimov(truths, t, design.R, base, rivals=[q])[q] >= target:
         return 0.0
     lo, hi = 1.0, n_max
-    while hi / lo > 1.02:
+    while hi / lo > 1.03:
         mid = math.sqrt(lo * hi)
-        lo, hi = (lo, mid) if asimov(truths, t, design.R, design.counts(mid))[q] >= target else (mid, hi)
+        lo, hi = (lo, mid) if asimov(truths, t, design.R, design.counts(mid), rivals=[q])[q] >= target else (mid, hi)
     return hi
 
 
@@ -310,9 +310,9 @@ def required_N(truths: dict, design: Design, target: float, prob: float, sims: i
     for (t, q), m in medians.items():
         sd = pilot[t]["sd"][q]
         lo, hi = max(m, 1.0), n_max
-        while hi / lo > 1.02:  # median(N) − z sd √(N / N_med) ≥ target
+        while hi / lo > 1.03:  # median(N) − z sd √(N / N_med) ≥ target
             mid = math.sqrt(lo * hi)
-            ok = asimov(truths, t, design.R, design.counts(mid))[q] - z * sd * math.sqrt(mid / N_med) >= target
+            ok = asimov(truths, t, design.R, design.counts(mid), rivals=[q])[q] - z * sd * math.sqrt(mid / N_med) >= target
             lo, hi = (lo, mid) if ok else (mid, hi)
         predicted = max(predicted, hi)
     N = float(math.ceil(predicted))
