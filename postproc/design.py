@@ -2,7 +2,7 @@
 what they cost.
 
     python -m postproc.design DATA... [--json] [--target-delta-aic 10] [--prob 0.95] [--R-max 5.0]
-                              [--truth data|paper] [--sims 200] [--plan-yaml F]
+                              [--truth data|paper] [--sims 100] [--plan-yaml F]
 
 DATA are ledger folders (data/<dataset>, whose records give the cost) or avalanche CSVs.
 
@@ -424,8 +424,9 @@ def main(argv=None) -> int:
     ap.add_argument("--prob", type=float, default=0.95)
     ap.add_argument("--R-max", type=float, default=5.0)
     ap.add_argument("--truth", choices=("data", "paper"), default="data")
-    ap.add_argument("--sims", type=int, default=200, help="simulated data sets per design point")
-    ap.add_argument("--n-max", type=float, default=1e6, help="largest N per R considered")
+    ap.add_argument("--sims", type=int, default=100, help="simulated data sets per design point (binomial error 0.022 at 0.95)")
+    ap.add_argument("--n-max", type=float, default=1e6,
+                    help="a pair whose Asimov ΔAIC stays below the target at this N per R is undecidable")
     ap.add_argument("--cost-per-avalanche", type=float, help="core-seconds per avalanche (instead of the ledger's)")
     ap.add_argument("--cost-R", type=float, help="the R at which --cost-per-avalanche was measured")
     ap.add_argument("--plan-yaml", help="write the cheapest design as a campaign plan entry here")
