@@ -91,15 +91,17 @@ campaign:                # ./run campaign [--hours H] [--preset P] [--jobs J]: n
 
 presets:
   paper: {}              # the values above
-  fast:                  # the paper's silo with dt = 0.1 t_coll, the knee of the benchmark's cost-error front
-                         # (results/benchmark, 2026-12-12, R = 3.6): 7.9x fewer core-seconds per simulated
-                         # second than `paper`; restitution +3.7 %, contact time -1.6 %, mean overlap and
-                         # packing fraction within the runs' noise (0.4 %, 0.1 %)
+  fast:                  # the paper's silo with dt = 0.1 t_coll: 6.4-7.9x fewer core-seconds per simulated
+                         # second than `paper` (benchmark, 2026-12-12 idle and 2026-12-14 shared, R = 3.6);
+                         # restitution over 16 contact phases +0.02 % (the one-phase scene's +3.7 % is its
+                         # extreme phase), mean overlap and packing fraction near the runs' noise (4.7 %, 0.5 %);
+                         # the campaign's preset until its validation against `paper` says otherwise
     time:
       dt_over_tcoll: 0.1
   fast14:                # candidate, not yet validated: the largest step the config allows, 0.14 t_coll, with the
-                         # damping calibrated so that the phase-averaged restitution is ε (+0.255 % without);
-                         # 9.5x fewer core-seconds per simulated second than `paper` (benchmark, 2026-12-12)
+                         # damping calibrated so that the phase-averaged restitution is ε (+0.26 % without);
+                         # 7.8-9.5x fewer core-seconds per simulated second than `paper` (benchmark, 2026-12-12
+                         # uncalibrated idle, 2026-12-14 calibrated shared); mean overlap 0.5 %, packing 0.4 %
     time:
       dt_over_tcoll: 0.14
       calibrate_damping: true

@@ -348,10 +348,11 @@ def figure(tab: pd.DataFrame, path: Path) -> None:
     ax.set_xlabel("core-seconds per simulated second (discharging silo)")
     ax.set_ylabel("largest relative error (restitution, mean overlap, packing fraction)")
     ax.set_title("Cost against error of each setting")
-    if len(front) > 1:
-        ax.legend(loc="lower left", fontsize=8)
+    ax.margins(x=0.08, y=0.12)  # no point on a frame
     key.axis("off")
     lines = [f"{i + 1:>2}  {r.setting}" for i, r in others.iterrows()]
+    if len(front) > 1:  # in the key, where no legend box can cover a point
+        lines += ["", "red line: Pareto front", "dashed: the reference's cost"]
     key.text(0.0, 1.0, "\n".join(lines), va="top", family="monospace", fontsize=8, transform=key.transAxes)
     fig.tight_layout()
     replace_with(path, lambda tmp: fig.savefig(tmp, dpi=120))
