@@ -8,9 +8,13 @@ real silo deck at R with the same seed, `--jobs` at a time, so that every timing
 under the same load in one invocation. For each setting:
 
 - cost: core-seconds per simulated second of the discharging silo (after the relaxation),
-  disk-steps per second, core-seconds per avalanche;
-- error against the base setting: normal restitution and contact time of a binary collision
-  (LIGGGHTS scene at the setting's κ and dt), mean and maximum overlap in the jammed
+  disk-steps per core-second, core-seconds per avalanche: CPU seconds of LIGGGHTS (the wall
+  interval times the segment's CPU share), so that a machine shared with other work still
+  prices each setting by the cores it used;
+- error against the base setting: normal restitution of a head-on binary collision averaged over
+  where the contact starts between two steps (16 phases, as in a packing, where contacts start
+  anywhere), the restitution and contact time of the cross-check's one scene (all LIGGGHTS at the
+  setting's κ, dt and damping), mean and maximum overlap in the jammed
   packings, discharge rate during avalanches, packing fraction near the bottom, and ⟨s⟩ with
   its statistical error (a difference within the combined error says so);
 - the workflow's overhead: disk-steps per second of a silo segment against a bare LIGGGHTS
@@ -40,8 +44,9 @@ from postproc.atomic import replace_with
 from .config import REPO, deep_merge, load_config
 from .params import derive
 from .refdem import scenes as S
+from .refdem.crosscheck import phase_mean_restitution
 from .render import contact_tables, environment, write_deck
-from .run import TIMING, RunError, liggghts_command, liggghts_environment, pair_overlaps, run_deck
+from .run import TIMING, RunError, children_cpu_seconds, liggghts_command, liggghts_environment, pair_overlaps, run_deck
 
 # soft contacts compress the 2000-disk packing beyond the runs' safety bound on overlaps (0.1 d_ave):
 # raised here so that the benchmark measures the overlap instead of refusing the run
@@ -52,6 +57,8 @@ SETTINGS = [
     ("dt = 0.05 t_coll", {"time": {"dt_over_tcoll": 0.05}}),
     ("dt = 0.1 t_coll", {"time": {"dt_over_tcoll": 0.1}}),
     ("dt = 0.14 t_coll (edge)", {"time": {"dt_over_tcoll": 0.14}}),
+    ("dt = 0.1 t_coll, calibrated", {"time": {"dt_over_tcoll": 0.1, "calibrate_damping": True}}),
+    ("dt = 0.14 t_coll, calibrated", {"time": {"dt_over_tcoll": 0.14, "calibrate_damping": True}}),
     ("κ = 1.3e6", {"contact": {"kn": 1.3e6}}),
     ("κ = 4e5", {"contact": {"kn": 4e5}, "protocol": SOFT}),
     ("κ = 1.3e5", {"contact": {"kn": 1.3e5}, "protocol": SOFT}),
@@ -112,6 +119,13 @@ def event_wall(timing: dict, kind: str, index: int | None = None) -> float:
     raise RunError(f"no '{kind}' event in the segment's timing.json")
 
 
+def core_seconds(timing: dict, wall0: float, wall1: float) -> float:
+    """CPU seconds spent between two wall stamps of a segment: the interval times the segment's
+    CPU share (cpu_s / wall_s, all ranks), so that a machine shared with other work (a campaign
+    under nice) still prices each setting by the cores it used, not by the wall clock."""
+    return (wall1 - wall0) * timing["cpu_s"] / timing["wall_s"]
+
+
 def measure(res: dict) -> dict:
     """Cost and physics observables of one finished setting."""
     from postproc.avalanches import run_table
@@ -154,14 +168,16 @@ def measure(res: dict) -> dict:
         phis.append(float(np.sum(np.pi * r[band] ** 2)) / (p.width * (hi - lo)))
     sc = S.disk_disk(p, p.v0)
     col = S.collision_observables(S.run_liggghts(sc, p), sc)
-    flow_wall = wall_end - wall_relaxed
+    phase_mean = _phase_mean(p)
+    flow_core = core_seconds(timing, wall_relaxed, wall_end)
     flow_sim = t_end - t_open
     return {
         "setting": res["name"], "kn": p.kn, "dt": p.dt, "dt_over_tcoll": p.dt / p.t_coll, "skin_d": p.skin / p.d_ave,
         "check_every_t0": p.check_steps * p.dt / p.t0, "jam_c": p.jam_c,
-        "core_s_per_sim_s": flow_wall / flow_sim,
-        "disk_steps_per_s": p.n * flow_sim / p.dt / flow_wall,
-        "core_s_per_avalanche": (wall_end - wall_first) / max(1, len(tab)),
+        "core_s_per_sim_s": flow_core / flow_sim,
+        "disk_steps_per_s": p.n * flow_sim / p.dt / flow_core,
+        "core_s_per_avalanche": core_seconds(timing, wall_first, wall_end) / max(1, len(tab)),
+        "cpu_share": timing["cpu_s"] / timing["wall_s"],
         "sim_s_per_avalanche": (t_end - t_first) / max(1, len(tab)),
         "avalanches": len(tab), "null_prob": float(np.mean(sizes == 0)) if len(sizes) else np.nan,
         "mean_s": float(nz.mean()) if len(nz) else np.nan,
@@ -169,12 +185,27 @@ def measure(res: dict) -> dict:
         "discharge_rate": exits / flow_time if flow_time > 0 else np.nan,
         "packing_fraction": float(np.mean(phis)) if phis else np.nan,
         "max_overlap_d": ov_max / p.d_ave if ov_all else np.nan, "mean_overlap_d": float(np.mean(ov_all)) / p.d_ave if ov_all else np.nan,
-        "restitution": col["restitution_n"], "contact_time": col["contact_time"],
+        "restitution": phase_mean, "restitution_one_phase": col["restitution_n"], "contact_time": col["contact_time"],
+        "damping_calibrated": p.damping_calibrated,
         "wall_s": res["wall"],
     }
 
 
-ERROR_COLUMNS = ("restitution", "contact_time", "mean_overlap_d", "max_overlap_d", "discharge_rate", "packing_fraction")
+_PHASE_MEANS: dict = {}
+
+
+def _phase_mean(p) -> float:
+    """The phase-averaged head-on restitution (LIGGGHTS), once per contact law and time step: the
+    settings that change only the protocol share the reference's collisions."""
+    key = (p.kn, p.dt, json.dumps(p.gamman), json.dumps(p.gammat))
+    if key not in _PHASE_MEANS:
+        _PHASE_MEANS[key] = phase_mean_restitution(p, False, S.run_liggghts)
+    return _PHASE_MEANS[key]
+
+
+ERROR_COLUMNS = ("restitution", "restitution_one_phase", "contact_time", "mean_overlap_d", "max_overlap_d",
+                 "discharge_rate", "packing_fraction")
+COLLISION_COLUMNS = ("restitution", "restitution_one_phase", "contact_time")
 # the cost-error front uses the errors that a run of 8 avalanches measures well; the maximum overlap
 # (one contact in a few jams) and the discharge rate (a few avalanches) mostly show chaos: their
 # spread over the settings that leave the physics alone (skin, checks, c, dumps) is the noise floor
@@ -209,7 +240,8 @@ def overhead(base: dict, R: float, seed: int, out: Path) -> dict:
     """The workflow's own cost: the silo deck's relaxation (chunked runs, checks, outputs) against a
     bare LIGGGHTS run of the same packing for the same steps (contacts, walls, gravity, integration
     only). Both start from data.silo with the opening closed and integrate the same trajectory
-    (the final maximum speeds are compared to show it), so the time difference is overhead."""
+    (the final maximum speeds are compared to show it), so the difference in CPU seconds is
+    overhead (the *_wall_s keys hold CPU seconds, the cores each run used)."""
     from postproc.parsers import read_events
 
     cfg = setting_config(base, {}, 1)
@@ -227,14 +259,15 @@ def overhead(base: dict, R: float, seed: int, out: Path) -> dict:
     for k in range(OVERHEAD_REPEATS):  # interleaved; the fastest of each is the least disturbed
         with open(work / f"log{k}.txt", "w", encoding="utf-8") as log:
             run_deck(deck, work / f"silo{k}", log=log)
-        silo_walls.append(event_wall(json.loads((work / f"silo{k}" / TIMING).read_text(encoding="utf-8")), "relaxed"))
+        timing = json.loads((work / f"silo{k}" / TIMING).read_text(encoding="utf-8"))
+        silo_walls.append(core_seconds(timing, 0.0, event_wall(timing, "relaxed")))
         ev = read_events(work / f"silo{k}" / "events.txt")
         relaxed = ev[ev.kind == "relaxed"].iloc[0]
         nsteps = int(round(relaxed.time / p.dt))
         (bare / "in.silo").write_text(env.get_template("bare.in.j2").render(p=p, ct=contact_tables(p), nsteps=nsteps))
-        start = time.monotonic()
+        cpu0 = children_cpu_seconds()
         proc = subprocess.run(liggghts_command(1), cwd=bare, env=liggghts_environment(), capture_output=True, text=True)
-        bare_walls.append(time.monotonic() - start)
+        bare_walls.append(children_cpu_seconds() - cpu0)
         if proc.returncode != 0 or "ERROR" in proc.stdout:
             raise RuntimeError(f"bare run failed: {proc.stdout[-2000:]}")
     silo_wall, bare_wall = min(silo_walls), min(bare_walls)
@@ -251,30 +284,33 @@ def markdown(tab: pd.DataFrame, ov: dict, meta: dict) -> str:
            f"{meta['avalanches']} avalanches per setting, {meta['jobs']} runs at a time)", "",
            f"Measured {meta['date']} on {meta['machine']}. Errors are relative to the reference setting; "
            "⟨s⟩ is compared with the combined statistical error.", "",
-           "| setting | core-s / sim-s | speed-up / sim-s | disk-steps/s | core-s / avalanche | restitution err | "
+           "| setting | core-s / sim-s | speed-up / sim-s | disk-steps/s | core-s / avalanche | restitution (16 phases) | "
+           "restitution err | one-phase restitution err | "
            "mean overlap err | max overlap err | discharge-rate err | packing-fraction err | ⟨s⟩ ± s.e. | "
            "within stat. error | Pareto |",
-           "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+           "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for _, r in tab.iterrows():
         if r.failed:
-            out.append(f"| {r.setting} | failed: {r.failed} |" + " |" * 11)
+            out.append(f"| {r.setting} | failed: {r.failed} |" + " |" * 13)
             continue
         out.append(f"| {r.setting} | {r.core_s_per_sim_s:.3g} | {r.speedup_per_sim_s:.2f} | {r.disk_steps_per_s:.3g} | "
-                   f"{r.core_s_per_avalanche:.3g} | {r.err_restitution:.2e} | {r.err_mean_overlap_d:.2e} | "
+                   f"{r.core_s_per_avalanche:.3g} | {r.restitution:.5f} | {r.err_restitution:.2e} | "
+                   f"{r.err_restitution_one_phase:.2e} | {r.err_mean_overlap_d:.2e} | "
                    f"{r.err_max_overlap_d:.2e} | {r.err_discharge_rate:.2e} | {r.err_packing_fraction:.2e} | "
                    f"{r.mean_s:.3g} ± {r.sem_s:.2g} | "
                    f"{'yes' if r.mean_s_within_stat_error else 'no'} | {'*' if r.pareto else ''} |")
     same = tab[tab.setting.str.startswith(SAME_PHYSICS)]
-    floor = ", ".join(f"{c} {same[f'err_{c}'].max():.1e}" for c in ERROR_COLUMNS if c not in ("restitution", "contact_time"))
+    floor = ", ".join(f"{c} {same[f'err_{c}'].max():.1e}" for c in ERROR_COLUMNS if c not in COLLISION_COLUMNS)
     out += ["", "Contact time error: " + ", ".join(f"{r.setting} {r.err_contact_time:.1e}" for _, r in tab.iterrows()
                                                  if not r.failed and r.err_contact_time > 0) + ".",
             "", f"Noise floor (largest error among the settings that leave the contact physics alone, whose runs "
             f"differ only by chaos): {floor}. Errors below it are not resolved by {meta['avalanches']} avalanches.",
-            "", "Pareto front (*): cost per simulated second against the largest of the restitution, mean-overlap and "
-            "packing-fraction errors."]
+            "", "Pareto front (*): cost per simulated second against the largest of the restitution (16 phases), "
+            "mean-overlap and packing-fraction errors. ⟨s⟩ of a few avalanches resolves only gross changes; whether "
+            "a preset keeps ⟨s⟩ within 10 % is the campaign's validation (`python -m postproc.compare`)."]
     out += ["", f"Workflow overhead: the silo deck relaxed its packing at {ov['silo_disk_steps_per_s']:.4g} disk-steps/s, "
             f"a bare LIGGGHTS run of the same packing and steps ({ov['steps']}) at {ov['bare_disk_steps_per_s']:.4g}: "
-            f"throughput ratio {ov['ratio']:.3f}, fastest of {OVERHEAD_REPEATS} interleaved runs each (silo "
+            f"throughput ratio {ov['ratio']:.3f}, fastest of {OVERHEAD_REPEATS} interleaved runs each in CPU seconds (silo "
             f"{', '.join(f'{w:.1f}' for w in ov['silo_walls_s'])} s, bare {', '.join(f'{w:.1f}' for w in ov['bare_walls_s'])} s; "
             f"same trajectory: final v_max {ov['silo_vmax_end']:.6g} and {ov['bare_vmax_end']:.6g} cm/s).", ""]
     return "\n".join(out)
@@ -312,10 +348,11 @@ def figure(tab: pd.DataFrame, path: Path) -> None:
     ax.set_xlabel("core-seconds per simulated second (discharging silo)")
     ax.set_ylabel("largest relative error (restitution, mean overlap, packing fraction)")
     ax.set_title("Cost against error of each setting")
-    if len(front) > 1:
-        ax.legend(loc="lower left", fontsize=8)
+    ax.margins(x=0.08, y=0.12)  # no point on a frame
     key.axis("off")
     lines = [f"{i + 1:>2}  {r.setting}" for i, r in others.iterrows()]
+    if len(front) > 1:  # in the key, where no legend box can cover a point
+        lines += ["", "red line: Pareto front", "dashed: the reference's cost"]
     key.text(0.0, 1.0, "\n".join(lines), va="top", family="monospace", fontsize=8, transform=key.transAxes)
     fig.tight_layout()
     replace_with(path, lambda tmp: fig.savefig(tmp, dpi=120))
