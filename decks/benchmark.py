@@ -241,7 +241,7 @@ def overhead(base: dict, R: float, seed: int, out: Path) -> dict:
     bare LIGGGHTS run of the same packing for the same steps (contacts, walls, gravity, integration
     only). Both start from data.silo with the opening closed and integrate the same trajectory
     (the final maximum speeds are compared to show it), so the difference in CPU seconds is
-    overhead (the *_wall_s keys hold CPU seconds, the cores each run used)."""
+    overhead."""
     from postproc.parsers import read_events
 
     cfg = setting_config(base, {}, 1)
@@ -255,28 +255,28 @@ def overhead(base: dict, R: float, seed: int, out: Path) -> dict:
     bare.mkdir()
     for f in ("data.silo", "silo.stl", "lid.stl"):
         shutil.copy(deck / f, bare / f)
-    silo_walls, bare_walls = [], []
+    silo_cpus, bare_cpus = [], []
     for k in range(OVERHEAD_REPEATS):  # interleaved; the fastest of each is the least disturbed
         with open(work / f"log{k}.txt", "w", encoding="utf-8") as log:
             run_deck(deck, work / f"silo{k}", log=log)
         timing = json.loads((work / f"silo{k}" / TIMING).read_text(encoding="utf-8"))
-        silo_walls.append(core_seconds(timing, 0.0, event_wall(timing, "relaxed")))
+        silo_cpus.append(core_seconds(timing, 0.0, event_wall(timing, "relaxed")))
         ev = read_events(work / f"silo{k}" / "events.txt")
         relaxed = ev[ev.kind == "relaxed"].iloc[0]
         nsteps = int(round(relaxed.time / p.dt))
         (bare / "in.silo").write_text(env.get_template("bare.in.j2").render(p=p, ct=contact_tables(p), nsteps=nsteps))
         cpu0 = children_cpu_seconds()
         proc = subprocess.run(liggghts_command(1), cwd=bare, env=liggghts_environment(), capture_output=True, text=True)
-        bare_walls.append(children_cpu_seconds() - cpu0)
+        bare_cpus.append(children_cpu_seconds() - cpu0)
         if proc.returncode != 0 or "ERROR" in proc.stdout:
             raise RuntimeError(f"bare run failed: {proc.stdout[-2000:]}")
-    silo_wall, bare_wall = min(silo_walls), min(bare_walls)
+    silo_cpu, bare_cpu = min(silo_cpus), min(bare_cpus)
     last = [line.split() for line in proc.stdout.splitlines() if line.strip().startswith(str(nsteps) + " ")]
-    return {"steps": nsteps, "silo_wall_s": silo_wall, "bare_wall_s": bare_wall,
-            "silo_walls_s": silo_walls, "bare_walls_s": bare_walls,
+    return {"steps": nsteps, "silo_cpu_s": silo_cpu, "bare_cpu_s": bare_cpu,
+            "silo_cpus_s": silo_cpus, "bare_cpus_s": bare_cpus,
             "silo_vmax_end": float(relaxed.vmax), "bare_vmax_end": float(last[-1][3]) if last else float("nan"),
-            "silo_disk_steps_per_s": p.n * nsteps / silo_wall, "bare_disk_steps_per_s": p.n * nsteps / bare_wall,
-            "ratio": bare_wall / silo_wall}
+            "silo_disk_steps_per_s": p.n * nsteps / silo_cpu, "bare_disk_steps_per_s": p.n * nsteps / bare_cpu,
+            "ratio": bare_cpu / silo_cpu}
 
 
 def markdown(tab: pd.DataFrame, ov: dict, meta: dict) -> str:
@@ -311,7 +311,7 @@ def markdown(tab: pd.DataFrame, ov: dict, meta: dict) -> str:
     out += ["", f"Workflow overhead: the silo deck relaxed its packing at {ov['silo_disk_steps_per_s']:.4g} disk-steps/s, "
             f"a bare LIGGGHTS run of the same packing and steps ({ov['steps']}) at {ov['bare_disk_steps_per_s']:.4g}: "
             f"throughput ratio {ov['ratio']:.3f}, fastest of {OVERHEAD_REPEATS} interleaved runs each in CPU seconds (silo "
-            f"{', '.join(f'{w:.1f}' for w in ov['silo_walls_s'])} s, bare {', '.join(f'{w:.1f}' for w in ov['bare_walls_s'])} s; "
+            f"{', '.join(f'{w:.1f}' for w in ov['silo_cpus_s'])} s, bare {', '.join(f'{w:.1f}' for w in ov['bare_cpus_s'])} s; "
             f"same trajectory: final v_max {ov['silo_vmax_end']:.6g} and {ov['bare_vmax_end']:.6g} cm/s).", ""]
     return "\n".join(out)
 
