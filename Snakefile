@@ -40,7 +40,7 @@ LEDGERS = sorted(p.parent.name for p in Path("data").glob("*/dataset.json"))
 
 
 wildcard_constraints:
-    preset=r"[A-Za-z0-9_-]+",
+    preset=r"[A-Za-z0-9_.-]+",
     R=r"\d+\.\d{2}",
     seed=r"\d+",
     seg=r"\d{3}",

@@ -83,6 +83,16 @@ campaign:                # ./run campaign [--hours H] [--preset P] [--jobs J]: n
       target: 300
       run_avalanches: 100
       segment_avalanches: 10
+    fast_N1000: {R: [3.6], target: 300}   # issue 11: the variants, 300 each at R = 3.6 against fast's
+    fast_N3000: {R: [3.6], target: 300}
+    fast_gt0: {R: [3.6], target: 300}
+    fast_gt1: {R: [3.6], target: 300}
+    fast_kt2_7: {R: [3.6], target: 300}
+    fast_kt1: {R: [3.6], target: 300}
+    fast_kn4e5: {R: [3.6], target: 300}
+    fast_kn1.3e6: {R: [3.6], target: 300}
+    fast_kn1.3e7: {R: [3.6], target: 300}
+    fast_kn4e7: {R: [3.6], target: 300}
     quick:
       R: [2.6, 3.0, 3.4]
       target: 60
@@ -105,6 +115,39 @@ presets:
     time:
       dt_over_tcoll: 0.14
       calibrate_damping: true
+  # What sets <s> (issue 11): one knob at a time from the campaign's preset, each a data set of its own.
+  # The packing height first: it decides what every later avalanche costs.
+  fast_N1000:            # N = 1000 disks: the packing about 1.25 D high instead of 2.5 D
+    base: fast
+    disks: {n: 1000}
+  fast_N3000:            # N = 3000: about 3.75 D
+    base: fast
+    disks: {n: 3000}
+  fast_gt0:              # no tangential damping while sticking (γ_t/γ_n = 0)
+    base: fast
+    contact: {gammat_over_gamman: 0.0}
+  fast_gt1:              # γ_t = γ_n
+    base: fast
+    contact: {gammat_over_gamman: 1.0}
+  fast_kt2_7:            # k_t/κ = 2/7: equal normal and tangential frequencies for solid spheres (the 3-D DEM habit)
+    base: fast
+    contact: {kt_over_kn: 0.285714}
+  fast_kt1:              # k_t = κ (what LIGGGHTS' hooke and hooke/hysteresis laws use); the tangential
+    base: fast           # oscillator is then sqrt(3) faster, and 0.1 t_coll is past the stability bound's
+    contact: {kt_over_kn: 1.0}  # 0.4 (decks/params.py): dt 0.08 t_coll, the one other change
+    time: {dt_over_tcoll: 0.08}
+  fast_kn4e5:            # κ 10x softer (every κ variant keeps fast's dt/t_coll)
+    base: fast
+    contact: {kn: 4.0e+5}
+  fast_kn1.3e6:          # κ x 10^-0.5
+    base: fast
+    contact: {kn: 1.264911e+6}
+  fast_kn1.3e7:          # κ x 10^0.5: 1.8x the steps per simulated second of fast
+    base: fast
+    contact: {kn: 1.264911e+7}
+  fast_kn4e7:            # κ 10x stiffer: 3.2x the steps per simulated second of fast
+    base: fast
+    contact: {kn: 4.0e+7}
   quick:                 # the default: a narrower (10 d_ave), softer silo so that the whole sweep takes minutes
     disks:
       n: 300

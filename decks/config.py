@@ -119,7 +119,8 @@ def coerce_config(raw: dict) -> dict:
     schema = load_schema()
     out = coerce({k: v for k, v in raw.items() if k != "presets"}, schema)
     if isinstance(raw.get("presets"), dict):
-        out["presets"] = {name: ({sec: coerce(val, schema["properties"].get(sec, {}), f"presets.{name}.{sec}")
+        out["presets"] = {name: ({sec: (coerce(val, schema["properties"].get(sec, {}), f"presets.{name}.{sec}")
+                                        if sec != "base" else val)
                                   for sec, val in body.items()} if isinstance(body, dict) else body)
                           for name, body in raw["presets"].items()}
     elif "presets" in raw:
@@ -127,10 +128,31 @@ def coerce_config(raw: dict) -> dict:
     return out
 
 
+def preset_body(presets: dict, name: str) -> dict:
+    """The overrides of preset `name`, with those of its `base` chain merged under them: a variant is
+    its base preset plus what it changes (`fast_n1000: {base: fast, disks: {n: 1000}}`)."""
+    chain, at = [], name
+    while at is not None:
+        if at in chain:
+            raise ConfigError(f"invalid configuration: presets.{name}: the base chain "
+                              f"{' -> '.join(chain + [at])} is a cycle")
+        if at not in presets:
+            where = f"presets.{chain[-1]}.base" if chain else "preset"
+            raise ConfigError(f"invalid configuration: {where} = {at!r} is not an entry of presets "
+                              f"(have: {', '.join(sorted(presets))})")
+        chain.append(at)
+        at = (presets[at] or {}).get("base")
+    body: dict = {}
+    for link in reversed(chain):
+        body = deep_merge(body, {k: v for k, v in (presets[link] or {}).items() if k != "base"})
+    return body
+
+
 def shadowed(raw: dict, preset: str) -> list[str]:
     """One line per top-level value that the preset replaces with a different one: an edit of the
     top-level value does nothing while this preset is chosen, which the user should hear."""
-    body = (raw.get("presets") or {}).get(preset) or {}
+    presets = raw.get("presets") or {}
+    body = preset_body(presets, preset) if preset in presets else {}
     notes = []
 
     def walk(top, over, where):
@@ -174,15 +196,11 @@ def resolve(raw: dict, preset: str | None = None) -> dict:
     filled = _fill_defaults(top, schema)
     name = filled["preset"]
     presets = filled["presets"]
-    if name not in presets:
-        raise ConfigError(
-            f"invalid configuration: preset = {name!r} is not an entry of presets "
-            f"(have: {', '.join(sorted(presets))})"
-        )
+    body = preset_body(presets, name)
     base = {k: filled[k] for k in SECTIONS}
-    merged = deep_merge(base, presets[name] or {})
+    merged = deep_merge(base, body)
     merged_full = dict(merged, preset=name, presets={})
-    _validate(merged_full, schema, prefix=f"presets.{name}" if presets[name] else "")
+    _validate(merged_full, schema, prefix=f"presets.{name}" if body else "")
     merged["preset"] = name
     return merged
 

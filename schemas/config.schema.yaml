@@ -133,6 +133,7 @@ properties:
       type: object
       additionalProperties: false
       properties:
+        base: {type: string, description: "A preset whose overrides this one starts from (a variant of it)."}
         disks: {type: object}
         contact: {type: object}
         silo: {type: object}

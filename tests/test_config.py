@@ -3,7 +3,7 @@ import copy
 import pytest
 import yaml
 
-from decks.config import ConfigError, load_config, resolve
+from decks.config import ConfigError, load_config, read_raw, resolve
 from decks.params import derive
 
 from conftest import REPO, TINY_CONFIG
@@ -137,3 +137,36 @@ def test_the_notes_name_every_top_level_value_a_preset_replaces(raw):
     assert not shadowed(raw, "paper")
     raw["silo"]["width"] = 5.0  # the same value as the preset's: nothing is hidden
     assert not any("silo.width" in n for n in shadowed(raw, "quick"))
+
+
+def test_a_variant_preset_is_its_base_plus_its_own_change():
+    raw = read_raw(REPO / "config.yaml")
+    fast, variant = resolve(raw, "fast"), resolve(raw, "fast_N1000")
+    assert variant["disks"]["n"] == 1000 and fast["disks"]["n"] == 2000
+    assert variant["time"] == fast["time"] and variant["time"]["dt_over_tcoll"] == 0.1
+    assert {k: v for k, v in variant.items() if k not in ("disks", "preset")} == \
+        {k: v for k, v in fast.items() if k not in ("disks", "preset")}
+    # a chain of two: the nearer preset wins
+    raw["presets"]["v2"] = {"base": "fast_N1000", "disks": {"n": 500}, "contact": {"friction": 0.25}}
+    v2 = resolve(raw, "v2")
+    assert v2["disks"]["n"] == 500 and v2["contact"]["friction"] == 0.25 and v2["time"]["dt_over_tcoll"] == 0.1
+
+
+def test_a_base_that_is_missing_or_a_cycle_is_refused():
+    raw = read_raw(REPO / "config.yaml")
+    raw["presets"]["v"] = {"base": "fsat", "disks": {"n": 500}}
+    with pytest.raises(ConfigError, match=r"presets.v.base = 'fsat' is not an entry of presets"):
+        resolve(raw, "v")
+    raw["presets"]["v"] = {"base": "w"}
+    raw["presets"]["w"] = {"base": "v"}
+    with pytest.raises(ConfigError, match=r"v -> w -> v is a cycle"):
+        resolve(raw, "v")
+
+
+def test_every_shipped_preset_derives_and_has_a_campaign_plan():
+    raw = read_raw(REPO / "config.yaml")
+    plans = raw["campaign"]["plans"]
+    for name in raw["presets"]:
+        cfg = resolve(raw, name)
+        derive(cfg, cfg["sweep"]["R"][0], 1)  # refuses an unstable step, an impossible silo
+        assert name in plans, f"preset {name} has no campaign plan"
