@@ -21,6 +21,11 @@ contact:
   gammat_over_gamman: 0.5 # tangential / normal viscous damping rate (applied while sticking)
   friction: 0.5          # Coulomb friction coefficient μ (static = dynamic)
   restitution: 0.9       # normal restitution coefficient ε (disk-disk and disk-wall)
+  wall_friction: null    # disk-wall Coulomb friction; null: the disks' μ (the paper does not say)
+  normal_model: dashpot  # dashpot: hooke/stiffness, a viscous dashpot sets ε for every impact;
+                         # hysteresis: LIGGGHTS hooke/hysteresis, no dashpot, a stiffer unloading line sets
+                         # ε at v_0 (nearest to the paper's Walton-Braun law; decks/hysteresis.py, README)
+  hysteresis_kmax: 3.0   # hysteresis: cap of the unloading stiffness, in k_n (LIGGGHTS kn2kcMax; > 1/ε²)
 
 silo:
   width: 15.0            # bottom size D [cm]
@@ -93,6 +98,9 @@ campaign:                # ./run campaign [--hours H] [--preset P] [--jobs J]: n
     fast_kn1.3e6: {R: [3.6], target: 300}
     fast_kn1.3e7: {R: [3.6], target: 300}
     fast_kn4e7: {R: [3.6], target: 300}
+    fast_wmu0.25: {R: [3.6], target: 300}
+    fast_wmu0: {R: [3.6], target: 300}
+    fast_hyst: {R: [3.6], target: 300}
     quick:
       R: [2.6, 3.0, 3.4]
       target: 60
@@ -148,6 +156,16 @@ presets:
   fast_kn4e7:            # κ 10x stiffer: 3.2x the steps per simulated second of fast
     base: fast
     contact: {kn: 4.0e+7}
+  fast_wmu0.25:          # disk-wall friction 0.25 (the disks keep μ = 0.5)
+    base: fast
+    contact: {wall_friction: 0.25}
+  fast_wmu0:             # frictionless walls
+    base: fast
+    contact: {wall_friction: 0.0}
+  fast_hyst:             # hooke/hysteresis without a dashpot, ε at v_0 (the nearest LIGGGHTS law to the paper's
+    base: fast           # Walton-Braun); it sets k_t = k_n, so k_t/κ = 1 and dt 0.08 t_coll as in fast_kt1,
+    contact: {normal_model: hysteresis, kt_over_kn: 1.0}  # and γ_t = 0 (no dashpot to follow)
+    time: {dt_over_tcoll: 0.08}
   quick:                 # the default: a narrower (10 d_ave), softer silo so that the whole sweep takes minutes
     disks:
       n: 300

@@ -85,6 +85,8 @@ def _coerce_leaf(value, schema: dict, where: str):
             continue
         if kind == "boolean" and text.lower() in _TRUE | _FALSE:
             return text.lower() in _TRUE
+        if kind == "null" and text.lower() in ("null", "none", "~"):
+            return None
     raise ConfigError(f"invalid configuration: {where} = {value!r} is not {' or '.join(kinds)}")
 
 

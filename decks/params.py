@@ -33,6 +33,7 @@ from typing import Any
 import numpy as np
 
 from .config import ConfigError
+from . import hysteresis as H
 from .springdashpot import PHASES, SpringDashpot, calibrated_gamman, discrete_restitution
 
 THERMO_CHECKS = 100     # thermo line every this many checks
@@ -47,6 +48,9 @@ BOX_MARGIN_D = 4.0       # box margin beyond the lowest and highest points, in d
 SLOT_GAP = 1.05          # re-injection slot width, in d_max
 COUNT_PLANE_FRACTION = 0.75  # the counting plane lies this fraction of the re-injection depth below the bottom
 TUNNEL_MARGIN = 0.99     # the speed bound stays 1 % below the speed that overlaps a wall by a radius
+POISSON = 0.25           # hooke/hysteresis: Poisson's ratio of every type; it only enters Y_eff, which is
+                         # set through the Young's moduli, so its value does not matter
+HYSTERESIS_SPEEDS = (0.1, 0.3, 1.0, 3.0, 10.0)  # impact speeds [v_0] of the restitution curve in params.json
 R_DECIMALS = 2           # R is written with this many decimals in file names
 DECK_DIGITS = 12         # significant digits of the numbers written into decks (decks.render.fmt_number)
 
@@ -81,6 +85,8 @@ class RunParams:
     kt: float
     friction: float
     restitution: float
+    wall_friction: float   # disk-wall μ (contact.wall_friction, or the disks' μ)
+    normal_model: str      # "dashpot" (hooke/stiffness) or "hysteresis" (hooke/hysteresis, no dashpot)
     n_classes: int
     class_edges: list
     class_diameters: list
@@ -93,7 +99,8 @@ class RunParams:
     restitution_discrete: dict  # the velocity-Verlet head-on restitution with `gamman` at dt (class centres):
                            # range of the phase means over pairs and walls, and over every phase
     restitution_spread: list  # [min, max] restitution over all possible disk pairs and disk-wall
-    contact_time_disk: float  # t_c of two average disks [s]
+    contact_time_disk: float  # t_c of two average disks [s] (hysteresis: head-on at v_0)
+    hysteresis: dict       # hooke/hysteresis coefficients and closed forms (empty for the dashpot)
     # time
     t_coll: float
     dt: float
@@ -213,13 +220,14 @@ def _check_hole(R: float, d_ave: float, d_min: float, d_max: float, width: float
     return hole
 
 
-def _time_step(tm: dict, kn: float, kt: float, m_ave: float, m_min: float) -> dict:
+def _time_step(tm: dict, kn: float, k_stiff: float, m_ave: float, m_min: float) -> dict:
     """t_coll, dt (as the deck writes it, DECK_DIGITS, so that the tap closes with LIGGGHTS' own dt)
-    and the velocity-Verlet limit; refuses a dt at or beyond STABLE_FRACTION of that limit."""
+    and the velocity-Verlet limit; refuses a dt at or beyond STABLE_FRACTION of that limit.
+    `k_stiff` is the stiffest ω² m_eff of a contact of the two smallest disks: max(κ, 3 k_t) for the
+    dashpot (normal ω² = κ/m_eff; tangential with rolling disks, I = m r²/2: ω² = 3 k_t/m_eff)."""
     t_coll = math.pi * math.sqrt(m_ave / kn)
     dt = float(f"{tm['dt_over_tcoll'] * t_coll:.{DECK_DIGITS}g}")
-    # normal: ω² = κ/m_eff; tangential with rolling disks (I = m r²/2): ω² = 3 k_t/m_eff; two smallest disks
-    omega_max = math.sqrt(max(kn, 3.0 * kt) / (m_min / 2.0))
+    omega_max = math.sqrt(k_stiff / (m_min / 2.0))
     dt_stable = 2.0 / omega_max
     if dt >= dt_stable:
         raise ConfigError(
@@ -236,13 +244,73 @@ def _time_step(tm: dict, kn: float, kt: float, m_ave: float, m_min: float) -> di
     return {"t_coll": t_coll, "dt": dt, "dt_stable": dt_stable}
 
 
+def _classes(dk: dict, d_min: float, d_max: float) -> tuple[int, np.ndarray, np.ndarray]:
+    """(number of size classes, class edges, class-centre diameters) [cm]."""
+    n_classes = dk["size_classes"] if dk["delta_d"] > 0 else 1
+    edges = np.linspace(d_min, d_max, n_classes + 1)
+    return n_classes, edges, 0.5 * (edges[:-1] + edges[1:])
+
+
+def _pair(d_i: float, d_j: float | None, sigma: float) -> tuple[float, float]:
+    """(r_eff, m_eff) of two disks, or of a disk against the wall (d_j None)."""
+    m_i = float(disk_mass(d_i, sigma))
+    if d_j is None:
+        return 0.5 * d_i, m_i
+    m_j = float(disk_mass(d_j, sigma))
+    return 0.25 * d_i * d_j / (0.5 * (d_i + d_j)), m_i * m_j / (m_i + m_j)
+
+
+def _hysteresis(dk: dict, ct: dict, d_min: float, d_max: float, v0: float) -> dict:
+    """hooke/hysteresis without a dashpot: Young's moduli such that two mean disks, and a mean disk on the
+    wall, load at κ (hooke's k_n grows as r_eff^(2/5) m_eff^(1/5), so other pairs differ a little), and
+    per type pair the plasticity depth φ_F that gives ε for a head-on impact at v_0 (class centres)."""
+    kn, eps, K, sigma, d_ave = ct["kn"], ct["restitution"], ct["hysteresis_kmax"], dk["density"], dk["d_ave"]
+    if ct["kt_over_kn"] != 1.0:
+        raise ConfigError(f"contact.kt_over_kn = {ct['kt_over_kn']:g}: LIGGGHTS' hooke/hysteresis sets k_t = k_n, "
+                          "so with contact.normal_model = hysteresis it must be 1.0")
+    if K <= 1.0 / eps**2:
+        raise ConfigError(f"contact.hysteresis_kmax = {K:g} must exceed 1/ε² = {1 / eps**2:.4f} "
+                          f"(contact.restitution = {eps:g}): no unloading line below it rebounds with ε")
+    yeff_pair = H.yeff_for_kn(kn, *_pair(d_ave, d_ave, sigma), v0)
+    yeff_wall = H.yeff_for_kn(kn, *_pair(d_ave, None, sigma), v0)
+    y_disk, y_wall = H.youngs_moduli(yeff_pair, yeff_wall, POISSON)
+    n_classes, edges, centres = _classes(dk, d_min, d_max)
+    n_types = n_classes + 1
+    yeff = lambda wall: yeff_wall if wall else yeff_pair  # noqa: E731
+    kn_c, phi = np.zeros((n_types, n_types)), np.zeros((n_types, n_types))
+    for a in range(n_types):
+        for b in range(n_types):
+            if a == b == n_classes:
+                continue  # wall-wall: never used (φ_F must still be positive)
+            wall = n_classes in (a, b)
+            reff, meff = _pair(centres[min(a, b)], None if wall else centres[max(a, b)], sigma)
+            kn_c[a, b] = H.hooke_kn(yeff(wall), reff, meff, v0)
+            phi[a, b] = H.phi_for_restitution(K, eps, kn_c[a, b], meff, reff, v0)
+    phi[n_classes, n_classes] = phi[0, n_classes]
+    # over every possible pair of diameters (class edges) with its class's φ_F: k_n, ε at v_0, the curve
+    kns, e_v0, curve = [], [], {u: [] for u in HYSTERESIS_SPEEDS}
+    for a in range(n_classes):
+        for b in list(range(n_classes)) + [None]:
+            for di in (edges[a], edges[a + 1]):
+                for dj in ((edges[b], edges[b + 1]) if b is not None else (None,)):
+                    reff, meff = _pair(di, dj, sigma)
+                    k = H.hooke_kn(yeff(b is None), reff, meff, v0)
+                    dlim = H.delta_lim(K, phi[a, n_classes if b is None else b], reff)
+                    kns.append(k)
+                    e_v0.append(H.restitution(v0, k, meff, K, dlim))
+                    for u in HYSTERESIS_SPEEDS:
+                        curve[u].append(H.restitution(u * v0, k, meff, K, dlim))
+    return {"poisson": POISSON, "youngs_disk": y_disk, "youngs_wall": y_wall, "vchar": v0, "kmax": K,
+            "kn": kn_c.tolist(), "phiF": phi.tolist(), "kn_range": [min(kns), max(kns)],
+            "restitution_v0_range": [min(e_v0), max(e_v0)],
+            "restitution_vs_speed": {f"{u:g}": [min(curve[u]), max(curve[u])] for u in HYSTERESIS_SPEEDS}}
+
+
 def _contact(dk: dict, ct: dict, tm: dict, d_min: float, d_max: float, dt: float) -> dict:
     """Size classes and the per-type-pair damping (class-centre masses; the wall is the last type),
     calibrated to the discrete collision if asked, with the restitution spread over all pairs."""
     kn, sigma, eps = ct["kn"], dk["density"], ct["restitution"]
-    n_classes = dk["size_classes"] if dk["delta_d"] > 0 else 1
-    edges = np.linspace(d_min, d_max, n_classes + 1)
-    centres = 0.5 * (edges[:-1] + edges[1:])
+    n_classes, edges, centres = _classes(dk, d_min, d_max)
     m_c = disk_mass(centres, sigma)
     n_types = n_classes + 1
     gamman = np.zeros((n_types, n_types))
@@ -280,9 +348,25 @@ def _contact(dk: dict, ct: dict, tm: dict, d_min: float, d_max: float, dt: float
             "restitution_spread": [min(spread), max(spread)]}
 
 
+def _scales(d_ave: float, g: float) -> tuple[float, float]:
+    """(t_0, v_0) = (sqrt(d_ave/g), g t_0): the protocol's time and speed units."""
+    t0 = math.sqrt(d_ave / g)
+    return t0, g * t0
+
+
+def _no_dashpot(dk: dict, d_min: float, d_max: float, restitution_range: list) -> dict:
+    """The size classes, and zero damping for every pair (hooke/hysteresis dissipates by its unloading line)."""
+    n_classes, edges, centres = _classes(dk, d_min, d_max)
+    n_types = n_classes + 1
+    zero = np.zeros((n_types, n_types)).tolist()
+    return {"n_classes": n_classes, "class_edges": edges.tolist(), "class_diameters": centres.tolist(),
+            "wall_type": n_types, "n_types": n_types, "gamman": zero, "gammat": zero, "gamman_analytic": zero,
+            "damping_calibrated": False, "restitution_discrete": {}, "restitution_spread": list(restitution_range)}
+
+
 def _protocol(pr: dict, d_ave: float, g: float, dt: float) -> dict:
     """Scales t_0, v_0 and the protocol's step counts: checks, the tap, the relaxation's limit."""
-    t0 = math.sqrt(d_ave / g)
+    t0, v0 = _scales(d_ave, g)
     check_steps = max(1, int(round(pr["check_every"] * t0 / dt)))
     # fix move/mesh wiggle moves the mesh by A ω cos(ω i dt) dt at steps i = 1..M, and
     # sum_{i=1..M} cos(i ω dt) = 0 exactly when (M + 1) ω dt = π.  So M = round(1/(2ν dt)) - 1 and the
@@ -292,7 +376,7 @@ def _protocol(pr: dict, d_ave: float, g: float, dt: float) -> dict:
     tap_period = 2.0 * (tap_steps + 1) * dt
     max_relax_steps = int(math.ceil(pr["max_relax_time"] / dt))
     relax_chunks = int(math.ceil(max_relax_steps / check_steps))
-    return {"t0": t0, "v0": g * t0, "check_steps": check_steps, "tap_steps": tap_steps, "tap_period": tap_period,
+    return {"t0": t0, "v0": v0, "check_steps": check_steps, "tap_steps": tap_steps, "tap_period": tap_period,
             "max_relax_steps": max_relax_steps, "relax_chunks": relax_chunks,
             "relax_time_limit": relax_chunks * check_steps * dt, "tap_first_chunk": min(check_steps, tap_steps)}
 
@@ -345,14 +429,30 @@ def derive(cfg: dict, R: float, seed: int) -> RunParams:
     m_ave, m_min = float(disk_mass(d_ave, sigma)), float(disk_mass(d_min, sigma))
     kn, eps = ct["kn"], ct["restitution"]
     kt = ct["kt_over_kn"] * kn
-    ts = _time_step(tm, kn, kt, m_ave, m_min)
+    v0 = _scales(d_ave, g)[1]
+    if ct["normal_model"] == "hysteresis":
+        if tm["calibrate_damping"]:
+            raise ConfigError("time.calibrate_damping calibrates the dashpot, and contact.normal_model = hysteresis "
+                              "has none: set it false")
+        hy = _hysteresis(dk, ct, d_min, d_max, v0)
+        reff, meff = _pair(d_min, d_min, sigma)  # the stiffest ω: two smallest disks, k_t = k_n, unloading K k_n
+        ts = _time_step(tm, kn, max(hy["kmax"], 3.0) * H.hooke_kn(H.yeff_of(hy["youngs_disk"], hy["youngs_disk"],
+                                                                             POISSON), reff, meff, v0), m_ave, m_min)
+        contact = _no_dashpot(dk, d_min, d_max, hy["restitution_v0_range"])
+        # loading at the softest k_n the smallest disk can meet, stiffer beyond δ_lim: a bound on δ_max per speed
+        v_tunnel = TUNNEL_MARGIN * 0.5 * d_min / math.sqrt(m_min / hy["kn_range"][0])
+        phi_mean = H.phi_for_restitution(hy["kmax"], eps, kn, m_ave / 2.0, d_ave / 4.0, v0)
+        contact_time = H.contact_time(v0, kn, m_ave / 2.0, hy["kmax"], H.delta_lim(hy["kmax"], phi_mean, d_ave / 4.0))
+    else:
+        hy = {}
+        ts = _time_step(tm, kn, max(kn, 3.0 * kt), m_ave, m_min)
+        contact = _contact(dk, ct, tm, d_min, d_max, ts["dt"])
+        # a head-on wall impact of the smallest disk at v_tunnel would overlap by a whole radius
+        # (1 % below: the smallest class's damping is that of its centre); δ_max is linear in v
+        v_tunnel = TUNNEL_MARGIN * 0.5 * d_min / SpringDashpot.with_restitution(kn, m_min, eps).max_overlap(1.0)
+        contact_time = SpringDashpot.with_restitution(kn, m_ave / 2.0, eps).contact_time
     dt = ts["dt"]
-    contact = _contact(dk, ct, tm, d_min, d_max, dt)
-    # a head-on wall impact of the smallest disk at v_tunnel would overlap by a whole radius
-    # (1 % below: the smallest class's damping is that of its centre); δ_max is linear in v
-    v_tunnel = TUNNEL_MARGIN * 0.5 * d_min / SpringDashpot.with_restitution(kn, m_min, eps).max_overlap(1.0)
     proto = _protocol(pr, d_ave, g, dt)
-    v0 = proto["v0"]
     # a disk leaving during a tap falls for half its period and two checks before it is re-injected
     t_fall = 0.5 * proto["tap_period"] + 2.0 * proto["check_steps"] * dt
     walls = _walls_and_grid(dk, pr, width, d_max, g, v0, t_fall)
@@ -362,8 +462,9 @@ def derive(cfg: dict, R: float, seed: int) -> RunParams:
     return RunParams(
         R=float(R), seed=int(seed), preset=cfg.get("preset", ""),
         n=dk["n"], d_ave=d_ave, delta_d=delta_d, d_min=d_min, d_max=d_max, density=sigma, m_ave=m_ave,
-        kn=kn, kt=kt, friction=ct["friction"], restitution=eps, **contact,
-        contact_time_disk=SpringDashpot.with_restitution(kn, m_ave / 2.0, eps).contact_time,
+        kn=kn, kt=kt, friction=ct["friction"], restitution=eps,
+        wall_friction=ct["friction"] if ct["wall_friction"] is None else ct["wall_friction"],
+        normal_model=ct["normal_model"], **contact, contact_time_disk=contact_time, hysteresis=hy,
         **ts, gravity=g, width=width, hole=hole, **walls,
         jam_c=c, v_jam=v0 / c, jam_quiet_time=c * proto["t0"], v_relax=pr["relax_speed"] * v0, v_slow=v0,
         tap_amplitude=pr["tap_amplitude"], tap_frequency=1.0 / proto["tap_period"],

@@ -70,8 +70,16 @@ def contact_tables(p: RunParams, keep=None) -> dict:
         note = f"types 1..{p.n_classes} are diameter classes, type {p.wall_type} is the wall"
     else:
         note = "deck type k is config type " + ", ".join(f"{i + 1}->{t}" for i, t in enumerate(keep))
-    return {"n": len(keep), "kn": sub(const(p.kn)), "kt": sub(const(p.kt)), "gamman": sub(p.gamman),
-            "gammat": sub(p.gammat), "friction": sub(const(p.friction)), "note": note}
+    wall = p.wall_type - 1
+    friction = [[p.wall_friction if wall in (a, b) else p.friction for b in range(p.n_types)] for a in range(p.n_types)]
+    out = {"n": len(keep), "law": p.normal_model, "kn": sub(const(p.kn)), "kt": sub(const(p.kt)),
+           "gamman": sub(p.gamman), "gammat": sub(p.gammat), "friction": sub(friction), "note": note}
+    if p.normal_model == "hysteresis":
+        hy = p.hysteresis
+        out.update(youngs=[hy["youngs_wall"] if k == p.wall_type else hy["youngs_disk"] for k in keep],
+                   poisson=hy["poisson"], vchar=hy["vchar"], restitution=sub(const(1.0)), kmax=sub(const(hy["kmax"])),
+                   kc=sub(const(0.0)), phiF=sub(hy["phiF"]))
+    return out
 
 
 def packing_atoms(packing) -> list[dict]:

@@ -30,6 +30,9 @@ properties:
       gammat_over_gamman: {type: number, minimum: 0, default: 0.5, description: "Tangential/normal damping rate ratio (dimensionless)."}
       friction: {type: number, minimum: 0, default: 0.5, description: "Coulomb friction coefficient μ."}
       restitution: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.9, description: "Normal restitution coefficient ε."}
+      wall_friction: {type: [number, "null"], minimum: 0, default: null, description: "Disk-wall Coulomb friction; null: the disks' μ."}
+      normal_model: {enum: [dashpot, hysteresis], default: dashpot, description: "dashpot: hooke/stiffness with a viscous dashpot giving ε; hysteresis: hooke/hysteresis without a dashpot, ε at v_0 from the unloading line (decks/hysteresis.py)."}
+      hysteresis_kmax: {type: number, exclusiveMinimum: 1, default: 3.0, description: "hysteresis: the unloading stiffness's cap kn2kcMax, in units of the loading k_n; must exceed 1/ε²."}
   silo:
     type: object
     additionalProperties: false

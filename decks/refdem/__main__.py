@@ -4,6 +4,8 @@
         one collision at speed vn·v0 and `angle` degrees from the normal, as JSON
     python -m decks.refdem crosscheck --out results/crosscheck [--quick]
         every cross-check scene in both engines: table.md, table.csv, convergence.csv, crosscheck.png
+        (with a preset of contact.normal_model = hysteresis, e.g. --preset fast_hyst: that law's scenes,
+        decks/refdem/hysteresis_check.py)
 
 Parameters come from config.yaml (--config, --preset; default preset `paper`), through the
 same derived-parameter code as the decks.
@@ -76,8 +78,18 @@ def main(argv=None) -> int:
                 print(f"{k:14s} {v}")
         return 0
     from .crosscheck import CALIBRATED_DT, analytic_summary, calibration_rows, convergence, crosscheck
-    from .report import write_outputs
+    from .report import write_hysteresis_outputs, write_outputs
 
+    if p.normal_model == "hysteresis":
+        from .hysteresis_check import hysteresis_crosscheck, restitution_curve
+
+        table = pd.DataFrame(hysteresis_crosscheck(p, quick=args.quick))
+        d, _ = S.centre_class(p)
+        meta = {"preset": args.preset, "normal_model": p.normal_model, "kn": p.kn, "restitution": p.restitution,
+                "friction": p.friction, "dt": p.dt, "dt_over_tcoll": p.dt / p.t_coll, "d": d,
+                "hysteresis": p.hysteresis, "all_hold": bool(table.holds.all())}
+        write_hysteresis_outputs(table, meta, restitution_curve(p), args.out)
+        return _verdict(table, args.out)
     table = crosscheck(p, quick=args.quick)
     cal = calibration_rows(cfg, p.R, CALIBRATED_DT, CALIBRATED_DT[-1:] if args.quick else CALIBRATED_DT)
     table = pd.concat([table, pd.DataFrame(cal)], ignore_index=True)
@@ -87,8 +99,12 @@ def main(argv=None) -> int:
             "dt": p.dt, "dt_over_tcoll": p.dt / p.t_coll, "d": d, "analytic": analytic_summary(p),
             "all_hold": bool(table.holds.all())}
     write_outputs(table, conv, meta, args.out)
+    return _verdict(table, args.out)
+
+
+def _verdict(table, out) -> int:
     failed = table[~table.holds]
-    print(f"{len(table)} checks, {len(failed)} outside tolerance; written to {args.out}")
+    print(f"{len(table)} checks, {len(failed)} outside tolerance; written to {out}")
     for _, r in failed.iterrows():
         print(f"  outside tolerance: {r.scene}: {r.quantity}")
     return 0 if failed.empty else 1

@@ -16,6 +16,10 @@ Cundall & Strack, Géotechnique 29, 47 (1979) for the spring-dashpot with a Coul
 tangential spring; the truncation and projection follow LIGGGHTS 3.8
 (normal_model_hooke_stiffness.h, tangential_model_history.h, surface_model_default.h).
 Note that in the sticking branch F_t may exceed μ|F_n| (the damping is not capped).
+
+With `law = "hysteresis"` (LIGGGHTS `hooke/hysteresis`, coefficientRestitution 1, so no dashpot) the
+normal force is the elastic-plastic F(δ, δ_max) of decks/hysteresis.py instead of κ δ_n, each contact
+keeps its largest overlap δ_max, k_n comes from the pair's Y_eff, r_eff and m_eff, and k_t = k_n.
 """
 
 from __future__ import annotations
@@ -23,6 +27,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+
+from ..hysteresis import yeff_of
 
 
 @dataclass(frozen=True)
@@ -34,11 +40,23 @@ class ContactParams:
     gamman: np.ndarray
     gammat: np.ndarray
     friction: np.ndarray
+    law: str = "dashpot"
+    yeff: np.ndarray | None = None   # hysteresis: Y_eff of each type pair, from the per-type Y and ν
+    vchar: float = 0.0               # hysteresis: characteristicVelocity
+    kmax: np.ndarray | None = None   # hysteresis: kn2kcMax
+    kc: np.ndarray | None = None     # hysteresis: kn2kc
+    phi: np.ndarray | None = None    # hysteresis: phiF
 
     @classmethod
     def from_tables(cls, ct: dict) -> "ContactParams":
         """From decks.render.contact_tables: the very matrices the LIGGGHTS deck is given."""
-        return cls(**{k: np.asarray(ct[k], dtype=float) for k in ("kn", "kt", "gamman", "gammat", "friction")})
+        base = {k: np.asarray(ct[k], dtype=float) for k in ("kn", "kt", "gamman", "gammat", "friction")}
+        if ct.get("law", "dashpot") != "hysteresis":
+            return cls(**base)
+        y = ct["youngs"]
+        yeff = np.array([[yeff_of(a, b, ct["poisson"]) for b in y] for a in y])
+        return cls(**base, law="hysteresis", yeff=yeff, vchar=float(ct["vchar"]), kmax=np.asarray(ct["kmax"], float),
+                   kc=np.asarray(ct["kc"], float), phi=np.asarray(ct["phiF"], float))
 
 
 @dataclass(frozen=True)
@@ -47,20 +65,46 @@ class ContactResult:
     tor: np.ndarray     # (k,) e_x F_ty - e_y F_tx; torque_i = -c_i tor, torque_j = -c_j tor
     shear: np.ndarray   # (k, 2) updated tangential spring
     fn: np.ndarray      # (k,) normal force magnitude (signed)
+    dmax: np.ndarray | None = None  # (k,) hysteresis: each contact's largest overlap, updated
+
+
+def hysteresis_normal(overlap, vn, meff, reff, it, jt, dmax, params: ContactParams, update_history: bool):
+    """(F_n, k_n, δ_max after) of hooke/hysteresis, branch by branch as LIGGGHTS 3.8 computes it."""
+    y = params.yeff[it, jt]
+    sq = np.sqrt(reff)
+    kn = 16.0 / 15.0 * sq * y * (15.0 * meff * params.vchar**2 / (16.0 * sq * y)) ** 0.2
+    k2max, kc = kn * params.kmax[it, jt], kn * params.kc[it, jt]
+    dmax = np.maximum(dmax, overlap)  # always, also in the setup call
+    dlim = (k2max / (k2max - kn)) * params.phi[it, jt] * 2.0 * reff
+    big = dmax >= dlim
+    k2 = np.where(big, k2max, kn + (k2max - kn) * dmax / dlim)
+    ftmp = np.where(big, k2 * (overlap - dlim) + kn * dlim, k2 * (overlap - dmax) + kn * dmax)
+    loading = ~big & (ftmp >= kn * overlap)
+    cohesion = np.where(big, ftmp < -kc * overlap, ~loading & ~(ftmp > -kc * overlap))
+    f = np.where(loading, kn * overlap, np.where(cohesion, -kc * overlap, ftmp))
+    if update_history:
+        new = 0.5 * (overlap + np.sqrt(overlap**2 + 4.0 * ((kn + kc) * overlap * dlim / (k2max - kn))))
+        dmax = np.where(cohesion, new, dmax)
+    return f, kn, dmax
 
 
 def hooke_history(en, overlap, v_rel, spin, meff, itype, jtype, shear, params: ContactParams, dt,
-                  update_history: bool = True) -> ContactResult:
-    """Forces of k contacts at once; `spin` = c_i ω_i + c_j ω_j (c_i ω_i for walls)."""
+                  update_history: bool = True, reff=None, dmax=None) -> ContactResult:
+    """Forces of k contacts at once; `spin` = c_i ω_i + c_j ω_j (c_i ω_i for walls); the hysteresis law
+    also needs each contact's r_eff and largest overlap so far `dmax`."""
     it, jt = itype - 1, jtype - 1
-    kn, kt = params.kn[it, jt], params.kt[it, jt]
-    gn, gt = meff * params.gamman[it, jt], meff * params.gammat[it, jt]
     mu = params.friction[it, jt]
 
     vn = np.einsum("ij,ij->i", v_rel, en)
     vt = v_rel - vn[:, None] * en
     vtr = vt + spin[:, None] * np.c_[en[:, 1], -en[:, 0]]
-    fn = kn * overlap - gn * vn
+    if params.law == "hysteresis":
+        fn, kn, dmax = hysteresis_normal(overlap, vn, meff, reff, it, jt, dmax, params, update_history)
+        kt, gt = kn, 0.0  # hooke's k_t = k_n; γ_t = γ_n = 0 without a dashpot
+    else:
+        kn, kt = params.kn[it, jt], params.kt[it, jt]
+        gn, gt = meff * params.gamman[it, jt], meff * params.gammat[it, jt]
+        fn = kn * overlap - gn * vn
 
     shear = shear.copy()
     if update_history:
@@ -78,4 +122,4 @@ def hooke_history(en, overlap, v_rel, spin, meff, itype, jtype, shear, params: C
         kt_col = kt[:, None] if np.ndim(kt) else kt
         shear = np.where(slide[:, None] & (shrmag > 0)[:, None], -ft / kt_col, shear)
     tor = en[:, 0] * ft[:, 1] - en[:, 1] * ft[:, 0]
-    return ContactResult(force=fn[:, None] * en + ft, tor=tor, shear=shear, fn=fn)
+    return ContactResult(force=fn[:, None] * en + ft, tor=tor, shear=shear, fn=fn, dmax=dmax)

@@ -21,10 +21,11 @@ def _g(v, digits=6):
     return f"{v:.{digits}g}"
 
 
-def markdown(table, conv, meta: dict) -> str:
+def table_lines(table, meta: dict) -> list[str]:
+    """The heading and the table of rows, one line each."""
     out = [f"# Cross-check: LIGGGHTS 3.8 against the reference DEM ({meta['preset']} parameters)", "",
            f"κ = {meta['kn']:g} dyn/cm, ε = {meta['restitution']}, μ = {meta['friction']}, "
-           f"dt = {meta['dt_over_tcoll']} t_coll = {meta['dt']:.4g} s, disks of d = {meta['d']:.5g} cm. "
+           f"dt = {meta['dt_over_tcoll']:.4g} t_coll = {meta['dt']:.4g} s, disks of d = {meta['d']:.5g} cm. "
            "Relative differences; tolerances in the columns beside them.", "",
            "| scene | quantity | LIGGGHTS | reference | analytic | engines Δ | tol | LIGGGHTS vs analytic | tol | holds |",
            "|---|---|---|---|---|---|---|---|---|---|"]
@@ -32,6 +33,11 @@ def markdown(table, conv, meta: dict) -> str:
         out.append(f"| {r.scene} | {r.quantity} | {_g(r.liggghts, 10)} | {_g(r.reference, 10)} | {_g(r.analytic, 6)} | "
                    f"{_g(r.engines_rel_diff, 2)} | {_g(r.engines_tol, 1)} | {_g(r.liggghts_vs_analytic, 2)} | "
                    f"{_g(r.analytic_tol, 1)} | {'yes' if r.holds else '**no**'} |")
+    return out
+
+
+def markdown(table, conv, meta: dict) -> str:
+    out = table_lines(table, meta)
     out += ["", "## Convergence with the time step (head-on, v = v0)", "",
             "| dt/t_coll | engine | restitution error | contact-time error |", "|---|---|---|---|"]
     for _, r in conv.iterrows():
@@ -97,4 +103,33 @@ def write_outputs(table, conv, meta: dict, outdir) -> list[Path]:
     paths[2].write_text(markdown(table, conv, meta) + "\n", encoding="utf-8")
     figure(table, conv, paths[3])
     paths[4].write_text(json.dumps(meta, indent=2) + "\n", encoding="utf-8")
+    return paths
+
+
+def hysteresis_figure(table, curve, path):
+    """Restitution against impact speed (scenes 7) over the continuous law's curve."""
+    fig, ax = plt.subplots(figsize=(6.5, 4.5))
+    for wall, mk, label in ((False, "o", "disk-disk"), (True, "s", "disk-wall")):
+        sub = table[table.scene.str.startswith("7 ") & (table.quantity == "restitution_n") & (table.wall == wall)]
+        ax.semilogx(sub.speed_v0, sub.liggghts, mk, mfc="none", ms=9, label=f"{label}, LIGGGHTS")
+        ax.semilogx(sub.speed_v0, sub.reference, "x", ms=6, label=f"{label}, reference DEM")
+    ax.semilogx(curve["speed_v0"], curve["restitution"], "k-", lw=1, label="closed form (decks/hysteresis.py)")
+    ax.axhline(curve["epsilon"], color="0.5", ls="--", lw=1, label="ε (the dashpot's, at every speed)")
+    ax.set_xlabel("impact speed / v0")
+    ax.set_ylabel("normal restitution (mean over contact phases)")
+    ax.set_title("hooke/hysteresis without a dashpot: ε at v0 only")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def write_hysteresis_outputs(table, meta: dict, curve: dict, outdir) -> list[Path]:
+    outdir = Path(outdir)
+    outdir.mkdir(parents=True, exist_ok=True)
+    paths = [outdir / "table.csv", outdir / "table.md", outdir / "crosscheck.png", outdir / "meta.json"]
+    table.to_csv(paths[0], index=False)
+    paths[1].write_text("\n".join(table_lines(table, meta)) + "\n", encoding="utf-8")
+    hysteresis_figure(table, curve, paths[2])
+    paths[3].write_text(json.dumps(meta, indent=2) + "\n", encoding="utf-8")
     return paths

@@ -21,6 +21,8 @@ from .. import geometry
 from ..params import RunParams, disk_mass
 from ..render import contact_tables, environment, packing_atoms, render_data
 from ..proc import liggghts_exe
+from .. import hysteresis as H
+from ..hysteresis import delta_lim as hysteresis_delta_lim
 from ..springdashpot import SpringDashpot
 from .contact import ContactParams
 from .integrator import run
@@ -225,6 +227,32 @@ def column(p: RunParams, k: int, settle_tc: float = 300.0, frames: int = 200, st
                  every=max(1, nsteps // frames))
 
 
+PRESSED_DT_TC = 0.005   # the pressed disk's time step, in t_coll: fine enough to resolve its swing's extremes
+
+
+def pressed_force_scale(p: RunParams, load: float, start: float) -> float:
+    """Body-force acceleration [cm/s^2] that loads the centre-class disk on the floor to `load` δ_lim
+    (hysteresis law) when released at rest at `start` times its static overlap."""
+    c = hysteresis_pair(p, wall=True)
+    return load * c["dlim"] / (2.0 - start) * c["kn"] / c["m"]
+
+
+def pressed(p: RunParams, load: float = 0.75, start: float = 0.5, periods: float = 12.0) -> Scene:
+    """The load-unload-reload cycle: one disk pressed onto the floor by a body force (a stand-in for the
+    weight of a packing) large enough to load it to `load` δ_lim, released at rest at `start` times its
+    static overlap (decks.hysteresis.pressed_cycle gives the swing it keeps for ever)."""
+    d, t = centre_class(p)
+    g = pressed_force_scale(p, load, start)
+    c = hysteresis_pair(p, wall=True)
+    kn, m = c["kn"], c["m"]
+    y = 0.5 * d - start * m * g / kn
+    st = make_state([[0.0, y]], [[0.0, 0.0]], [0.0], [d], p.density, [t])
+    dt = PRESSED_DT_TC * p.t_coll
+    nsteps = int(round(periods * 2.0 * math.pi * math.sqrt(m / kn) / dt))
+    half = 2.0 * d
+    return Scene(f"pressed load={load:g} start={start:g}", st, ((-half, 0.0, half, 0.0),), g, dt, nsteps)
+
+
 def corner(p: RunParams, offset: float = 0.1, duration_tc: float = 150.0) -> Scene:
     """A disk released at rest on the sharp edge of the opening: the floor panel ends at
     x = hole/2 and the disk's centre is `offset` radii on the hole's side of that edge."""
@@ -313,9 +341,27 @@ def collision_observables(traj: Trajectory, scene: Scene) -> dict:
     }
 
 
+def hysteresis_pair(p: RunParams, wall: bool) -> dict:
+    """k_n, m_eff, r_eff, the disk's mass and δ_lim of the centre class against itself or the wall
+    (hysteresis law: the coefficients the decks give it)."""
+    d, t = centre_class(p)
+    hy = p.hysteresis
+    other = p.wall_type if wall else t
+    m = float(disk_mass(d, p.density))
+    meff, reff = (m, 0.5 * d) if wall else (0.5 * m, 0.25 * d)
+    return {"kn": hy["kn"][t - 1][other - 1], "meff": meff, "reff": reff, "m": m,
+            "dlim": hysteresis_delta_lim(hy["kmax"], hy["phiF"][t - 1][other - 1], reff)}
+
+
 def collision_analytic(p: RunParams, scene: Scene, speed: float) -> dict:
     s = scene.state
     wall = len(s.radius) == 1
+    if p.normal_model == "hysteresis":
+        c, K = hysteresis_pair(p, wall), p.hysteresis["kmax"]
+        dmax = H.max_overlap(speed, c["kn"], c["meff"], K, c["dlim"])
+        return {"restitution_n": H.restitution(speed, c["kn"], c["meff"], K, c["dlim"]), "max_overlap_head_on": dmax,
+                "contact_time": H.contact_time(speed, c["kn"], c["meff"], K, c["dlim"], scene.dt)
+                if dmax < c["dlim"] else None}
     m = float(s.mass[0])
     meff = m if wall else m / 2
     sd = SpringDashpot(p.kn, meff, gamman_of(p, wall))
@@ -324,10 +370,13 @@ def collision_analytic(p: RunParams, scene: Scene, speed: float) -> dict:
 
 def static_overlaps(traj: Trajectory, scene: Scene) -> np.ndarray:
     """Overlaps of a column from the floor up (floor contact first), averaged over the second half
-    of the run: the slowest modes of a column ring for long, but oscillate about equilibrium."""
+    of the run: the slowest modes of a column ring for long, but oscillate about equilibrium.  The
+    frames are chosen by step (multiples of `every` from nsteps/2), the same ones in both engines:
+    LIGGGHTS dumps no frame at nsteps when `every` does not divide it, the reference does."""
     r = scene.state.radius
     out = []
-    for x in traj.x[len(traj.x) // 2:]:
+    late = (traj.steps >= scene.nsteps // 2) & (traj.steps % scene.every == 0)
+    for x in traj.x[late]:
         order = np.argsort(x[:, 1])
         ys, rs = x[order, 1], r[order]
         out.append(np.r_[rs[0] - ys[0], rs[:-1] + rs[1:] - np.diff(ys)])
@@ -353,3 +402,17 @@ def inertia_factor(traj: Trajectory, scene: Scene) -> float:
     """k = I/(m r^2) from the rolling scene: v_f = v0/(1+k)."""
     v0, vf = scene.state.v[0, 0], traj.v[-1, 0, 0]
     return v0 / vf - 1.0
+
+
+def swing(traj: Trajectory, scene: Scene) -> dict:
+    """Floor overlap of the pressed disk: its largest value, and over the second half of the run the
+    extremes, their midpoint (the swing's centre) and the mean period between upward crossings of it."""
+    ov = scene.state.radius[0] - traj.x[:, 0, 1]
+    late = slice(len(ov) // 2, None)
+    hi, lo = float(ov[late].max()), float(ov[late].min())
+    mid = 0.5 * (hi + lo)
+    t, y = traj.t[late], ov[late] - mid
+    up = np.nonzero((y[:-1] < 0) & (y[1:] >= 0))[0] + 1
+    times = np.array([_crossing(t, y, k) for k in up])
+    return {"max_overlap": float(ov.max()), "late_max": hi, "min_overlap": lo, "mean_overlap": mid,
+            "period": float(np.diff(times).mean()) if len(times) > 1 else float("nan")}
