@@ -1,0 +1,147 @@
+"""What each modelling choice does to the avalanches: every variant data set against its base, at one R.
+
+    python -m postproc.variants --base data/fast --R 3.6 data/fast_N1000 data/fast_N3000 ... \
+        [--json] [--figure docs/variants.png]
+
+For each variant ledger folder (issue 11: one knob changed from the base preset), with the counts:
+- ⟨s⟩ (non-null) ± s.e., and its ratio to the base's with the larger of the independent and the
+  block-bootstrap errors (postproc.compare), in σ from 1;
+- the null-avalanche probability, and Fisher's exact test against the base's;
+- the size distributions against the base's: Anderson–Darling k-sample p (ties handled);
+- the discharge rate: non-null disks per second of avalanche, from the tap to the jam (so it includes
+  the jam test's fixed quiet time c t_0, the same for every variant);
+- the cost: core-seconds per avalanche in the ledger's provenance.
+A variant without runs at R is listed as missing.  `beyond_2sigma` flags |ratio − 1| > 2 σ.
+The figure shows the ratios with their error bars and a line at 1.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from .compare import compare
+from .ledger import LedgerError, load
+
+
+def _at(table, records, R: float):
+    sub = table[np.isclose(table["R"], R)]
+    recs = [r for r in records if math.isclose(r["R"], R)]
+    return sub, recs
+
+
+def discharge_rate(sub) -> tuple[float, float]:
+    """(disks per second of avalanche, its error from a bootstrap over runs) of the non-null avalanches."""
+    flow = sub[sub["size"] > 0]
+    by_run = flow.groupby("seed").agg(s=("size", "sum"), t=("duration", "sum"))
+    rate = float(by_run["s"].sum() / by_run["t"].sum())
+    if len(by_run) < 2:
+        return rate, float("nan")
+    rng = np.random.default_rng(1)
+    idx = rng.integers(0, len(by_run), (2000, len(by_run)))
+    s, t = by_run["s"].to_numpy(), by_run["t"].to_numpy()
+    return rate, float(np.std(s[idx].sum(axis=1) / t[idx].sum(axis=1), ddof=1))
+
+
+def row(name: str, table, records, base_table, R: float) -> dict:
+    sub, recs = _at(table, records, R)
+    if sub.empty:
+        return {"variant": name, "R": R, "missing": True}
+    res = compare(table, base_table, R)
+    sub = sub.assign(duration=sub["end"] - sub["start"])
+    rate, rate_err = discharge_rate(sub)
+    cost = sum(r["core_seconds"] for r in recs) / sum(r["avalanches"] for r in recs)
+    return {"variant": name, "R": R, "missing": False, "avalanches": res["n_a"], "runs": res["runs_a"],
+            "mean": res["mean_a"], "sem": res["sem_a"], "ratio": res["ratio"], "ratio_err": res["ratio_err"],
+            "ratio_sigmas": res["ratio_sigmas"], "beyond_2sigma": abs(res["ratio_sigmas"]) > 2,
+            "null": res["null_a"]["p"], "null_err": res["null_a"]["err"], "null_fisher_p": res["null_fisher_p"],
+            "anderson_darling_p": res["anderson_darling_p"], "discharge_rate": rate, "discharge_rate_err": rate_err,
+            "core_s_per_avalanche": cost, "detectable_ratio_change_80pct": res["detectable_ratio_change_80pct"]}
+
+
+def base_row(name: str, table, records, R: float) -> dict:
+    sub, recs = _at(table, records, R)
+    if sub.empty:
+        raise LedgerError(f"the base {name} has no avalanches at R = {R:.2f}")
+    flow = sub["size"].to_numpy()
+    nz = flow[flow > 0]
+    rate, rate_err = discharge_rate(sub.assign(duration=sub["end"] - sub["start"]))
+    k = int((flow == 0).sum())
+    return {"variant": f"{name} (base)", "R": R, "missing": False, "avalanches": len(flow),
+            "runs": int(sub["seed"].nunique()), "mean": float(nz.mean()),
+            "sem": float(nz.std(ddof=1) / math.sqrt(len(nz))), "ratio": 1.0, "ratio_err": 0.0, "ratio_sigmas": 0.0,
+            "beyond_2sigma": False, "null": k / len(flow), "null_err": math.sqrt(k / len(flow) * (1 - k / len(flow)) / len(flow)),
+            "null_fisher_p": float("nan"), "anderson_darling_p": float("nan"), "discharge_rate": rate,
+            "discharge_rate_err": rate_err,
+            "core_s_per_avalanche": sum(r["core_seconds"] for r in recs) / sum(r["avalanches"] for r in recs),
+            "detectable_ratio_change_80pct": float("nan")}
+
+
+def markdown(rows: list[dict]) -> str:
+    out = ["| data set | avalanches (runs) | ⟨s⟩ ± s.e. | ratio to base | σ | null prob. | Fisher p | AD p | "
+           "discharge [disks/s] | core-s per avalanche |", "|---|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        if r["missing"]:
+            out.append(f"| {r['variant']} | none yet | | | | | | | | |")
+            continue
+        f = lambda v, d=3: "" if v is None or (isinstance(v, float) and math.isnan(v)) else f"{v:.{d}f}"  # noqa: E731
+        out.append(f"| {r['variant']} | {r['avalanches']} ({r['runs']}) | {r['mean']:.1f} ± {r['sem']:.1f} | "
+                   f"{r['ratio']:.3f} ± {r['ratio_err']:.3f} | {r['ratio_sigmas']:+.1f}{' **' if r['beyond_2sigma'] else ''} | "
+                   f"{r['null']:.3f} ± {r['null_err']:.3f} | {f(r['null_fisher_p'])} | {f(r['anderson_darling_p'])} | "
+                   f"{r['discharge_rate']:.1f} ± {f(r['discharge_rate_err'], 1)} | {r['core_s_per_avalanche']:.1f} |")
+    return "\n".join(out)
+
+
+def figure(rows: list[dict], path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    have = [r for r in rows if not r["missing"] and not r["variant"].endswith("(base)")]
+    fig, ax = plt.subplots(figsize=(7, 0.45 * max(len(have), 2) + 1.5))
+    y = np.arange(len(have))[::-1]
+    ax.errorbar([r["ratio"] for r in have], y, xerr=[r["ratio_err"] for r in have], fmt="o", capsize=3)
+    ax.axvline(1.0, color="k", lw=1)
+    ax.set_yticks(y, [f"{r['variant']} ({r['avalanches']})" for r in have])
+    ax.set_xlabel(f"⟨s⟩ / ⟨s⟩ of the base at R = {have[0]['R']:.2f} (±1 s.e.)" if have else "⟨s⟩ ratio")
+    ax.set_title("What sets ⟨s⟩: one modelling choice at a time")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("variants", nargs="+", help="variant ledger folders (data/<preset>)")
+    ap.add_argument("--base", required=True, help="the base ledger folder (e.g. data/fast)")
+    ap.add_argument("--R", type=float, required=True)
+    ap.add_argument("--json", action="store_true")
+    ap.add_argument("--figure", default=None, help="write the ratio figure here")
+    args = ap.parse_args(argv)
+    try:
+        bt, brec = load([args.base])
+        rows = [base_row(Path(args.base).name, bt, brec, args.R)]
+        for folder in args.variants:
+            name = Path(folder).name
+            if not Path(folder).is_dir() or not any(Path(folder).glob("R*/seed*.json")):
+                rows.append({"variant": name, "R": args.R, "missing": True})
+                continue
+            t, rec = load([folder])
+            rows.append(row(name, t, rec, bt, args.R))
+    except LedgerError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 1
+    if args.figure:
+        figure(rows, args.figure)
+    print(json.dumps(rows, indent=2) if args.json else markdown(rows))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,53 @@
+"""The variants' table (postproc.variants) on synthetic tables of known truth."""
+
+import math
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from postproc.variants import base_row, discharge_rate, figure, markdown, row
+
+
+def table(mean, n_runs, per_run, rate, R=3.6, null=0.05, seed=0):
+    """Runs of geometric sizes (non-null mean `mean`), each avalanche lasting size/rate seconds."""
+    rng = np.random.default_rng(seed)
+    rows = []
+    for run in range(n_runs):
+        s = rng.geometric(1.0 / mean, per_run)
+        s[rng.random(per_run) < null] = 0
+        t = 0.0
+        for k, v in enumerate(s):
+            d = v / rate if v else 0.1
+            rows.append((R, 100 + run, k + 1, int(v), t, t + d, v == 0))
+            t += d
+    return pd.DataFrame(rows, columns=["R", "seed", "index", "size", "start", "end", "null"])
+
+
+def records(tab, core_s_per_avalanche):
+    return [{"R": 3.6, "avalanches": int(len(g)), "core_seconds": core_s_per_avalanche * len(g)}
+            for _, g in tab.groupby("seed")]
+
+
+def test_the_rate_is_disks_per_second_of_avalanche():
+    tab = table(40, 3, 100, rate=80.0, seed=1)
+    rate, err = discharge_rate(tab.assign(duration=tab["end"] - tab["start"]))
+    assert rate == pytest.approx(80.0, rel=1e-9) and err < 1e-6
+
+
+def test_a_larger_mean_is_flagged_and_an_equal_one_is_not(tmp_path):
+    base = table(50, 4, 250, rate=75.0, seed=2)
+    big, same = table(70, 4, 200, rate=60.0, seed=3), table(50, 4, 200, rate=75.0, seed=4)
+    b = base_row("fast", base, records(base, 5.0), 3.6)
+    r_big = row("fast_kn4e5", big, records(big, 2.0), base, 3.6)
+    r_same = row("fast_N1000", same, records(same, 2.5), base, 3.6)
+    assert r_big["beyond_2sigma"] and r_big["ratio"] == pytest.approx(1.4, rel=0.1)
+    assert not r_same["beyond_2sigma"] and abs(r_same["ratio"] - 1) < 2 * r_same["ratio_err"]
+    assert r_same["core_s_per_avalanche"] == pytest.approx(2.5) and b["core_s_per_avalanche"] == pytest.approx(5.0)
+    assert r_big["discharge_rate"] == pytest.approx(60.0, rel=1e-9)
+    missing = {"variant": "fast_hyst", "R": 3.6, "missing": True}
+    text = markdown([b, r_big, r_same, missing])
+    assert "| fast_hyst | none yet |" in text and " **" in text.split("fast_kn4e5")[1].split("\n")[0]
+    figure([b, r_big, r_same, missing], tmp_path / "v.png")
+    assert (tmp_path / "v.png").stat().st_size > 10_000
+    assert math.isnan(b["anderson_darling_p"]) and r_big["anderson_darling_p"] < 0.05
