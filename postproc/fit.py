@@ -7,9 +7,9 @@ The paper's exponential R_0 = 0.768 is in base 10 (its own power law grows ⟨s�
 R = 3.4 to 4.5, and only 10^(1.1/0.768) = 27 agrees; e^(1.1/0.768) = 4.2 does not), so R_0_10 is
 the number to set beside it.
 
-Both are least-squares fits of ⟨s⟩ itself with σ = standard error of the mean
-(`scipy.optimize.curve_fit`, absolute_sigma=True); parameter errors are the
-square roots of the covariance diagonal; χ²/dof = Σ((⟨s⟩ − model)/σ)² / (n − p).
+Both are least-squares fits of ⟨s⟩ itself with σ = standard error of the mean: postproc.models'
+`wls` fits (`scipy.optimize.curve_fit`, absolute_sigma=True), reported here in the paper's terms;
+parameter errors are the square roots of the covariance diagonal; χ²/dof = Σ((⟨s⟩ − model)/σ)² / (n − p).
 
     python -m postproc.fit AVALANCHES.csv... [--json] [--out-json F] [--out-csv F]
 
@@ -27,10 +27,10 @@ import sys
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
-from scipy.optimize import curve_fit
 
 from .atomic import write_text_atomic
 from .formatting import fmt
+from .models import N_PARAMS, fit_wls, names
 from .models import compare as compare_models
 from .statistics import TableError, per_R, read_tables, write_csv
 
@@ -67,85 +67,31 @@ def _clean(R, s, sigma):
     return R[ok], s[ok], sigma[ok]
 
 
-GAMMA_MAX = 60.0  # the power-law exponent is searched in [0, GAMMA_MAX] ...
-RC_SPAN = 100.0   # ... and R_c in (max R, max R + RC_SPAN); a fit at these bounds is flagged
-
-
-def _exp(x: float) -> float:
-    return math.exp(x) if x < 700 else float("inf")
-
-
-def _chi2(model, R, s, sigma, p):
-    return float(np.sum(((s - model(R, *p)) / sigma) ** 2))
-
-
-def _power(R, ln_s0, Rc, gamma):
-    return np.exp(np.minimum(ln_s0 - gamma * np.log(np.clip(Rc - R, 1e-12, None)), 700.0))
-
-
-def _exponential(R, ln_s0, inv_R0):
-    return np.exp(ln_s0 + inv_R0 * R)
-
-
-def _weighted_line(x, y, w):
-    A = np.vstack([np.ones_like(x), x]).T * np.sqrt(w)[:, None]
-    coef, *_ = np.linalg.lstsq(A, y * np.sqrt(w), rcond=None)
-    return coef
+def _wls(model: str, R, s, sigma) -> FitResult:
+    """postproc.models' weighted least squares of one model, as the paper's two fits report it."""
+    R, s, sigma = _clean(R, s, sigma)
+    k = N_PARAMS[model]
+    if len(R) < k:
+        raise FitError(f"the {model.replace('_', ' ')} has {k} parameters; {len(R)} usable values of R")
+    try:
+        f = fit_wls(model, R, s, sigma)
+    except (RuntimeError, ValueError) as exc:
+        raise FitError(f"the {model.replace('_', ' ')} does not fit: {exc}") from None
+    dof = len(R) - k
+    chi2 = f.extra["chi2"]
+    keep = ("s0", "R_c", "gamma", "ln_s0") if model == "power_law" else ("s0", "R_0", "R_0_10")
+    return FitResult(model=model, params={n: f.params[n] for n in keep}, errors={n: f.errors[n] for n in keep},
+                     covariance=f.extra["covariance"], n=len(R), dof=dof, chi2=chi2,
+                     chi2_dof=chi2 / dof if dof > 0 else float("nan"),
+                     extra={"parametrisation": ", ".join(names(model)), "at_bound": f.at_bound})
 
 
 def fit_power_law(R, s, sigma) -> FitResult:
-    R, s, sigma = _clean(R, s, sigma)
-    if len(R) < 3:
-        raise FitError(f"the power law has 3 parameters; {len(R)} usable values of R")
-    w_log = (s / sigma) ** 2  # weights of ln s
-    best = None
-    for Rc in R.max() + np.geomspace(0.01, RC_SPAN, 400):
-        b0, b1 = _weighted_line(np.log(Rc - R), np.log(s), w_log)
-        p = (b0, Rc, -b1)
-        if not 0.0 <= p[2] <= GAMMA_MAX:
-            continue
-        c2 = _chi2(_power, R, s, sigma, p)
-        if np.isfinite(c2) and (best is None or c2 < best[0]):
-            best = (c2, p)
-    if best is None:
-        raise FitError(f"no power law with 0 <= gamma <= {GAMMA_MAX} and R_c < max(R) + {RC_SPAN} describes the data")
-    lower, upper = [-np.inf, R.max() + 1e-6, 0.0], [np.inf, R.max() + RC_SPAN, GAMMA_MAX]
-    p0 = np.clip(best[1], np.array(lower) + 1e-9, np.array(upper) - 1e-9)
-    p, cov = curve_fit(_power, R, s, p0=p0, sigma=sigma, absolute_sigma=True, bounds=(lower, upper), maxfev=20000)
-    err = np.sqrt(np.diag(cov))
-    chi2 = _chi2(_power, R, s, sigma, p)
-    dof = len(R) - 3
-    s0 = _exp(p[0])
-    return FitResult(
-        model="power_law",
-        params={"s0": s0, "R_c": float(p[1]), "gamma": float(p[2]), "ln_s0": float(p[0])},
-        errors={"s0": s0 * float(err[0]), "R_c": float(err[1]), "gamma": float(err[2]), "ln_s0": float(err[0])},
-        covariance=cov.tolist(), n=len(R), dof=dof, chi2=chi2,
-        chi2_dof=chi2 / dof if dof > 0 else float("nan"),
-        extra={"parametrisation": "ln_s0, R_c, gamma",
-               "at_bound": bool(p[2] > 0.999 * GAMMA_MAX or p[1] > R.max() + 0.999 * RC_SPAN)},
-    )
+    return _wls("power_law", R, s, sigma)
 
 
 def fit_exponential(R, s, sigma) -> FitResult:
-    R, s, sigma = _clean(R, s, sigma)
-    if len(R) < 2:
-        raise FitError(f"the exponential has 2 parameters; {len(R)} usable values of R")
-    b0, b1 = _weighted_line(R, np.log(s), (s / sigma) ** 2)
-    p, cov = curve_fit(_exponential, R, s, p0=(b0, b1), sigma=sigma, absolute_sigma=True, maxfev=20000)
-    err = np.sqrt(np.diag(cov))
-    chi2 = _chi2(_exponential, R, s, sigma, p)
-    dof = len(R) - 2
-    R0 = 1.0 / p[1]
-    return FitResult(
-        model="exponential",
-        params={"s0": _exp(p[0]), "R_0": float(R0), "R_0_10": float(R0 * math.log(10.0))},
-        errors={"s0": _exp(p[0]) * float(err[0]), "R_0": float(err[1] / p[1] ** 2),
-                "R_0_10": float(err[1] / p[1] ** 2 * math.log(10.0))},
-        covariance=cov.tolist(), n=len(R), dof=dof, chi2=chi2,
-        chi2_dof=chi2 / dof if dof > 0 else float("nan"),
-        extra={"parametrisation": "ln_s0, 1/R_0"},
-    )
+    return _wls("exponential", R, s, sigma)
 
 
 def power_law_curve(fit: FitResult, R):

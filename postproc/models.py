@@ -29,6 +29,7 @@ from scipy import optimize, stats
 MODELS = ("power_law", "exponential", "exp_R2", "essential")
 N_PARAMS = {"power_law": 3, "exponential": 2, "exp_R2": 2, "essential": 3}
 RC_SPAN = 100.0  # R_c is searched in (max R, max R + RC_SPAN)
+GAMMA_MAX = 200.0  # and the power law's γ in [0, GAMMA_MAX]; a fit at a bound is flagged (at_bound)
 
 
 def log_mu(model: str, R, theta) -> np.ndarray:
@@ -109,7 +110,7 @@ def names(model: str) -> tuple:
 
 def _bounds(model: str, R_max: float):
     inf = np.inf
-    return {"power_law": [(-inf, inf), (R_max + 1e-6, R_max + RC_SPAN), (0.0, 200.0)],
+    return {"power_law": [(-inf, inf), (R_max + 1e-6, R_max + RC_SPAN), (0.0, GAMMA_MAX)],
             "exponential": [(-inf, inf), (-inf, inf)],
             "exp_R2": [(-inf, inf), (-inf, inf)],
             "essential": [(-inf, inf), (0.0, inf), (R_max + 1e-6, R_max + RC_SPAN)]}[model]
@@ -134,8 +135,8 @@ def start(model: str, R, mean, sem) -> np.ndarray:
         x = np.log(Rc - R) if model == "power_law" else 1.0 / (Rc - R)
         b0, b1 = _line(x, y, w)
         theta = (b0, Rc, -b1) if model == "power_law" else (b0, b1, Rc)
-        if (model == "power_law" and theta[2] < 0) or (model == "essential" and theta[1] < 0):
-            continue
+        if (model == "power_law" and not 0 <= theta[2] <= GAMMA_MAX) or (model == "essential" and theta[1] < 0):
+            continue  # outside the fit's bounds: clipped there, the start would be far off (overflow)
         c2 = float(np.sum(w * (y - log_mu(model, R, theta)) ** 2))
         if best is None or c2 < best[0]:
             best = (c2, np.array(theta, dtype=float))
@@ -197,13 +198,15 @@ def fit_wls(model: str, R, mean, sem) -> ModelFit:
     bounds = _bounds(model, R.max())
     lo, hi = zip(*bounds)
     th0 = np.clip(start(model, R, mean, sem), np.array(lo) + 1e-9, np.array(hi) - 1e-9)
-    th, cov = optimize.curve_fit(lambda r, *t: np.exp(log_mu(model, r, t)), R, mean, p0=th0, sigma=sem,
+    # ln μ capped at 700 (μ ~ 1e304): a trial θ far out (γ → its bound) must not overflow to inf
+    th, cov = optimize.curve_fit(lambda r, *t: np.exp(np.minimum(log_mu(model, r, t), 700.0)), R, mean, p0=th0, sigma=sem,
                                  absolute_sigma=True, bounds=(lo, hi), maxfev=20000)
     c2 = float(np.sum(((mean - np.exp(log_mu(model, R, th))) / sem) ** 2))
     lnL = -0.5 * c2 - float(np.sum(np.log(sem * math.sqrt(2 * math.pi))))
     p, e = _report(model, th, cov)
     return ModelFit(model, "wls", p, e, lnL, 2 * k - 2 * lnL, k * math.log(len(R)) - 2 * lnL, len(R),
-                    _chi2_dof(model, th, R, mean, sem), _at_bound(model, th, R.max()), {"theta": th.tolist()})
+                    _chi2_dof(model, th, R, mean, sem), _at_bound(model, th, R.max()),
+                    {"theta": th.tolist(), "covariance": cov.tolist(), "chi2": c2})
 
 
 def geometric_loglik(sizes, mu) -> float:
