@@ -294,12 +294,12 @@ def _hysteresis(dk: dict, ct: dict, d_min: float, d_max: float, v0: float) -> di
             for di in (edges[a], edges[a + 1]):
                 for dj in ((edges[b], edges[b + 1]) if b is not None else (None,)):
                     reff, meff = _pair(di, dj, sigma)
-                    k = H.hooke_kn(yeff(b is None), reff, meff, v0)
-                    dlim = H.delta_lim(K, phi[a, n_classes if b is None else b], reff)
+                    k = float(H.hooke_kn(yeff(b is None), float(reff), meff, v0))
+                    dlim = float(H.delta_lim(K, phi[a, n_classes if b is None else b], float(reff)))
                     kns.append(k)
-                    e_v0.append(H.restitution(v0, k, meff, K, dlim))
+                    e_v0.append(float(H.restitution(v0, k, meff, K, dlim)))
                     for u in HYSTERESIS_SPEEDS:
-                        curve[u].append(H.restitution(u * v0, k, meff, K, dlim))
+                        curve[u].append(float(H.restitution(u * v0, k, meff, K, dlim)))
     return {"poisson": POISSON, "youngs_disk": y_disk, "youngs_wall": y_wall, "vchar": v0, "kmax": K,
             "kn": kn_c.tolist(), "phiF": phi.tolist(), "kn_range": [min(kns), max(kns)],
             "restitution_v0_range": [min(e_v0), max(e_v0)],
