@@ -31,7 +31,6 @@ import json
 import math
 import re
 import shutil
-import subprocess
 import sys
 import time
 from pathlib import Path
@@ -46,7 +45,7 @@ from .params import derive
 from .refdem import scenes as S
 from .refdem.crosscheck import phase_mean_restitution
 from .render import contact_tables, environment, write_deck
-from .run import TIMING, RunError, children_cpu_seconds, liggghts_command, liggghts_environment, pair_overlaps, run_deck
+from .run import TIMING, RunError, liggghts_command, liggghts_environment, pair_overlaps, run_deck, run_measured
 
 # soft contacts compress the 2000-disk packing beyond the runs' safety bound on overlaps (0.1 d_ave):
 # raised here so that the benchmark measures the overlap instead of refusing the run
@@ -265,13 +264,12 @@ def overhead(base: dict, R: float, seed: int, out: Path) -> dict:
         relaxed = ev[ev.kind == "relaxed"].iloc[0]
         nsteps = int(round(relaxed.time / p.dt))
         (bare / "in.silo").write_text(env.get_template("bare.in.j2").render(p=p, ct=contact_tables(p), nsteps=nsteps))
-        cpu0 = children_cpu_seconds()
-        proc = subprocess.run(liggghts_command(1), cwd=bare, env=liggghts_environment(), capture_output=True, text=True)
-        bare_cpus.append(children_cpu_seconds() - cpu0)
-        if proc.returncode != 0 or "ERROR" in proc.stdout:
-            raise RuntimeError(f"bare run failed: {proc.stdout[-2000:]}")
+        status, stdout, cpu = run_measured(liggghts_command(1), bare, liggghts_environment())
+        bare_cpus.append(cpu)
+        if status != 0 or "ERROR" in stdout:
+            raise RuntimeError(f"bare run failed: {stdout[-2000:]}")
     silo_cpu, bare_cpu = min(silo_cpus), min(bare_cpus)
-    last = [line.split() for line in proc.stdout.splitlines() if line.strip().startswith(str(nsteps) + " ")]
+    last = [line.split() for line in stdout.splitlines() if line.strip().startswith(str(nsteps) + " ")]
     return {"steps": nsteps, "silo_cpu_s": silo_cpu, "bare_cpu_s": bare_cpu,
             "silo_cpus_s": silo_cpus, "bare_cpus_s": bare_cpus,
             "silo_vmax_end": float(relaxed.vmax), "bare_vmax_end": float(last[-1][3]) if last else float("nan"),

@@ -34,7 +34,6 @@ import collections
 import fcntl
 import json
 import os
-import resource
 import shutil
 import signal
 import subprocess
@@ -80,10 +79,22 @@ def liggghts_environment() -> dict:
     return {k: v for k, v in os.environ.items() if not k.startswith(("SLURM_", "PMI_", "PMIX_"))}
 
 
-def children_cpu_seconds() -> float:
-    """User + system CPU seconds of this process's finished children (LIGGGHTS and its MPI ranks)."""
-    ru = resource.getrusage(resource.RUSAGE_CHILDREN)
-    return ru.ru_utime + ru.ru_stime
+def reap(proc: subprocess.Popen) -> float:
+    """Wait for `proc` to end, set its returncode, and return its own user + system CPU seconds (its
+    MPI ranks included). os.wait4 reads that child's usage alone: RUSAGE_CHILDREN would also add in
+    other threads' children that end meanwhile (the benchmark runs two at a time)."""
+    _, wstatus, usage = os.wait4(proc.pid, 0)
+    proc.returncode = os.waitstatus_to_exitcode(wstatus)
+    return usage.ru_utime + usage.ru_stime
+
+
+def run_measured(cmd, cwd, env) -> tuple[int, str, float]:
+    """Run a command to its end: (exit status, its stdout and stderr, its CPU seconds by `reap`)."""
+    proc = subprocess.Popen(cmd, cwd=cwd, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    out = proc.stdout.read()
+    proc.stdout.close()
+    cpu = reap(proc)
+    return proc.returncode, out, cpu
 
 
 def _stamp_events(path: Path, seen: int, wall: float, out: list) -> int:
@@ -241,11 +252,8 @@ def _run_locked(deck: Path, out: Path, log, np_: int, segment: int, previous, pa
             if "ERROR" in line or "WARNING" in line:
                 errors.append(line)
             seen = _stamp_events(partial / "events.txt", seen, wall, events)
-    # this child's own CPU seconds (its MPI ranks included): other threads' children, which
-    # RUSAGE_CHILDREN would add in when they end meanwhile (the benchmark runs two at a time), are not
-    _, wstatus, usage = os.wait4(proc.pid, 0)
-    status = proc.returncode = os.waitstatus_to_exitcode(wstatus)
-    cpu = usage.ru_utime + usage.ru_stime
+    cpu = reap(proc)
+    status = proc.returncode
     (partial / "screen.tail").write_text("\n".join(tail) + "\n", encoding="utf-8")
     wall = time.monotonic() - start
     _stamp_events(partial / "events.txt", seen, wall, events)

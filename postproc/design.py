@@ -50,7 +50,7 @@ import numpy as np
 import pandas as pd
 
 from .atomic import write_text_atomic
-from .models import MODELS, N_PARAMS, fit_mle, fit_suff, log_mu, start
+from .models import MODELS, N_PARAMS, fit_suff, log_mu, start
 from .statistics import TableError, read_tables
 
 PAPER_R = np.round(np.arange(3.4, 4.55, 0.1), 2)
@@ -328,10 +328,14 @@ def required_N(truths: dict, design: Design, target: float, prob: float, sims: i
     return {"N": None, "reason": f"simulations at N = {N:g} still below probability {prob}"}
 
 
-def cost_of(design: Design, N: float, data: Data, ref_theta, ref_model: str) -> dict:
-    """Added avalanches (nulls included) per R, and their core-hours."""
+def _need_cost(data: Data) -> None:
     if data.core_s_per_avalanche is None:
         raise DesignError("no cost: give ledger folders (their records hold the core-seconds) or --cost-per-avalanche")
+
+
+def cost_of(design: Design, N: float, data: Data, ref_theta, ref_model: str) -> dict:
+    """Added avalanches (nulls included) per R, and their core-hours."""
+    _need_cost(data)
     mu = np.exp(log_mu(ref_model, design.R, ref_theta))
     mu_ref = float(np.exp(log_mu(ref_model, [data.cost_R], ref_theta))[0])
     per = data.core_s_per_avalanche * mu / mu_ref
@@ -347,8 +351,7 @@ def cost_of(design: Design, N: float, data: Data, ref_theta, ref_model: str) -> 
 
 def design_all(data: Data, truth_mode: str, target: float, prob: float, R_max: float, sims: int,
                n_max: float = 1e6) -> dict:
-    if data.core_s_per_avalanche is None:
-        raise DesignError("no cost: give ledger folders (their records hold the core-seconds) or --cost-per-avalanche")
+    _need_cost(data)
     note = ""
     if truth_mode == "data" and len(data.R) < 3:
         truth_mode = "paper"
