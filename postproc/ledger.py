@@ -35,6 +35,7 @@ from decks.run import TIMING  # the timings decks.run writes beside each segment
 
 from .atomic import write_text_atomic
 from .avalanches import COLUMNS, SequenceError, run_table
+from .packing import orifice_packing
 from .parsers import ParseError, read_events
 from .statistics import TableError, per_R, read_tables
 
@@ -149,6 +150,9 @@ def harvest(ledger: Path, chain: Path, meta: dict) -> dict | None:
         "started": old["started"] if old else _now(), "date": _now(),
         "table_sha256": hashlib.sha256(text.encode()).hexdigest(),
     }
+    dumps = [s / "jams.dump" for s in segs if (s / "jams.dump").exists()]
+    if dumps:  # the jammed configurations themselves are not kept: their packing near the opening is
+        record["orifice_packing"] = orifice_packing(dumps, float(params["hole"]))
     write_text_atomic(csv_path, text)
     write_text_atomic(rec_path, json.dumps(record, indent=2, sort_keys=True) + "\n")
     return record

@@ -10,6 +10,8 @@ For each variant ledger folder (issue 11: one knob changed from the base preset)
 - the size distributions against the base's: Anderson–Darling k-sample p (ties handled);
 - the discharge rate: non-null disks per second of avalanche, from the tap to the jam (so it includes
   the jam test's fixed quiet time c t_0, the same for every variant);
+- the packing fraction near the opening in the jammed configurations (postproc.packing: a half disk
+  of radius d_h on the opening), from the runs' records (n/a for records older than it);
 - the cost: core-seconds per avalanche in the ledger's provenance.
 A variant without runs at R is listed as missing.  `beyond_2sigma` flags |ratio − 1| > 2 σ.
 The figure shows the ratios with their error bars and a line at 1.
@@ -48,6 +50,17 @@ def discharge_rate(sub) -> tuple[float, float]:
     return rate, float(np.std(s[idx].sum(axis=1) / t[idx].sum(axis=1), ddof=1))
 
 
+def packing(recs) -> tuple[float, float]:
+    """φ near the opening over the runs whose records hold it (postproc.packing): the jam-weighted
+    mean and its standard error; NaN when none does (records written before it was measured)."""
+    have = [r["orifice_packing"] for r in recs if r.get("orifice_packing", {}).get("jams", 0) > 1]
+    if not have:
+        return float("nan"), float("nan")
+    n = np.array([h["jams"] for h in have], dtype=float)
+    m, se = np.array([h["mean"] for h in have]), np.array([h["sem"] for h in have])
+    return float(np.sum(n * m) / n.sum()), float(math.sqrt(np.sum((n * se) ** 2)) / n.sum())
+
+
 def row(name: str, table, records, base_table, R: float) -> dict:
     sub, recs = _at(table, records, R)
     if sub.empty:
@@ -61,7 +74,8 @@ def row(name: str, table, records, base_table, R: float) -> dict:
             "ratio_sigmas": res["ratio_sigmas"], "beyond_2sigma": abs(res["ratio_sigmas"]) > 2,
             "null": res["null_a"]["p"], "null_err": res["null_a"]["err"], "null_fisher_p": res["null_fisher_p"],
             "anderson_darling_p": res["anderson_darling_p"], "discharge_rate": rate, "discharge_rate_err": rate_err,
-            "core_s_per_avalanche": cost, "detectable_ratio_change_80pct": res["detectable_ratio_change_80pct"]}
+            "core_s_per_avalanche": cost, "detectable_ratio_change_80pct": res["detectable_ratio_change_80pct"],
+            "orifice_packing": packing(recs)[0], "orifice_packing_err": packing(recs)[1]}
 
 
 def base_row(name: str, table, records, R: float) -> dict:
@@ -79,21 +93,24 @@ def base_row(name: str, table, records, R: float) -> dict:
             "null_fisher_p": float("nan"), "anderson_darling_p": float("nan"), "discharge_rate": rate,
             "discharge_rate_err": rate_err,
             "core_s_per_avalanche": sum(r["core_seconds"] for r in recs) / sum(r["avalanches"] for r in recs),
-            "detectable_ratio_change_80pct": float("nan")}
+            "detectable_ratio_change_80pct": float("nan"),
+            "orifice_packing": packing(recs)[0], "orifice_packing_err": packing(recs)[1]}
 
 
 def markdown(rows: list[dict]) -> str:
     out = ["| data set | avalanches (runs) | ⟨s⟩ ± s.e. | ratio to base | σ | null prob. | Fisher p | AD p | "
-           "discharge [disks/s] | core-s per avalanche |", "|---|---|---|---|---|---|---|---|---|---|"]
+           "discharge [disks/s] | φ near the opening | core-s per avalanche |", "|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         if r["missing"]:
-            out.append(f"| {r['variant']} | none yet | | | | | | | | |")
+            out.append(f"| {r['variant']} | none yet | | | | | | | | | |")
             continue
         f = lambda v, d=3: "" if v is None or (isinstance(v, float) and math.isnan(v)) else f"{v:.{d}f}"  # noqa: E731
         out.append(f"| {r['variant']} | {r['avalanches']} ({r['runs']}) | {r['mean']:.1f} ± {r['sem']:.1f} | "
                    f"{r['ratio']:.3f} ± {r['ratio_err']:.3f} | {r['ratio_sigmas']:+.1f}{' **' if r['beyond_2sigma'] else ''} | "
                    f"{r['null']:.3f} ± {r['null_err']:.3f} | {f(r['null_fisher_p'])} | {f(r['anderson_darling_p'])} | "
-                   f"{r['discharge_rate']:.1f} ± {f(r['discharge_rate_err'], 1)} | {r['core_s_per_avalanche']:.1f} |")
+                   f"{r['discharge_rate']:.1f} ± {f(r['discharge_rate_err'], 1)} | "
+                   f"{f(r['orifice_packing'])}{' ± ' + f(r['orifice_packing_err']) if not math.isnan(r['orifice_packing']) else 'n/a'} | "
+                   f"{r['core_s_per_avalanche']:.1f} |")
     return "\n".join(out)
 
 

@@ -51,3 +51,29 @@ def test_a_larger_mean_is_flagged_and_an_equal_one_is_not(tmp_path):
     figure([b, r_big, r_same, missing], tmp_path / "v.png")
     assert (tmp_path / "v.png").stat().st_size > 10_000
     assert math.isnan(b["anderson_darling_p"]) and r_big["anderson_darling_p"] < 0.05
+
+
+def write_dump(path, x, y, r):
+    lines = ["ITEM: TIMESTEP", "0", "ITEM: NUMBER OF ATOMS", str(len(x)), "ITEM: BOX BOUNDS ff ff pp",
+             "-10 10", "-10 10", "-1 1", "ITEM: ATOMS id type radius x y vx vy omegaz"]
+    lines += [f"{i + 1} 1 {ri} {xi} {yi} 0 0 0" for i, (xi, yi, ri) in enumerate(zip(x, y, r))]
+    path.write_text("\n".join(lines) + "\n")
+
+
+def test_the_packing_near_the_opening_of_known_configurations(tmp_path):
+    from postproc.packing import orifice_packing
+
+    # one disk of radius 0.3 on the opening's centre: half of it lies in the half disk of radius 1
+    write_dump(tmp_path / "one.dump", [0.0], [0.0], [0.3])
+    assert orifice_packing([tmp_path / "one.dump"], hole=1.0)["mean"] == pytest.approx(0.09, rel=0.03)
+    # a triangular lattice of touching disks covers π/(2√3) of the plane
+    r, rows = 0.1, []  # ten grid points per disk radius, as the silo's disks on its grid (14)
+    for j in range(-16, 16):
+        for i in range(-16, 16):
+            rows.append((2 * r * (i + 0.5 * (j % 2)), math.sqrt(3) * r * j))
+    x, y = np.array(rows).T
+    write_dump(tmp_path / "lattice.dump", x, y, np.full(len(x), r))
+    res = orifice_packing([tmp_path / "lattice.dump", tmp_path / "one.dump"], hole=1.0)
+    assert res["jams"] == 2
+    lat = orifice_packing([tmp_path / "lattice.dump"], hole=1.0)["mean"]
+    assert lat == pytest.approx(math.pi / (2 * math.sqrt(3)), abs=0.01)
