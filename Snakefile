@@ -45,6 +45,7 @@ wildcard_constraints:
     seed=r"\d+",
     seg=r"\d{3}",
     dataset=r"[A-Za-z0-9_.-]+",
+    base=r"[A-Za-z0-9_.-]+",
 
 
 def deck_config():
@@ -97,6 +98,19 @@ def ledger_files(wildcards):
     return [str(root / "dataset.json")] + sorted(
         str(p) for p in root.glob("R*/seed*.*")
     )
+
+
+def variant_ledgers() -> dict:
+    """base dataset -> the committed ledgers of presets built on it (issue 11's variants)."""
+    out = {}
+    for d in LEDGERS:
+        base = (config.get("presets", {}).get(d) or {}).get("base")
+        if base in LEDGERS:
+            out.setdefault(base, []).append(d)
+    return out
+
+
+VARIANTS = variant_ledgers()
 
 
 def ledger_analysis(wildcards):
@@ -299,6 +313,33 @@ rule ledger:
     from the ledger alone (LIGGGHTS does not run): `snakemake --cores 2 ledger`."""
     input:
         expand("results/ledger/{dataset}/report.md", dataset=LEDGERS),
+
+
+rule variants:
+    """What sets ⟨s⟩: every variant ledger against its base at analysis.variants_R, from the ledgers
+    alone (`snakemake --cores 2 variants`): results/variants/<base>.md and <base>.png."""
+    input:
+        expand("results/variants/{base}.md", base=sorted(VARIANTS)),
+
+
+rule variants_table:
+    input:
+        lambda wildcards: [f"data/{d}/dataset.json" for d in [wildcards.base] + VARIANTS[wildcards.base]],
+        lambda wildcards: sorted(str(p) for d in [wildcards.base] + VARIANTS[wildcards.base]
+                                 for p in Path("data", d).glob("R*/seed*.*")),
+    output:
+        table="results/variants/{base}.md",
+        figure="results/variants/{base}.png",
+    log:
+        "logs/variants/{base}.log",
+    conda:
+        "envs/silo.yaml"
+    params:
+        R=CFG["analysis"]["variants_R"],
+        variants=lambda wildcards: " ".join(f"data/{d}" for d in VARIANTS[wildcards.base]),
+    shell:
+        "python -m postproc.variants --base data/{wildcards.base} --R {params.R} {params.variants}"
+        " --figure {output.figure} > {output.table} 2> {log}"
 
 
 rule ledger_table:

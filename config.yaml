@@ -68,6 +68,7 @@ analysis:
   figure_R: 3.6          # R of the histogram and cumulative figures (nearest swept R is used)
   bootstrap: 200         # block-bootstrap replicates of the models' parameter intervals (postproc.models)
   lr_sims: 100           # simulations of the likelihood ratio per rival model: P(the preferred model is wrong)
+  variants_R: 3.6        # R of `snakemake variants`: each variant ledger (a preset with a `base`) against its base's
 
 campaign:                # ./run campaign [--hours H] [--preset P] [--jobs J]: new runs (fresh seeds) whose
                          # avalanches accumulate in the committed ledger data/<preset>/, segment by segment

@@ -97,6 +97,7 @@ properties:
       figure_R: {type: number, exclusiveMinimum: 0, default: 3.6, description: "R shown in the histogram and cumulative figures."}
       bootstrap: {type: integer, minimum: 0, default: 200, description: "Block-bootstrap replicates of the models' parameter intervals (0: none)."}
       lr_sims: {type: integer, minimum: 0, default: 100, description: "Parametric-bootstrap simulations of the likelihood ratio per rival model (0: none)."}
+      variants_R: {type: number, exclusiveMinimum: 0, default: 3.6, description: "R at which the variant data sets are set against their base (snakemake variants)."}
   campaign:
     type: object
     additionalProperties: false
