@@ -1,4 +1,4 @@
-"""./run campaign [--hours H] [--preset P] [--jobs J] [--R R ...] [--dataset NAME] [-- SNAKEMAKE ARGS]
+"""./run campaign [--hours H] [--preset P [P ...]] [--jobs J] [--R R ...] [--dataset NAME] [-- SNAKEMAKE ARGS]
 
 Starts new runs (seeds never used in the ledger for that preset and R) of the plan in
 config.yaml's `campaign` section, J at a time, through Snakemake, and writes each finished
@@ -7,6 +7,8 @@ has no room for another segment (a running segment is let finish), when every ta
 on SIGTERM/Ctrl-C (the running segments are lost, nothing else).  One line per finished segment:
 the ledger's totals per R, core-hours, and the time left to the targets at the measured rate.
 Arguments after `--` go to Snakemake, e.g. `-- --profile profiles/slurm` on a cluster.
+Several presets run one after another within the one budget: the next starts when every target of
+the one before is met (`--preset fast_N1000 fast_N3000 fast_hyst`, issue 11's queue).
 """
 
 from __future__ import annotations
@@ -14,6 +16,7 @@ from __future__ import annotations
 import argparse
 import os
 import sys
+import time
 from pathlib import Path
 
 from decks.config import ConfigError, read_raw
@@ -33,7 +36,8 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="./run campaign", description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--hours", type=float, default=1.0, help="budget of wall time [h] (default 1)")
-    ap.add_argument("--preset", default=None, help="preset whose plan to run (default: campaign.preset)")
+    ap.add_argument("--preset", nargs="+", default=[None],
+                    help="preset(s) whose plan to run, in turn (default: campaign.preset)")
     ap.add_argument("--jobs", type=int, default=os.cpu_count() or 1, help="runs at a time (default: the cores)")
     ap.add_argument("--R", type=float, nargs="+", default=None, help="only these hole sizes of the plan")
     ap.add_argument("--dataset", default=None, help="ledger folder name under data/ (default: the preset)")
@@ -42,17 +46,29 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     if args.hours <= 0 or args.jobs < 1:
         ap.error("--hours must be positive and --jobs at least 1")
+    if len(args.preset) > 1 and args.dataset:
+        ap.error("--dataset names the ledger of one preset, not of several")
+    deadline = time.monotonic() + 3600.0 * args.hours
     try:
-        plan, cfg = load_plan(read_raw(args.config), args.preset, args.dataset)
-        if args.R:
-            keep = [format_R(r) for r in args.R]
-            missing = [r for r in keep if r not in plan.R]
-            if missing:
-                raise ConfigError(f"--R {' '.join(missing)}: not in campaign.plans.{plan.preset}.R ({', '.join(plan.R)})")
-            plan = plan.__class__(**{**plan.__dict__, "R": tuple(keep), "target": {r: plan.target[r] for r in keep}})
-        campaign = Campaign(plan=plan, cfg=cfg, workdir=Path.cwd(), ledger=Path(args.data) / plan.dataset,
-                            jobs=args.jobs, hours=args.hours, snakemake_args=extra)
-        return campaign.run()
+        raw = read_raw(args.config)
+        plans = [load_plan(raw, preset, args.dataset) for preset in args.preset]  # every plan checked first
+        status = 0
+        for plan, cfg in plans:
+            left = (deadline - time.monotonic()) / 3600.0
+            if left <= 0:
+                break
+            if args.R:
+                keep = [format_R(r) for r in args.R]
+                missing = [r for r in keep if r not in plan.R]
+                if missing:
+                    raise ConfigError(f"--R {' '.join(missing)}: not in campaign.plans.{plan.preset}.R ({', '.join(plan.R)})")
+                plan = plan.__class__(**{**plan.__dict__, "R": tuple(keep), "target": {r: plan.target[r] for r in keep}})
+            campaign = Campaign(plan=plan, cfg=cfg, workdir=Path.cwd(), ledger=Path(args.data) / plan.dataset,
+                                jobs=args.jobs, hours=left, snakemake_args=extra)
+            status = campaign.run()
+            if campaign.ended != "every target met":
+                break
+        return status
     except (ConfigError, LedgerError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

@@ -78,6 +78,7 @@ class Campaign:
         self.core_seconds = 0.0
         self.failures = 0
         self.stopping = False
+        self.ended = ""  # why run() ended: every target met, budget spent, stopped, failures
         version = liggghts_version()
         self.meta = {
             "dataset": self.plan.dataset, "preset": self.plan.preset,
@@ -339,5 +340,6 @@ class Campaign:
         why = (f"{self.failures} failed segments in a row" if failed else "stopped" if self.stopping else
                "every target met" if next_R(self.plan, {r: t["avalanches"] for r, t in tot.items()}, {}) is None else
                "budget spent")
+        self.ended = why
         self.say(f"campaign ends ({why}) | {self.progress(tot)}")
         return 1 if failed else 0

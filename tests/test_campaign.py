@@ -158,3 +158,24 @@ def test_a_template_changed_under_a_running_campaign_stops_what_it_would_add(tmp
     deck.write_text(deck.read_text().replace("{{ p.last_jam }}", "{{ p.no_such_parameter }}"))
     with pytest.raises(L.LedgerError, match="templates changed under the running campaign.*UndefinedError"):
         c.verify_deck("3.00", 123)
+
+
+def test_several_presets_run_in_turn_within_one_budget(tmp_path):
+    """`--preset A B`: B starts once A's targets are met; both ledgers fill, each with its own physics."""
+    import yaml
+
+    work = copy_project(tmp_path / "queue")
+    cfg = yaml.safe_load((work / "config.yaml").read_text())
+    small = {"R": [2.6], "target": 5, "run_avalanches": 5, "segment_avalanches": 5}
+    cfg["campaign"]["plans"]["quick"] = dict(small)
+    cfg["campaign"]["plans"]["quick_mu"] = dict(small)
+    cfg["presets"]["quick_mu"] = {"base": "quick", "contact": {"wall_friction": 0.25}}
+    (work / "config.yaml").write_text(yaml.safe_dump(cfg, sort_keys=False, allow_unicode=True))
+    out = subprocess.run(["./run", "campaign", "--hours", "0.05", "--preset", "quick", "quick_mu", "--jobs", "2"],
+                         cwd=work, env=env(), capture_output=True, text=True)
+    assert out.returncode == 0, out.stdout + out.stderr
+    assert out.stdout.count("campaign ends (every target met)") == 2, out.stdout
+    a, b = (L.totals(work / "data" / name) for name in ("quick", "quick_mu"))
+    assert a["2.60"]["avalanches"] >= 5 and b["2.60"]["avalanches"] >= 5
+    hashes = {json.loads((work / "data" / name / "dataset.json").read_text())["physics_hash"] for name in ("quick", "quick_mu")}
+    assert len(hashes) == 2
