@@ -77,3 +77,23 @@ def test_the_packing_near_the_opening_of_known_configurations(tmp_path):
     assert res["jams"] == 2
     lat = orifice_packing([tmp_path / "lattice.dump"], hole=1.0)["mean"]
     assert lat == pytest.approx(math.pi / (2 * math.sqrt(3)), abs=0.01)
+
+
+def test_snakemake_variants_sets_each_variant_ledger_against_its_base(tmp_path):
+    """On the committed ledgers, with `paper` declared a variant of `fast` in the copy's config."""
+    import shutil
+    import yaml
+
+    from conftest import REPO, copy_project, snakemake
+
+    work = copy_project(tmp_path / "proj")
+    for name in ("fast", "paper"):
+        shutil.copytree(REPO / "data" / name, work / "data" / name)
+    cfg = yaml.safe_load((work / "config.yaml").read_text())
+    cfg["presets"]["paper"] = {"base": "fast"}
+    (work / "config.yaml").write_text(yaml.safe_dump(cfg, sort_keys=False, allow_unicode=True))
+    snakemake(work, "--cores", "1", "variants")
+    table = (work / "results" / "variants" / "fast.md").read_text()
+    rows = [line for line in table.splitlines() if line.startswith("| fast (base)") or line.startswith("| paper ")]
+    assert len(rows) == 2, table
+    assert (work / "results" / "variants" / "fast.png").stat().st_size > 10_000
