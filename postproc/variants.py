@@ -61,40 +61,43 @@ def packing(recs) -> tuple[float, float]:
     return float(np.sum(n * m) / n.sum()), float(math.sqrt(np.sum((n * se) ** 2)) / n.sum())
 
 
-def row(name: str, table, records, base_table, R: float) -> dict:
+def describe(name: str, table, records, R: float) -> dict | None:
+    """What one data set alone gives at R (None without avalanches there)."""
     sub, recs = _at(table, records, R)
     if sub.empty:
+        return None
+    sizes = sub["size"].to_numpy()
+    nz, k, n = sizes[sizes > 0], int((sizes == 0).sum()), len(sizes)
+    rate, rate_err = discharge_rate(sub.assign(duration=sub["end"] - sub["start"]))
+    phi, phi_err = packing(recs)
+    return {"variant": name, "R": R, "missing": False, "avalanches": n, "runs": int(sub["seed"].nunique()),
+            "mean": float(nz.mean()), "sem": float(nz.std(ddof=1) / math.sqrt(len(nz))),
+            "null": k / n, "null_err": math.sqrt(k / n * (1 - k / n) / n),
+            "discharge_rate": rate, "discharge_rate_err": rate_err, "orifice_packing": phi, "orifice_packing_err": phi_err,
+            "core_s_per_avalanche": sum(r["core_seconds"] for r in recs) / sum(r["avalanches"] for r in recs)}
+
+
+def row(name: str, table, records, base_table, R: float) -> dict:
+    """A variant against its base (postproc.compare)."""
+    out = describe(name, table, records, R)
+    if out is None:
         return {"variant": name, "R": R, "missing": True}
     res = compare(table, base_table, R)
-    sub = sub.assign(duration=sub["end"] - sub["start"])
-    rate, rate_err = discharge_rate(sub)
-    cost = sum(r["core_seconds"] for r in recs) / sum(r["avalanches"] for r in recs)
-    return {"variant": name, "R": R, "missing": False, "avalanches": res["n_a"], "runs": res["runs_a"],
-            "mean": res["mean_a"], "sem": res["sem_a"], "ratio": res["ratio"], "ratio_err": res["ratio_err"],
-            "ratio_sigmas": res["ratio_sigmas"], "beyond_2sigma": abs(res["ratio_sigmas"]) > 2,
-            "null": res["null_a"]["p"], "null_err": res["null_a"]["err"], "null_fisher_p": res["null_fisher_p"],
-            "anderson_darling_p": res["anderson_darling_p"], "discharge_rate": rate, "discharge_rate_err": rate_err,
-            "core_s_per_avalanche": cost, "detectable_ratio_change_80pct": res["detectable_ratio_change_80pct"],
-            "orifice_packing": packing(recs)[0], "orifice_packing_err": packing(recs)[1]}
+    out.update(ratio=res["ratio"], ratio_err=res["ratio_err"], ratio_sigmas=res["ratio_sigmas"],
+               beyond_2sigma=abs(res["ratio_sigmas"]) > 2, null_fisher_p=res["null_fisher_p"],
+               anderson_darling_p=res["anderson_darling_p"],
+               detectable_ratio_change_80pct=res["detectable_ratio_change_80pct"])
+    return out
 
 
 def base_row(name: str, table, records, R: float) -> dict:
-    sub, recs = _at(table, records, R)
-    if sub.empty:
+    out = describe(f"{name} (base)", table, records, R)
+    if out is None:
         raise LedgerError(f"the base {name} has no avalanches at R = {R:.2f}")
-    flow = sub["size"].to_numpy()
-    nz = flow[flow > 0]
-    rate, rate_err = discharge_rate(sub.assign(duration=sub["end"] - sub["start"]))
-    k = int((flow == 0).sum())
-    return {"variant": f"{name} (base)", "R": R, "missing": False, "avalanches": len(flow),
-            "runs": int(sub["seed"].nunique()), "mean": float(nz.mean()),
-            "sem": float(nz.std(ddof=1) / math.sqrt(len(nz))), "ratio": 1.0, "ratio_err": 0.0, "ratio_sigmas": 0.0,
-            "beyond_2sigma": False, "null": k / len(flow), "null_err": math.sqrt(k / len(flow) * (1 - k / len(flow)) / len(flow)),
-            "null_fisher_p": float("nan"), "anderson_darling_p": float("nan"), "discharge_rate": rate,
-            "discharge_rate_err": rate_err,
-            "core_s_per_avalanche": sum(r["core_seconds"] for r in recs) / sum(r["avalanches"] for r in recs),
-            "detectable_ratio_change_80pct": float("nan"),
-            "orifice_packing": packing(recs)[0], "orifice_packing_err": packing(recs)[1]}
+    nan = float("nan")
+    out.update(ratio=1.0, ratio_err=0.0, ratio_sigmas=0.0, beyond_2sigma=False, null_fisher_p=nan,
+               anderson_darling_p=nan, detectable_ratio_change_80pct=nan)
+    return out
 
 
 def markdown(rows: list[dict]) -> str:
