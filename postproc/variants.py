@@ -108,9 +108,10 @@ def markdown(rows: list[dict]) -> str:
             out.append(f"| {r['variant']} | none yet | | | | | | | | | |")
             continue
         f = lambda v, d=3: "" if v is None or (isinstance(v, float) and math.isnan(v)) else f"{v:.{d}f}"  # noqa: E731
+        pv = lambda v: "" if math.isnan(v) else f"{v:.2g}"  # noqa: E731
         out.append(f"| {r['variant']} | {r['avalanches']} ({r['runs']}) | {r['mean']:.1f} ± {r['sem']:.1f} | "
                    f"{r['ratio']:.3f} ± {r['ratio_err']:.3f} | {r['ratio_sigmas']:+.1f}{' **' if r['beyond_2sigma'] else ''} | "
-                   f"{r['null']:.3f} ± {r['null_err']:.3f} | {f(r['null_fisher_p'])} | {f(r['anderson_darling_p'])} | "
+                   f"{r['null']:.3f} ± {r['null_err']:.3f} | {pv(r['null_fisher_p'])} | {pv(r['anderson_darling_p'])} | "
                    f"{r['discharge_rate']:.1f} ± {f(r['discharge_rate_err'], 1)} | "
                    f"{f(r['orifice_packing'])}{' ± ' + f(r['orifice_packing_err']) if not math.isnan(r['orifice_packing']) else 'n/a'} | "
                    f"{r['core_s_per_avalanche']:.1f} |")
