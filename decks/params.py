@@ -19,6 +19,13 @@ the contact starts within a step (its phase): at dt = 0.1 t_coll from 0.887 to 0
 ε = 0.9, but 0.9001 averaged over phases.  `restitution_discrete` reports both; with
 `time.calibrate_damping` each pair's γ_n is solved so that the phase average is ε at the
 configured dt (decks/springdashpot.py), and the continuous values stay as `gamman_analytic`.
+
+With `contact.normal_model: hysteresis` (LIGGGHTS `hooke/hysteresis`, no dashpot) the damping is zero,
+k_t = k_n, and `hysteresis` holds the Young's moduli (the mean pair and the mean disk on the wall load
+at κ), the plasticity depth φ_F per type pair (ε for a head-on impact at v_0), the range of k_n and of
+the restitution at v_0 over all pairs of diameters, and the restitution at 0.1-10 v_0
+(decks/hysteresis.py).  Its time step bound uses the stiffest of the unloading line (kn2kcMax k_n) and
+the tangential oscillator (3 k_n) of the two smallest disks.
 """
 
 from __future__ import annotations
