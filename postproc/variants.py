@@ -9,7 +9,8 @@ For each variant ledger folder (issue 11: one knob changed from the base preset)
 - the null-avalanche probability, and Fisher's exact test against the base's;
 - the size distributions against the base's: Anderson–Darling k-sample p (ties handled);
 - the discharge rate: non-null disks per second of avalanche, from the tap to the jam (so it includes
-  the jam test's fixed quiet time c t_0, the same for every variant);
+  the jam test's fixed quiet time c t_0, the same for every variant), its error from a bootstrap over
+  runs (none with one run);
 - the packing fraction near the opening in the jammed configurations (postproc.packing: a half disk
   of radius d_h on the opening), from the runs' records (n/a for records older than it);
 - the cost: core-seconds per avalanche in the ledger's provenance.
@@ -112,7 +113,7 @@ def markdown(rows: list[dict]) -> str:
         out.append(f"| {r['variant']} | {r['avalanches']} ({r['runs']}) | {r['mean']:.1f} ± {r['sem']:.1f} | "
                    f"{r['ratio']:.3f} ± {r['ratio_err']:.3f} | {r['ratio_sigmas']:+.1f}{' **' if r['beyond_2sigma'] else ''} | "
                    f"{r['null']:.3f} ± {r['null_err']:.3f} | {pv(r['null_fisher_p'])} | {pv(r['anderson_darling_p'])} | "
-                   f"{r['discharge_rate']:.1f} ± {f(r['discharge_rate_err'], 1)} | "
+                   f"{r['discharge_rate']:.1f}{'' if math.isnan(r['discharge_rate_err']) else ' ± ' + f(r['discharge_rate_err'], 1)} | "
                    f"{f(r['orifice_packing'])}{' ± ' + f(r['orifice_packing_err']) if not math.isnan(r['orifice_packing']) else 'n/a'} | "
                    f"{r['core_s_per_avalanche']:.1f} |")
     return "\n".join(out)
