@@ -7,7 +7,9 @@ A is the candidate, B the reference.  Reported, with the counts:
   (independent avalanches) and from a block bootstrap that resamples blocks of `--block`
   consecutive avalanches of each run (avalanches of one run are correlated: nulls cluster);
   the larger is used;
-- the null-avalanche probabilities and Fisher's exact test of their equality;
+- the null-avalanche probabilities, each with the larger of its binomial error and a block-bootstrap
+  one (nulls cluster within a run), their difference in σ, and Fisher's exact test of their
+  equality (which takes the avalanches as independent);
 - the size distributions (non-null): Anderson–Darling k-sample (handles the ties of integer
   sizes), Kolmogorov–Smirnov (conservative with ties), and a permutation test of the difference
   of the means;
@@ -56,6 +58,14 @@ def _boot_means(blocks, rng, n_boot: int) -> np.ndarray:
     return sums[idx].sum(axis=1) / np.maximum(counts[idx].sum(axis=1), 1)
 
 
+def _boot_null(blocks, rng, n_boot: int) -> np.ndarray:
+    """Bootstrap null probability of resampled blocks (nulls come in clusters: blocks keep them)."""
+    nulls = np.array([(b == 0).sum() for b in blocks], dtype=float)
+    sizes = np.array([len(b) for b in blocks], dtype=float)
+    idx = rng.integers(0, len(blocks), size=(n_boot, len(blocks)))
+    return nulls[idx].sum(axis=1) / sizes[idx].sum(axis=1)
+
+
 def compare(table_a, table_b, R: float, block: int = 10, n_boot: int = 4000, seed: int = 1) -> dict:
     a, b = _sizes_at(table_a, R), _sizes_at(table_b, R)
     sa, sb = a["size"].to_numpy(), b["size"].to_numpy()
@@ -65,8 +75,10 @@ def compare(table_a, table_b, R: float, block: int = 10, n_boot: int = 4000, see
     ratio = ma / mb
     err_iid = ratio * math.hypot(sea / ma, seb / mb)
     rng = np.random.default_rng(seed)
-    boot = _boot_means(_blocks(a, block), rng, n_boot) / _boot_means(_blocks(b, block), rng, n_boot)
+    blocks_a, blocks_b = _blocks(a, block), _blocks(b, block)
+    boot = _boot_means(blocks_a, rng, n_boot) / _boot_means(blocks_b, rng, n_boot)
     err_boot = float(np.std(boot, ddof=1))
+    null_boot = [float(np.std(_boot_null(bl, rng, n_boot), ddof=1)) for bl in (blocks_a, blocks_b)]
     err = max(err_iid, err_boot)
     null_a, null_b = int((sa == 0).sum()), int((sb == 0).sum())
     fisher = stats.fisher_exact([[null_a, len(sa) - null_a], [null_b, len(sb) - null_b]])
@@ -77,9 +89,13 @@ def compare(table_a, table_b, R: float, block: int = 10, n_boot: int = 4000, see
                                   random_state=rng, alternative="two-sided")
     agree = abs(ratio - 1) <= 2 * err and ad.pvalue >= 0.05 and perm.pvalue >= 0.05
 
-    def prob(k, n):
+    def prob(k, n, err_block):
         p = k / n
-        return {"p": p, "err": math.sqrt(p * (1 - p) / n), "nulls": k, "n": n}
+        binomial = math.sqrt(p * (1 - p) / n)
+        return {"p": p, "err": max(binomial, err_block), "err_binomial": binomial, "err_block_bootstrap": err_block,
+                "nulls": k, "n": n}
+    pa, pb = prob(null_a, len(sa), null_boot[0]), prob(null_b, len(sb), null_boot[1])
+    null_err = math.hypot(pa["err"], pb["err"])
 
     return {
         "R": R, "n_a": len(sa), "n_b": len(sb), "n_nonnull_a": len(na), "n_nonnull_b": len(nb),
@@ -87,7 +103,8 @@ def compare(table_a, table_b, R: float, block: int = 10, n_boot: int = 4000, see
         "mean_a": ma, "sem_a": sea, "mean_b": mb, "sem_b": seb,
         "ratio": ratio, "ratio_err_iid": err_iid, "ratio_err_block_bootstrap": err_boot, "ratio_err": err,
         "ratio_sigmas": (ratio - 1) / err, "block": block,
-        "null_a": prob(null_a, len(sa)), "null_b": prob(null_b, len(sb)), "null_fisher_p": float(fisher.pvalue),
+        "null_a": pa, "null_b": pb, "null_fisher_p": float(fisher.pvalue),
+        "null_diff_sigmas": (pa["p"] - pb["p"]) / null_err if null_err > 0 else 0.0,
         "anderson_darling_p": float(ad.pvalue), "ks_p": float(ks.pvalue), "permutation_mean_p": float(perm.pvalue),
         "detectable_ratio_change_80pct": Z_POWER * err,
         "agree": bool(agree),
@@ -101,7 +118,9 @@ def text(res: dict, name_a: str, name_b: str) -> str:
         f"  ⟨s⟩ {name_a} {res['mean_a']:.2f} ± {res['sem_a']:.2f}, {name_b} {res['mean_b']:.2f} ± {res['sem_b']:.2f}",
         f"  ratio {res['ratio']:.3f} ± {res['ratio_err']:.3f} ({res['ratio_sigmas']:+.2f} σ; error iid {res['ratio_err_iid']:.3f}, "
         f"block bootstrap {res['ratio_err_block_bootstrap']:.3f})",
-        f"  null probability {na['p']:.3f} ± {na['err']:.3f} vs {nb['p']:.3f} ± {nb['err']:.3f} (Fisher p = {res['null_fisher_p']:.3f})",
+        f"  null probability {na['p']:.3f} ± {na['err']:.3f} vs {nb['p']:.3f} ± {nb['err']:.3f}, "
+        f"{res['null_diff_sigmas']:+.1f} σ (errors: the larger of binomial and block bootstrap; "
+        f"Fisher p = {res['null_fisher_p']:.2g}, which takes avalanches as independent)",
         f"  sizes: Anderson-Darling p = {res['anderson_darling_p']:.3f}, KS p = {res['ks_p']:.3f}, "
         f"permutation test of the means p = {res['permutation_mean_p']:.3f}",
         f"  power: a change of the ratio by {100 * res['detectable_ratio_change_80pct']:.1f} % would be detected with 80 % probability",

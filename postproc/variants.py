@@ -6,7 +6,8 @@
 For each variant ledger folder (issue 11: one knob changed from the base preset), with the counts:
 - ⟨s⟩ (non-null) ± s.e., and its ratio to the base's with the larger of the independent and the
   block-bootstrap errors (postproc.compare), in σ from 1;
-- the null-avalanche probability, and Fisher's exact test against the base's;
+- the null-avalanche probability with the larger of its binomial and block-bootstrap errors, its
+  difference from the base's in σ, and Fisher's exact test (avalanches taken as independent);
 - the size distributions against the base's: Anderson–Darling k-sample p (ties handled);
 - the discharge rate: non-null disks per second of avalanche, from the tap to the jam (so it includes
   the jam test's fixed quiet time c t_0, the same for every variant), its error from a bootstrap over
@@ -84,7 +85,8 @@ def row(name: str, table, records, base_table, R: float) -> dict:
     if out is None:
         return {"variant": name, "R": R, "missing": True}
     res = compare(table, base_table, R)
-    out.update(ratio=res["ratio"], ratio_err=res["ratio_err"], ratio_sigmas=res["ratio_sigmas"],
+    out.update(null_err=res["null_a"]["err"], null_sigmas=res["null_diff_sigmas"],
+               ratio=res["ratio"], ratio_err=res["ratio_err"], ratio_sigmas=res["ratio_sigmas"],
                beyond_2sigma=abs(res["ratio_sigmas"]) > 2, null_fisher_p=res["null_fisher_p"],
                anderson_darling_p=res["anderson_darling_p"],
                detectable_ratio_change_80pct=res["detectable_ratio_change_80pct"])
@@ -96,23 +98,24 @@ def base_row(name: str, table, records, R: float) -> dict:
     if out is None:
         raise LedgerError(f"the base {name} has no avalanches at R = {R:.2f}")
     nan = float("nan")
-    out.update(ratio=1.0, ratio_err=0.0, ratio_sigmas=0.0, beyond_2sigma=False, null_fisher_p=nan,
+    out["null_err"] = compare(table, table, R)["null_a"]["err"]  # with its block-bootstrap error, as the variants'
+    out.update(null_sigmas=0.0, ratio=1.0, ratio_err=0.0, ratio_sigmas=0.0, beyond_2sigma=False, null_fisher_p=nan,
                anderson_darling_p=nan, detectable_ratio_change_80pct=nan)
     return out
 
 
 def markdown(rows: list[dict]) -> str:
-    out = ["| data set | avalanches (runs) | ⟨s⟩ ± s.e. | ratio to base | σ | null prob. | Fisher p | AD p | "
-           "discharge [disks/s] | φ near the opening | core-s per avalanche |", "|---|---|---|---|---|---|---|---|---|---|---|"]
+    out = ["| data set | avalanches (runs) | ⟨s⟩ ± s.e. | ratio to base | σ | null prob. | σ | Fisher p | AD p | "
+           "discharge [disks/s] | φ near the opening | core-s per avalanche |", "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         if r["missing"]:
-            out.append(f"| {r['variant']} | none yet | | | | | | | | | |")
+            out.append(f"| {r['variant']} | none yet | | | | | | | | | | |")
             continue
         f = lambda v, d=3: "" if v is None or (isinstance(v, float) and math.isnan(v)) else f"{v:.{d}f}"  # noqa: E731
         pv = lambda v: "" if math.isnan(v) else f"{v:.2g}"  # noqa: E731
         out.append(f"| {r['variant']} | {r['avalanches']} ({r['runs']}) | {r['mean']:.1f} ± {r['sem']:.1f} | "
                    f"{r['ratio']:.3f} ± {r['ratio_err']:.3f} | {r['ratio_sigmas']:+.1f}{' **' if r['beyond_2sigma'] else ''} | "
-                   f"{r['null']:.3f} ± {r['null_err']:.3f} | {pv(r['null_fisher_p'])} | {pv(r['anderson_darling_p'])} | "
+                   f"{r['null']:.3f} ± {r['null_err']:.3f} | {r['null_sigmas']:+.1f} | {pv(r['null_fisher_p'])} | {pv(r['anderson_darling_p'])} | "
                    f"{r['discharge_rate']:.1f}{'' if math.isnan(r['discharge_rate_err']) else ' ± ' + f(r['discharge_rate_err'], 1)} | "
                    f"{f(r['orifice_packing'])}{' ± ' + f(r['orifice_packing_err']) if not math.isnan(r['orifice_packing']) else 'n/a'} | "
                    f"{r['core_s_per_avalanche']:.1f} |")

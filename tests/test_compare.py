@@ -49,3 +49,15 @@ def test_the_block_bootstrap_sees_correlated_avalanches():
     res = compare(a, table(50, 4, 200, seed=20), 3.6, block=50)
     assert res["ratio_err_block_bootstrap"] > 1.3 * res["ratio_err_iid"]
     assert res["ratio_err"] == pytest.approx(res["ratio_err_block_bootstrap"])
+
+
+def test_clustered_nulls_widen_the_null_probabilitys_error():
+    """Nulls in runs of ten (as taps that fail in a row): the block bootstrap sees the clusters and its
+    error, larger than the binomial one, is the one reported."""
+    t = table(50, 4, 250, null=0.0, seed=7)
+    t.loc[t["index"].between(1, 30) | t["index"].between(101, 120), "size"] = 0
+    t["null"] = t["size"] == 0
+    res = compare(t, table(50, 4, 250, null=0.2, seed=8), 3.6)
+    na = res["null_a"]
+    assert na["p"] == pytest.approx(0.2) and na["err_block_bootstrap"] > 1.5 * na["err_binomial"]
+    assert na["err"] == na["err_block_bootstrap"] and abs(res["null_diff_sigmas"]) < 2
