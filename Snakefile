@@ -92,12 +92,14 @@ def figure_run(wildcards):
     return f"results/{wildcards.preset}/runs/R{R}/seed{SEEDS[0]}/seg000"
 
 
+def files_of_ledger(dataset):
+    """Every table and record of a ledger: a run added to it makes what is made from it again."""
+    root = Path("data") / dataset
+    return [str(root / "dataset.json")] + sorted(str(p) for p in root.glob("R*/seed*.*"))
+
+
 def ledger_files(wildcards):
-    """Every table and record of a ledger: a run added to it makes its figures again."""
-    root = Path("data") / wildcards.dataset
-    return [str(root / "dataset.json")] + sorted(
-        str(p) for p in root.glob("R*/seed*.*")
-    )
+    return files_of_ledger(wildcards.dataset)
 
 
 def variant_ledgers() -> dict:
@@ -324,9 +326,7 @@ rule variants:
 
 rule variants_table:
     input:
-        lambda wildcards: [f"data/{d}/dataset.json" for d in [wildcards.base] + VARIANTS[wildcards.base]],
-        lambda wildcards: sorted(str(p) for d in [wildcards.base] + VARIANTS[wildcards.base]
-                                 for p in Path("data", d).glob("R*/seed*.*")),
+        lambda wildcards: [f for d in [wildcards.base] + VARIANTS[wildcards.base] for f in files_of_ledger(d)],
     output:
         table="results/variants/{base}.md",
         figure="results/variants/{base}.png",

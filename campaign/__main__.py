@@ -27,6 +27,17 @@ from .driver import Campaign
 from .plan import load_plan
 
 
+def only_R(plan, Rs):
+    """The plan restricted to the hole sizes Rs (all of it for None); an R not in it is refused."""
+    if not Rs:
+        return plan
+    keep = [format_R(r) for r in Rs]
+    missing = [r for r in keep if r not in plan.R]
+    if missing:
+        raise ConfigError(f"--R {' '.join(missing)}: not in campaign.plans.{plan.preset}.R ({', '.join(plan.R)})")
+    return plan.__class__(**{**plan.__dict__, "R": tuple(keep), "target": {r: plan.target[r] for r in keep}})
+
+
 def main(argv=None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     extra = []
@@ -51,18 +62,13 @@ def main(argv=None) -> int:
     deadline = time.monotonic() + 3600.0 * args.hours
     try:
         raw = read_raw(args.config)
-        plans = [load_plan(raw, preset, args.dataset) for preset in args.preset]  # every plan checked first
+        plans = [(only_R(plan, args.R), cfg) for plan, cfg in (load_plan(raw, preset, args.dataset)
+                                                               for preset in args.preset)]  # all checked before any runs
         status = 0
         for plan, cfg in plans:
             left = (deadline - time.monotonic()) / 3600.0
             if left <= 0:
                 break
-            if args.R:
-                keep = [format_R(r) for r in args.R]
-                missing = [r for r in keep if r not in plan.R]
-                if missing:
-                    raise ConfigError(f"--R {' '.join(missing)}: not in campaign.plans.{plan.preset}.R ({', '.join(plan.R)})")
-                plan = plan.__class__(**{**plan.__dict__, "R": tuple(keep), "target": {r: plan.target[r] for r in keep}})
             campaign = Campaign(plan=plan, cfg=cfg, workdir=Path.cwd(), ledger=Path(args.data) / plan.dataset,
                                 jobs=args.jobs, hours=left, snakemake_args=extra)
             status = campaign.run()

@@ -26,10 +26,12 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 
 def hooke_kn(yeff: float, reff: float, meff: float, vchar: float) -> float:
-    """LIGGGHTS hooke's normal stiffness [dyn/cm] of a contact (cgs: nktv2p = 1)."""
-    s = math.sqrt(reff)
+    """LIGGGHTS hooke's normal stiffness [dyn/cm] of a contact (cgs: nktv2p = 1); arrays work too."""
+    s = np.sqrt(reff)
     return 16.0 / 15.0 * s * yeff * (15.0 * meff * vchar * vchar / (16.0 * s * yeff)) ** 0.2
 
 

@@ -66,6 +66,19 @@ def _boot_null(blocks, rng, n_boot: int) -> np.ndarray:
     return nulls[idx].sum(axis=1) / sizes[idx].sum(axis=1)
 
 
+def null_probability(k: int, n: int, err_block: float) -> dict:
+    """k nulls in n avalanches, with the larger of the binomial and the block-bootstrap errors."""
+    p = k / n
+    binomial = math.sqrt(p * (1 - p) / n)
+    return {"p": p, "err": max(binomial, err_block), "err_binomial": binomial, "err_block_bootstrap": err_block,
+            "nulls": k, "n": n}
+
+
+def block_null_error(sub, block: int = 10, n_boot: int = 4000, seed: int = 1) -> float:
+    """The block-bootstrap error of one data set's null probability (as compare computes it)."""
+    return float(np.std(_boot_null(_blocks(sub, block), np.random.default_rng(seed), n_boot), ddof=1))
+
+
 def compare(table_a, table_b, R: float, block: int = 10, n_boot: int = 4000, seed: int = 1) -> dict:
     a, b = _sizes_at(table_a, R), _sizes_at(table_b, R)
     sa, sb = a["size"].to_numpy(), b["size"].to_numpy()
@@ -89,12 +102,7 @@ def compare(table_a, table_b, R: float, block: int = 10, n_boot: int = 4000, see
                                   random_state=rng, alternative="two-sided")
     agree = abs(ratio - 1) <= 2 * err and ad.pvalue >= 0.05 and perm.pvalue >= 0.05
 
-    def prob(k, n, err_block):
-        p = k / n
-        binomial = math.sqrt(p * (1 - p) / n)
-        return {"p": p, "err": max(binomial, err_block), "err_binomial": binomial, "err_block_bootstrap": err_block,
-                "nulls": k, "n": n}
-    pa, pb = prob(null_a, len(sa), null_boot[0]), prob(null_b, len(sb), null_boot[1])
+    pa, pb = null_probability(null_a, len(sa), null_boot[0]), null_probability(null_b, len(sb), null_boot[1])
     null_err = math.hypot(pa["err"], pb["err"])
 
     return {

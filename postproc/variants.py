@@ -29,7 +29,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .compare import compare
+from .compare import block_null_error, compare, null_probability
 from .ledger import LedgerError, load
 
 
@@ -72,9 +72,10 @@ def describe(name: str, table, records, R: float) -> dict | None:
     nz, k, n = sizes[sizes > 0], int((sizes == 0).sum()), len(sizes)
     rate, rate_err = discharge_rate(sub.assign(duration=sub["end"] - sub["start"]))
     phi, phi_err = packing(recs)
+    null = null_probability(k, n, block_null_error(sub))
     return {"variant": name, "R": R, "missing": False, "avalanches": n, "runs": int(sub["seed"].nunique()),
             "mean": float(nz.mean()), "sem": float(nz.std(ddof=1) / math.sqrt(len(nz))),
-            "null": k / n, "null_err": math.sqrt(k / n * (1 - k / n) / n),
+            "null": null["p"], "null_err": null["err"],
             "discharge_rate": rate, "discharge_rate_err": rate_err, "orifice_packing": phi, "orifice_packing_err": phi_err,
             "core_s_per_avalanche": sum(r["core_seconds"] for r in recs) / sum(r["avalanches"] for r in recs)}
 
@@ -98,7 +99,6 @@ def base_row(name: str, table, records, R: float) -> dict:
     if out is None:
         raise LedgerError(f"the base {name} has no avalanches at R = {R:.2f}")
     nan = float("nan")
-    out["null_err"] = compare(table, table, R)["null_a"]["err"]  # with its block-bootstrap error, as the variants'
     out.update(null_sigmas=0.0, ratio=1.0, ratio_err=0.0, ratio_sigmas=0.0, beyond_2sigma=False, null_fisher_p=nan,
                anderson_darling_p=nan, detectable_ratio_change_80pct=nan)
     return out

@@ -28,7 +28,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..hysteresis import yeff_of
+from ..hysteresis import delta_lim, hooke_kn, yeff_of
 
 
 @dataclass(frozen=True)
@@ -70,12 +70,10 @@ class ContactResult:
 
 def hysteresis_normal(overlap, vn, meff, reff, it, jt, dmax, params: ContactParams, update_history: bool):
     """(F_n, k_n, δ_max after) of hooke/hysteresis, branch by branch as LIGGGHTS 3.8 computes it."""
-    y = params.yeff[it, jt]
-    sq = np.sqrt(reff)
-    kn = 16.0 / 15.0 * sq * y * (15.0 * meff * params.vchar**2 / (16.0 * sq * y)) ** 0.2
+    kn = hooke_kn(params.yeff[it, jt], reff, meff, params.vchar)
     k2max, kc = kn * params.kmax[it, jt], kn * params.kc[it, jt]
     dmax = np.maximum(dmax, overlap)  # always, also in the setup call
-    dlim = (k2max / (k2max - kn)) * params.phi[it, jt] * 2.0 * reff
+    dlim = delta_lim(params.kmax[it, jt], params.phi[it, jt], reff)
     big = dmax >= dlim
     k2 = np.where(big, k2max, kn + (k2max - kn) * dmax / dlim)
     ftmp = np.where(big, k2 * (overlap - dlim) + kn * dlim, k2 * (overlap - dmax) + kn * dmax)

@@ -48,10 +48,9 @@ def speed_rows(p: RunParams, speeds=SPEEDS, wall_speeds=WALL_SPEEDS) -> list[dic
         for u in us:
             v = u * p.v0
             lig, ref = _phase_means(p, v, wall, S.run_liggghts), _phase_means(p, v, wall, S.run_reference)
-            below = H.max_overlap(v, c["kn"], c["meff"], K, c["dlim"]) < c["dlim"]
-            an = {"restitution_n": H.restitution(v, c["kn"], c["meff"], K, c["dlim"]),
-                  "max_overlap": H.max_overlap(v, c["kn"], c["meff"], K, c["dlim"]),
-                  "contact_time": H.contact_time(v, c["kn"], c["meff"], K, c["dlim"], p.dt) if below else None}
+            dmax = H.max_overlap(v, c["kn"], c["meff"], K, c["dlim"])
+            an = {"restitution_n": H.restitution(v, c["kn"], c["meff"], K, c["dlim"]), "max_overlap": dmax,
+                  "contact_time": H.contact_time(v, c["kn"], c["meff"], K, c["dlim"], p.dt) if dmax < c["dlim"] else None}
             label = f"7 hysteresis {'disk-wall' if wall else 'disk-disk'} v={u:g}v0, mean of {PHASES} phases"
             for q in ("restitution_n", "contact_time", "max_overlap"):
                 rows.append(_row(label, q, lig[q], ref[q], an[q], speed_v0=u, wall=wall))

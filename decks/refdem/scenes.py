@@ -22,7 +22,6 @@ from ..params import RunParams, disk_mass
 from ..render import contact_tables, environment, packing_atoms, render_data
 from ..proc import liggghts_exe
 from .. import hysteresis as H
-from ..hysteresis import delta_lim as hysteresis_delta_lim
 from ..springdashpot import SpringDashpot
 from .contact import ContactParams
 from .integrator import run
@@ -350,7 +349,7 @@ def hysteresis_pair(p: RunParams, wall: bool) -> dict:
     m = float(disk_mass(d, p.density))
     meff, reff = (m, 0.5 * d) if wall else (0.5 * m, 0.25 * d)
     return {"kn": hy["kn"][t - 1][other - 1], "meff": meff, "reff": reff, "m": m,
-            "dlim": hysteresis_delta_lim(hy["kmax"], hy["phiF"][t - 1][other - 1], reff)}
+            "dlim": H.delta_lim(hy["kmax"], hy["phiF"][t - 1][other - 1], reff)}
 
 
 def collision_analytic(p: RunParams, scene: Scene, speed: float) -> dict:
