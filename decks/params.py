@@ -307,7 +307,14 @@ def _hysteresis(dk: dict, ct: dict, d_min: float, d_max: float, v0: float) -> di
                     e_v0.append(float(H.restitution(v0, k, meff, K, dlim)))
                     for u in HYSTERESIS_SPEEDS:
                         curve[u].append(float(H.restitution(u * v0, k, meff, K, dlim)))
+    # the mean pair's head-on contact at v_0, and the stiffest oscillator: the two smallest disks, k_t = k_n,
+    # the unloading line K k_n (the time step's bound)
+    reff_ave, meff_ave = _pair(d_ave, d_ave, sigma)
+    phi_mean = H.phi_for_restitution(K, eps, kn, meff_ave, reff_ave, v0)
+    k_stiff = max(K, 3.0) * H.hooke_kn(yeff_pair, *_pair(d_min, d_min, sigma), v0)
     return {"poisson": POISSON, "youngs_disk": y_disk, "youngs_wall": y_wall, "vchar": v0, "kmax": K,
+            "k_stiff": float(k_stiff),
+            "contact_time": float(H.contact_time(v0, kn, meff_ave, K, H.delta_lim(K, phi_mean, reff_ave))),
             "kn": kn_c.tolist(), "phiF": phi.tolist(), "kn_range": [min(kns), max(kns)],
             "restitution_v0_range": [min(e_v0), max(e_v0)],
             "restitution_vs_speed": {f"{u:g}": [min(curve[u]), max(curve[u])] for u in HYSTERESIS_SPEEDS}}
@@ -442,14 +449,11 @@ def derive(cfg: dict, R: float, seed: int) -> RunParams:
             raise ConfigError("time.calibrate_damping calibrates the dashpot, and contact.normal_model = hysteresis "
                               "has none: set it false")
         hy = _hysteresis(dk, ct, d_min, d_max, v0)
-        reff, meff = _pair(d_min, d_min, sigma)  # the stiffest ω: two smallest disks, k_t = k_n, unloading K k_n
-        ts = _time_step(tm, kn, max(hy["kmax"], 3.0) * H.hooke_kn(H.yeff_of(hy["youngs_disk"], hy["youngs_disk"],
-                                                                             POISSON), reff, meff, v0), m_ave, m_min)
+        ts = _time_step(tm, kn, hy["k_stiff"], m_ave, m_min)
         contact = _no_dashpot(dk, d_min, d_max, hy["restitution_v0_range"])
         # loading at the softest k_n the smallest disk can meet, stiffer beyond δ_lim: a bound on δ_max per speed
         v_tunnel = TUNNEL_MARGIN * 0.5 * d_min / math.sqrt(m_min / hy["kn_range"][0])
-        phi_mean = H.phi_for_restitution(hy["kmax"], eps, kn, m_ave / 2.0, d_ave / 4.0, v0)
-        contact_time = H.contact_time(v0, kn, m_ave / 2.0, hy["kmax"], H.delta_lim(hy["kmax"], phi_mean, d_ave / 4.0))
+        contact_time = hy["contact_time"]
     else:
         hy = {}
         ts = _time_step(tm, kn, max(kn, 3.0 * kt), m_ave, m_min)
