@@ -8,9 +8,13 @@ the ledger (postproc.ledger.harvest).  So a stop, a kill -9 or the end of the bu
 segments that were running, nothing else; a segment that ended just before a kill reaches the
 ledger at the next start, which re-harvests the runs the campaign's journal lists.
 
-A new segment is started only while the budget lasts and, once the cost per avalanche at its R is
-known, only if it is expected to end within the budget; the campaign then ends by itself once its
-running segments have.  A run that fails is kept for inspection and its finished segments stay in
+A new segment is started only while the budget lasts and only if it is expected to end within it:
+its avalanches times the cost per avalanche at its R (measured in the ledger, or predicted from the
+nearest measured R, campaign.plan.predicted_cost) times the wall seconds per core-second this
+campaign has measured (a shared machine runs slower).  A run whose next segment would end too late
+is left for a later campaign (it stays in the journal and is continued then), and its job slot goes
+to a new run at an R whose first segment does fit: the R below target that is furthest from it
+among those.  The campaign ends by itself once nothing fits and its running segments have ended.  A run that fails is kept for inspection and its finished segments stay in
 the ledger; `max_failures` failures in a row stop the campaign.
 """
 
@@ -35,7 +39,7 @@ from decks.render import render_files
 from postproc import ledger as L
 from postproc.atomic import write_text_atomic
 
-from .plan import Plan, new_seed, next_R, overlay
+from .plan import Plan, new_seed, next_R, overlay, predicted_cost
 
 POLL_SECONDS = 1.0
 NEW_RUN_OVERHEAD = 1.5  # a new run's first segment also relaxes the packing and discharges it once
@@ -76,6 +80,7 @@ class Campaign:
         self.t0 = time.monotonic()
         self.deadline = self.t0 + 3600.0 * self.hours
         self.core_seconds = 0.0
+        self.wall_seconds = 0.0  # of the segments this campaign ran: with core_seconds, the machine's load
         self.failures = 0
         self.stopping = False
         self.ended = ""  # why run() ended: every target met, budget spent, stopped, failures
@@ -143,32 +148,31 @@ class Campaign:
         self.verify_deck(R, seed)
         return L.harvest(self.ledger, chain, self.meta)
 
+    @staticmethod
+    def measured_costs(tot: dict) -> dict:
+        """R text -> core-seconds per avalanche in the ledger."""
+        return {r: t["core_seconds"] / t["avalanches"] for r, t in tot.items() if t["avalanches"] > 0}
+
     def cost_per_avalanche(self, tot: dict, R: str) -> float | None:
-        t = tot.get(R)
-        if t and t["avalanches"] > 0:
-            return t["core_seconds"] / t["avalanches"]
-        return None
+        return predicted_cost(R, self.measured_costs(tot))
+
+    def load_factor(self) -> float:
+        """Wall seconds per core-second of this campaign's segments (at least 1; 1 before any)."""
+        return max(1.0, self.wall_seconds / self.core_seconds) if self.core_seconds > 0 else 1.0
 
     def progress(self, tot: dict) -> str:
-        parts, left, unknown = [], 0.0, False
-        known = {r: self.cost_per_avalanche(tot, r) for r in self.plan.R}
-        known = {r: c for r, c in known.items() if c is not None}
+        parts, left, predicted = [], 0.0, False
+        measured = self.measured_costs(tot)
         for r in self.plan.R:
             n = tot.get(r, {}).get("avalanches", 0)
             parts.append(f"{r}:{n}/{self.plan.target[r]}")
             need = max(0, self.plan.target[r] - n)
-            if need:
-                if r in known:
-                    left += need * known[r]
-                elif known:  # the nearest R measured; an R larger than all measured costs more (marked)
-                    near = min(known, key=lambda k: abs(float(k) - float(r)))
-                    left += need * known[near]
-                    unknown = unknown or float(r) > float(near)
-                else:
-                    unknown = True
+            if need and measured:
+                left += need * predicted_cost(r, measured)
+                predicted = predicted or r not in measured
         ledger_h = sum(t["core_seconds"] for t in tot.values()) / 3600.0
-        eta = "unknown" if not known else (f"{'≥ ' if unknown else ''}{left / 3600.0:.1f} core-h "
-                                          f"({left / 3600.0 / self.jobs:.1f} h on {self.jobs} job(s))")
+        eta = "unknown" if not measured else (f"{'~' if predicted else ''}{left / 3600.0:.1f} core-h "
+                                             f"({left / 3600.0 / self.jobs:.1f} h on {self.jobs} job(s))")
         return (f"ledger {' '.join(parts)} | {self.core_seconds / 3600.0:.2f} core-h this campaign, "
                 f"{ledger_h:.2f} in the ledger | to target: {eta}")
 
@@ -215,20 +219,25 @@ class Campaign:
             fcntl.flock(fh, fcntl.LOCK_UN)
         return True
 
-    def expected_seconds(self, slot: Slot, tot: dict) -> float | None:
-        c = self.cost_per_avalanche(tot, slot.R)
+    def expected_seconds(self, R: str, next_segment: int, tot: dict) -> float | None:
+        """Wall seconds the segment is expected to take, or None before any cost is measured."""
+        c = self.cost_per_avalanche(tot, R)
         if c is None:
             return None
-        return c * self.plan.segment_avalanches * (NEW_RUN_OVERHEAD if slot.next_segment == 0 else 1.0)
+        return c * self.plan.segment_avalanches * (NEW_RUN_OVERHEAD if next_segment == 0 else 1.0) * self.load_factor()
 
-    def new_slot(self, tot: dict, slots: list[Slot]) -> Slot | None:
+    def fits(self, R: str, next_segment: int, tot: dict, now: float) -> bool:
+        expect = self.expected_seconds(R, next_segment, tot)
+        return expect is None or now + expect <= self.deadline
+
+    def new_slot(self, tot: dict, slots: list[Slot], now: float) -> Slot | None:
         going: dict[str, int] = {}
         for s in slots:
             if not s.done:
                 left = self.plan.segments_per_run - s.next_segment + (1 if s.proc else 0)
                 going[s.R] = going.get(s.R, 0) + left * self.plan.segment_avalanches
         have = {r: t["avalanches"] for r, t in tot.items()}
-        R = next_R(self.plan, have, going)
+        R = next_R(self.plan, have, going, fits=lambda r: self.fits(r, 0, tot, now))
         if R is None:
             return None
         return Slot(R=R, seed=new_seed(self.used_seeds() | {s.seed for s in slots}))
@@ -266,7 +275,10 @@ class Campaign:
                 self.stopping = True  # every later segment would be refused too
         tot = L.totals(self.ledger)
         added = tot.get(slot.R, {}).get("avalanches", 0) - before.get(slot.R, {}).get("avalanches", 0)
-        self.core_seconds += tot.get(slot.R, {}).get("core_seconds", 0.0) - before.get(slot.R, {}).get("core_seconds", 0.0)
+        core = tot.get(slot.R, {}).get("core_seconds", 0.0) - before.get(slot.R, {}).get("core_seconds", 0.0)
+        self.core_seconds += core
+        if core > 0:
+            self.wall_seconds += wall
         if status == 0 and rec is not None and rec["segments"] == seg + 1:
             self.failures = 0
             slot.next_segment += 1
@@ -317,18 +329,23 @@ class Campaign:
                 if now >= self.deadline:
                     draining = True
                 while not draining and len(slots) < self.jobs:
-                    s = waiting.pop(0) if waiting else self.new_slot(tot, slots)
+                    s = waiting.pop(0) if waiting else self.new_slot(tot, slots, now)
                     if s is None:
                         break
                     slots.append(s)
+                parked = False
                 for s in slots:
                     if s.proc is not None or draining:
                         continue
-                    expect = self.expected_seconds(s, tot)
-                    if expect is not None and now + expect > self.deadline:
-                        draining = True
+                    if not self.fits(s.R, s.next_segment, tot, now):
+                        s.done = parked = True  # left in the journal: a later campaign continues it
+                        self.say(f"R={s.R} seed {s.seed} seg {s.next_segment}: expected to take "
+                                 f"{self.expected_seconds(s.R, s.next_segment, tot) / 60:.0f} min, past the budget: "
+                                 "left for a later campaign")
                         continue
                     self.start(s)
+                if parked:
+                    continue  # its job slot may go to a new run whose first segment fits
                 if not any(s.proc is not None for s in slots):
                     break
                 time.sleep(POLL_SECONDS)

@@ -49,13 +49,14 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from . import paper
 from .atomic import write_text_atomic
 from .models import MODELS, N_PARAMS, fit_suff, log_mu, start
 from .statistics import TableError, read_tables
 
-PAPER_R = np.round(np.arange(3.4, 4.55, 0.1), 2)
-PAPER_POWER = {"R_c": 6.7, "gamma": 8.16}
-PAPER_NULL = ((3.4, 0.20), (4.4, 0.019))
+PAPER_R = paper.R_RANGE
+PAPER_POWER = paper.POWER_LAW
+PAPER_NULL = paper.NULL_PROB
 NULL_CLIP = (0.005, 0.5)
 STEP = 0.1
 # rival -> the models it contains as a limit: s0/(R_c − R)^γ and s0 exp[b/(R_c − R)] become s0 e^(R/R_0)

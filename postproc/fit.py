@@ -22,12 +22,12 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import sys
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
+from . import paper
 from .atomic import write_text_atomic
 from .formatting import fmt
 from .models import N_PARAMS, fit_wls, names
@@ -35,9 +35,9 @@ from .models import compare as compare_models
 from .statistics import TableError, per_R, read_tables, write_csv
 
 PAPER = {
-    "power_law": {"R_c": 6.7, "R_c_err": 0.4, "gamma": 8.16, "gamma_err": 1.10, "chi2_dof": 0.41},
-    "exponential": {"R_0_10": 0.768, "R_0": 0.768 / math.log(10.0), "chi2_dof": 1.61},
-    "null_prob": {"R=3.4": 0.20, "R=4.4": 0.019},
+    "power_law": paper.POWER_LAW,
+    "exponential": paper.EXPONENTIAL,
+    "null_prob": {f"R={r:g}": p for r, p in paper.NULL_PROB},
 }
 
 

@@ -1,0 +1,77 @@
+"""The campaign's use of the end of its budget: costs predicted at R not yet measured, the next R
+chosen among those whose segment fits, and a run whose next segment would end too late left for a
+later campaign while its job slot goes to a run that fits (real quick segments)."""
+
+import time
+
+import pytest
+import yaml
+
+from campaign.plan import Plan, next_R, predicted_cost
+from postproc import ledger as L
+from postproc.paper import power_law_ratio
+
+from conftest import copy_project
+
+
+def plan(R, target):
+    return Plan(dataset="x", preset="x", R=tuple(R), target=dict(zip(R, target)), run_avalanches=10,
+                segment_avalanches=5, max_failures=3)
+
+
+def test_a_cost_is_measured_where_it_can_be_and_otherwise_an_upper_bound_from_the_nearest_R():
+    measured = {"3.60": 5.0, "4.00": 20.0}
+    assert predicted_cost("3.60", measured) == 5.0
+    assert predicted_cost("4.50", measured) == pytest.approx(20.0 * ((6.7 - 4.0) / (6.7 - 4.5)) ** 8.16)
+    assert predicted_cost("4.10", measured) == pytest.approx(20.0 * power_law_ratio(4.1, 4.0))
+    assert predicted_cost("3.40", measured) == 5.0      # not scaled down: the tap and the jam wait stay
+    assert predicted_cost("3.80", measured) == 20.0     # a tie goes to the larger R, which is not scaled down
+    assert predicted_cost("3.60", {}) is None
+    assert predicted_cost("7.00", measured) is None     # beyond the paper's R_c: no prediction
+
+
+def test_the_next_R_is_the_furthest_below_target_among_those_that_fit():
+    p = plan(["3.40", "3.60", "4.50"], [250, 1000, 250])
+    have = {"3.40": 100, "3.60": 1000, "4.50": 0}
+    assert next_R(p, have, {}) == "4.50"
+    assert next_R(p, have, {}, fits=lambda r: r != "4.50") == "3.40"
+    assert next_R(p, have, {"3.40": 150}, fits=lambda r: r != "4.50") is None  # 3.40 is covered by its runs
+    assert next_R(p, have, {}, fits=lambda r: False) is None
+
+
+def test_a_run_whose_next_segment_is_too_long_is_left_and_its_slot_goes_to_a_run_that_fits(tmp_path, monkeypatch):
+    """R = 3.40's first segment runs; its cost is then made to look 10^4 times larger, so its second
+    segment cannot end within the budget: the run is left (journal kept) and the job runs R = 2.60
+    to its target instead of standing idle (before, one such segment ended the whole campaign)."""
+    from campaign.driver import Campaign
+    from campaign.plan import load_plan
+    from decks.config import read_raw
+
+    work = copy_project(tmp_path / "w")
+    raw = yaml.safe_load((work / "config.yaml").read_text())
+    raw["campaign"]["plans"]["quick"] = {"R": [3.4, 2.6], "target": 10, "run_avalanches": 10, "segment_avalanches": 5}
+    (work / "config.yaml").write_text(yaml.safe_dump(raw, sort_keys=False, allow_unicode=True))
+    real = Campaign.measured_costs
+
+    def costs(tot):
+        out = real(tot)
+        if "3.40" in out:
+            out["3.40"] *= 1e4
+        out.setdefault("2.60", 0.01)  # so that 2.60 is not priced from 3.40's inflated cost
+        return out
+    monkeypatch.setattr(Campaign, "measured_costs", staticmethod(costs))
+    monkeypatch.chdir(work)
+    p, cfg = load_plan(read_raw(work / "config.yaml"), "quick")
+    log = work / "campaign.log"
+    with open(log, "w") as out:
+        c = Campaign(plan=p, cfg=cfg, workdir=work, ledger=work / "data" / "quick", jobs=1, hours=0.25, out=out)
+        start = time.monotonic()
+        assert c.run() == 0
+    text = log.read_text()
+    assert time.monotonic() - start < 0.25 * 3600
+    tot = L.totals(work / "data" / "quick")
+    assert tot["3.40"]["avalanches"] == 5 and tot["2.60"]["avalanches"] == 10, text
+    assert "R=3.40" in text and "seg 1: expected to take" in text and "left for a later campaign" in text
+    assert c.ended == "budget spent", text
+    seed = next(int(line.split("\t")[1]) for line in c.journal.read_text().splitlines() if line.startswith("3.40"))
+    assert c.can_continue("3.40", seed, 1)  # a later campaign goes on with it
