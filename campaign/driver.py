@@ -14,7 +14,10 @@ nearest measured R, campaign.plan.predicted_cost) times the wall seconds per cor
 campaign has measured (a shared machine runs slower).  A run whose next segment would end too late
 is left for a later campaign (it stays in the journal and is continued then), and its job slot goes
 to a new run at an R whose first segment does fit: the R below target that is furthest from it
-among those.  The campaign ends by itself once nothing fits and its running segments have ended.  A run that fails is kept for inspection and its finished segments stay in
+among those.  Nor does a run go on once its R has its target (ledger plus running segments): it too
+is left in the journal, for a campaign with a higher target, so a target is overshot by at most
+the segments running when it is reached, not by the rest of a run.  The campaign ends by itself once
+nothing fits and its running segments have ended.  A run that fails is kept for inspection and its finished segments stay in
 the ledger; `max_failures` failures in a row stop the campaign.
 """
 
@@ -230,6 +233,11 @@ class Campaign:
         expect = self.expected_seconds(R, next_segment, tot)
         return expect is None or now + expect <= self.deadline
 
+    def target_met(self, slot: Slot, tot: dict, slots: list[Slot]) -> bool:
+        """Does slot's R have its target from the ledger and the segments running there now?"""
+        running = sum(self.plan.segment_avalanches for s in slots if s.proc is not None and s.R == slot.R)
+        return tot.get(slot.R, {}).get("avalanches", 0) + running >= self.plan.target[slot.R]
+
     def new_slot(self, tot: dict, slots: list[Slot], now: float) -> Slot | None:
         going: dict[str, int] = {}
         for s in slots:
@@ -336,6 +344,11 @@ class Campaign:
                 parked = False
                 for s in slots:
                     if s.proc is not None or draining:
+                        continue
+                    if s.next_segment > 0 and self.target_met(s, tot, slots):
+                        s.done = parked = True  # no avalanches past the target: a raised target continues it
+                        self.say(f"R={s.R} seed {s.seed}: R has its {self.plan.target[s.R]} avalanches; the run "
+                                 f"is left at seg {s.next_segment} for a later campaign")
                         continue
                     if not self.fits(s.R, s.next_segment, tot, now):
                         s.done = parked = True  # left in the journal: a later campaign continues it

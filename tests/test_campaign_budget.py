@@ -75,3 +75,34 @@ def test_a_run_whose_next_segment_is_too_long_is_left_and_its_slot_goes_to_a_run
     assert c.ended == "budget spent", text
     seed = next(int(line.split("\t")[1]) for line in c.journal.read_text().splitlines() if line.startswith("3.40"))
     assert c.can_continue("3.40", seed, 1)  # a later campaign goes on with it
+
+
+def test_a_run_stops_at_its_R_target_and_is_left_for_a_higher_one(tmp_path, monkeypatch):
+    """Runs of 20 avalanches against a target of 10: the ledger gets 10 (two segments of 5), not 20;
+    the run stays in the journal, and a campaign with the target raised to 20 continues it."""
+    from campaign.driver import Campaign
+    from campaign.plan import load_plan
+    from decks.config import read_raw
+
+    work = copy_project(tmp_path / "w")
+    monkeypatch.chdir(work)
+
+    def campaign(target):
+        raw = yaml.safe_load((work / "config.yaml").read_text())
+        raw["campaign"]["plans"]["quick"] = {"R": [2.6], "target": target, "run_avalanches": 20, "segment_avalanches": 5}
+        (work / "config.yaml").write_text(yaml.safe_dump(raw, sort_keys=False, allow_unicode=True))
+        p, cfg = load_plan(read_raw(work / "config.yaml"), "quick")
+        with open(work / f"campaign{target}.log", "w") as out:
+            c = Campaign(plan=p, cfg=cfg, workdir=work, ledger=work / "data" / "quick", jobs=1, hours=0.25, out=out)
+            assert c.run() == 0
+        return c, (work / f"campaign{target}.log").read_text()
+
+    c, text = campaign(10)
+    assert c.ended == "every target met", text
+    tot = L.totals(work / "data" / "quick")
+    assert tot["2.60"]["avalanches"] == 10, text
+    assert "R has its 10 avalanches; the run is left at seg 2" in text
+    c, text = campaign(20)
+    assert "continuing R=2.60" in text and c.ended == "every target met", text
+    tot = L.totals(work / "data" / "quick")
+    assert tot["2.60"]["avalanches"] == 20 and tot["2.60"]["runs"] == 1, (tot, text)
