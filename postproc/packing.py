@@ -10,7 +10,9 @@ dumped jams and the standard error of that mean.
 
 from __future__ import annotations
 
+import functools
 import math
+import os
 
 import numpy as np
 
@@ -38,11 +40,21 @@ def covered_fraction(x, y, r, points: np.ndarray, radius: float) -> float:
     return float(np.mean((d2 <= cr[None] ** 2).any(axis=1)))
 
 
+@functools.lru_cache(maxsize=4096)
+def _dump_values(path: str, mtime_ns: int, size: int, radius: float) -> tuple:
+    """φ_orifice of every frame of one dump file; cached on the file's identity (path, mtime, size), so
+    that a campaign harvesting a run after each segment reads each finished segment's dump once."""
+    pts = region_points(radius)
+    return tuple(covered_fraction(f["x"], f["y"], f["radius"], pts, radius) for f in iter_dump_frames(path))
+
+
 def orifice_packing(dumps, hole: float, radius_holes: float = 1.0) -> dict:
     """Mean, s.e. and count of φ_orifice over every frame of the jam dumps given."""
     radius = radius_holes * hole
-    pts = region_points(radius)
-    values = [covered_fraction(f["x"], f["y"], f["radius"], pts, radius) for path in dumps for f in iter_dump_frames(path)]
+    values = []
+    for path in dumps:
+        st = os.stat(path)
+        values.extend(_dump_values(str(path), st.st_mtime_ns, st.st_size, radius))
     n = len(values)
     if n == 0:
         return {"mean": float("nan"), "sem": float("nan"), "jams": 0, "radius_holes": radius_holes}
