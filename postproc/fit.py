@@ -26,6 +26,7 @@ import sys
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
+from scipy import stats as scipy_stats
 
 from . import paper
 from .atomic import write_text_atomic
@@ -104,6 +105,26 @@ def exponential_curve(fit: FitResult, R):
     return p["s0"] * np.exp(np.asarray(R) / p["R_0"])
 
 
+def paper_shape(R, mean, sem) -> dict:
+    """The paper's power law with its R_c and γ held and only s0 fitted to our means (weighted least
+    squares, which is linear in s0): s0 ± error, χ² and χ²/dof (n − 1 degrees of freedom), and the
+    p-value of that χ².  It asks whether our ⟨s⟩(R) has the paper's shape, whatever its scale."""
+    R, mean, sem = (np.asarray(v, dtype=float) for v in (R, mean, sem))
+    ok = np.isfinite(mean) & np.isfinite(sem) & (sem > 0)
+    R, mean, sem = R[ok], mean[ok], sem[ok]
+    if len(R) == 0:
+        return {"error": "no R with a mean and a standard error"}
+    pp = PAPER["power_law"]
+    g = 1.0 / (pp["R_c"] - R) ** pp["gamma"]
+    w = 1.0 / sem**2
+    s0 = float(np.sum(w * mean * g) / np.sum(w * g * g))
+    chi2 = float(np.sum(w * (mean - s0 * g) ** 2))
+    dof = len(R) - 1
+    return {"R_c": pp["R_c"], "gamma": pp["gamma"], "s0": s0, "s0_err": float(1.0 / np.sqrt(np.sum(w * g * g))),
+            "chi2": chi2, "dof": dof, "chi2_dof": chi2 / dof if dof else float("nan"),
+            "p_value": float(scipy_stats.chi2.sf(chi2, dof)) if dof else float("nan")}
+
+
 def analyse(table, n_boot: int = 0, n_lr: int = 0) -> dict:
     """Per-R statistics and both fits as plain data (what --json prints); with n_boot and n_lr the
     block-bootstrap intervals and the probability that the preferred model is wrong (postproc.models)."""
@@ -114,6 +135,7 @@ def analyse(table, n_boot: int = 0, n_lr: int = 0) -> dict:
             out["fits"][name] = fn(stats["R"], stats["mean"], stats["sem"]).to_dict()
         except (FitError, RuntimeError, ValueError, OverflowError) as exc:
             out["fits"][name] = {"model": name, "error": str(exc)}
+    out["paper_shape"] = paper_shape(stats["R"], stats["mean"], stats["sem"])
     with np.errstate(all="ignore"):
         out.update(compare_models(table, stats, n_boot, n_lr))  # models, ranking, geometric_gof, p_wrong
     return out
@@ -146,6 +168,10 @@ def text_summary(result: dict) -> str:
         lines.append(f"exp. R0 base10 {_fmt(ex['params']['R_0_10'], ex['errors']['R_0_10']):<38} {pe['R_0_10']}")
         lines.append(f"   R0 natural  {_fmt(ex['params']['R_0'], ex['errors']['R_0']):<38} {pe['R_0']:.4g}")
         lines.append(f"      χ²/dof   {_fmt(ex['chi2_dof']):<38} {pe['chi2_dof']}")
+    ps = result.get("paper_shape", {})
+    if "s0" in ps and ps["dof"] > 0:
+        lines.append(f"the paper's power law (R_c = {ps['R_c']:g}, γ = {ps['gamma']:g}) with s0 fitted: "
+                     f"χ²/dof = {ps['chi2_dof']:.2f} ({ps['dof']} dof, p = {ps['p_value']:.3g})")
     if result.get("ranking"):
         lines += ["", "models by AIC (maximum likelihood of the avalanches, geometric sizes):"]
         for r in result["ranking"]:

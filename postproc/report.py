@@ -48,6 +48,10 @@ def render(result: dict, preset: str, figures_rel: str, summary: str | None = No
         out.append(f"| exponential χ²/dof | {_f(ex['chi2_dof'], 3)} | {paper['exponential']['chi2_dof']} |")
     else:
         out.append(f"| exponential | {ex.get('error')} | |")
+    ps = result.get("paper_shape", {})
+    if ps.get("dof"):
+        out.append(f"| the paper's power law, only s0 fitted: χ²/dof ({ps['dof']} dof), p | "
+                   f"{_f(ps['chi2_dof'], 3)}, p = {ps['p_value']:.3g} | |")
     if result.get("ranking"):
         out += ["", "## Models of ⟨s⟩(R) ranked by AIC", "",
                 "Maximum likelihood of the avalanches (non-null sizes geometric with mean μ(R)); the weighted fit "

@@ -150,3 +150,24 @@ def test_the_fit_asks_only_for_the_columns_it_uses(tmp_path):
     assert out.returncode == 0, out.stderr
     _, out = fit_cli(tmp_path, "R,seed,size\n3.6,1,5\n")
     assert out.returncode == 1 and "lacks column(s) index" in out.stderr
+
+
+def test_the_papers_shape_holds_for_its_own_law_and_fails_for_a_steeper_one():
+    """The paper's power law with only s0 free: its own curve (any scale) passes with χ²/dof near 1 and
+    s0 within its error; an exponential twice as steep as the paper's fails it by far."""
+    from postproc.fit import paper_shape
+    R = np.arange(3.4, 4.55, 0.1)
+    rng = np.random.default_rng(5)
+    hits, chis = 0, []
+    for _ in range(200):
+        true = 123.0 / (6.7 - R) ** 8.16
+        sem = np.linspace(0.02, 0.3, len(R)) * true  # unequal errors: the weights matter
+        ps = paper_shape(R, true + rng.normal(0, sem), sem)
+        hits += abs(ps["s0"] - 123.0) < 1.96 * ps["s0_err"]
+        chis.append(ps["chi2_dof"])
+    assert ps["dof"] == len(R) - 1
+    assert 0.85 < np.mean(chis) < 1.15 and 180 <= hits <= 198  # 95 % coverage of s0, χ²/dof mean 1
+    steep = 10 ** ((R - 3.4) / 0.384)
+    ps = paper_shape(R, steep, 0.05 * steep)
+    assert ps["chi2_dof"] > 20 and ps["p_value"] < 1e-6
+    assert paper_shape([3.6], [50.0], [2.0])["dof"] == 0  # one R: the scale only, no test of the shape
