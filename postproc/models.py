@@ -77,7 +77,8 @@ def suff_nll(model: str, Rs, n_R, sum_R):
 
     def f(th):
         lm = log_mu(model, Rs, th)
-        mu = np.exp(lm)
+        with np.errstate(over="ignore"):  # an overflowing trial θ is refused just below
+            mu = np.exp(lm)
         if not np.all(np.isfinite(mu)) or np.any(mu <= 1.0 + 1e-12):
             return 1e300, np.zeros(len(th))
         value = float(np.sum(sum_R * lm - (sum_R - n_R) * np.log(mu - 1.0)))
