@@ -81,9 +81,9 @@ campaign:                # ./run campaign [--hours H] [--preset P] [--jobs J]: n
     fast:
       R: [3.4, 3.5, 3.6, 3.7, 3.8, 3.9, 4.0, 4.1, 4.2, 4.3, 4.4, 4.5]
       target: [250, 250, 1000, 250, 250, 250, 250, 250, 250, 250, 250, 250]  # 3.6: the validation against paper
-    fast14:              # its validation against paper, before it may take over from fast
-      R: [3.6]
-      target: 1000
+    fast14:              # validated against paper at R = 3.6 first (1000 there), then the paper's range
+      R: [3.4, 3.5, 3.6, 3.7, 3.8, 3.9, 4.0, 4.1, 4.2, 4.3, 4.4, 4.5]
+      target: [250, 250, 1000, 250, 250, 250, 250, 250, 250, 250, 250, 250]
     paper:               # the validation: paper-faithful avalanches at R = 3.6 to hold fast against
       R: [3.6]
       target: 300
