@@ -35,7 +35,7 @@ from pathlib import Path
 import yaml
 
 from decks.config import REPO
-from decks.proc import die_with_parent
+from decks.proc import die_with_parent, signal_tree
 from decks.provenance import HASHED_FILES, hash_config, liggghts_version, machine, normalise, physics_hash, project_commit
 from decks.params import derive
 from decks.render import render_files
@@ -325,7 +325,7 @@ class Campaign:
                 if self.stopping:
                     for s in slots:
                         if s.proc is not None and s.proc.poll() is None:
-                            s.proc.terminate()
+                            signal_tree(s.proc.pid)  # Snakemake alone would let the segment finish
                     for s in slots:
                         if s.proc is not None:
                             s.proc.wait()

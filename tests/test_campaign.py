@@ -179,3 +179,35 @@ def test_several_presets_run_in_turn_within_one_budget(tmp_path):
     assert a["2.60"]["avalanches"] >= 5 and b["2.60"]["avalanches"] >= 5
     hashes = {json.loads((work / "data" / name / "dataset.json").read_text())["physics_hash"] for name in ("quick", "quick_mu")}
     assert len(hashes) == 2
+
+
+def test_sigterm_stops_the_campaign_and_its_liggghts_at_once(tmp_path):
+    """SIGTERM to the campaign alone (not its process group) while a long segment runs: Snakemake told
+    SIGTERM would let its job finish, so the campaign stops the whole segment's tree; it ends within
+    seconds, nothing is left running, and the ledger stays consistent."""
+    import yaml
+
+    work = copy_project(tmp_path / "work")
+    cfg = yaml.safe_load((work / "config.yaml").read_text())
+    cfg["campaign"]["plans"]["quick"] = {"R": [3.0], "target": 200, "run_avalanches": 200, "segment_avalanches": 200}
+    (work / "config.yaml").write_text(yaml.safe_dump(cfg, sort_keys=False, allow_unicode=True))
+    proc = subprocess.Popen([sys.executable, "-m", "campaign", "--hours", "0.5", "--preset", "quick", "--jobs", "1"],
+                            cwd=work, env=env(), stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                            start_new_session=True)
+    try:
+        deadline = time.monotonic() + 120
+        while time.monotonic() < deadline and not any("liggghts" in c for c in processes_in(work)):
+            time.sleep(0.2)
+        assert any("liggghts" in c for c in processes_in(work)), "LIGGGHTS never started"
+        time.sleep(3)
+        proc.send_signal(signal.SIGTERM)
+        start = time.monotonic()
+        out, _ = proc.communicate(timeout=60)
+        took = time.monotonic() - start
+    finally:
+        os.killpg(proc.pid, signal.SIGKILL) if proc.poll() is None else None
+    assert took < 15, f"the campaign took {took:.0f} s to stop"
+    assert "campaign ends (stopped)" in out, out
+    time.sleep(1)
+    assert processes_in(work) == [], processes_in(work)
+    assert L.check([work / "data" / "quick"]) == []
