@@ -64,6 +64,16 @@ def plot_collapse(ax, curves: dict):
     ax.legend(fontsize=7, ncol=2)
 
 
+def plot_paper_shape(ax, grid, ps: dict | None):
+    """The paper's power law with its s0 fitted to our means (the paper gives none), dashed grey."""
+    if not ps or "s0" not in ps:
+        return
+    grid = grid[grid < ps["R_c"]]
+    ax.semilogy(grid, ps["s0"] / (ps["R_c"] - grid) ** ps["gamma"], "--", color="0.5",
+                label=f"paper's power law (R_c = {ps['R_c']:g}, γ = {ps['gamma']:g}), s0 fitted"
+                      + (f": χ²/dof = {ps['chi2_dof']:.2f}" if ps.get("dof") else ""))
+
+
 def plot_mean_vs_R(ax, stats, fits: dict, paper_shape: dict | None = None):
     ax.errorbar(stats["R"], stats["mean"], yerr=stats["sem"], fmt="o", color="k", capsize=3, label="<s> (non-null)")
     R = np.asarray(stats["R"], dtype=float)
@@ -78,12 +88,7 @@ def plot_mean_vs_R(ax, stats, fits: dict, paper_shape: dict | None = None):
         f = FitResult(**ex)
         ax.semilogy(grid, exponential_curve(f, grid), ":", color="tab:blue",
                     label=f"exponential: ⟨s⟩ ∝ 10^(R/{f.params['R_0_10']:.3f}), χ²/dof = {f.chi2_dof:.2f}")
-    ps = paper_shape or {}
-    if "s0" in ps:  # the paper's shape, its s0 fitted to ours (the paper gives none)
-        grid_pp = grid[grid < ps["R_c"]]
-        ax.semilogy(grid_pp, ps["s0"] / (ps["R_c"] - grid_pp) ** ps["gamma"], "--", color="0.5",
-                    label=f"paper's power law (R_c = {ps['R_c']:g}, γ = {ps['gamma']:g}), s0 fitted"
-                          + (f": χ²/dof = {ps['chi2_dof']:.2f}" if ps.get("dof") else ""))
+    plot_paper_shape(ax, grid, paper_shape)
     ax.set_yscale("log")
     ax.set_xlabel("R = d_h / d_ave")
     ax.set_ylabel("<s>")
@@ -130,12 +135,7 @@ def plot_models(axes, stats, result: dict):
         res.plot(R + (k - (len(fitted) - 1) / 2) * width * 0.1, (mean - np.exp(log_mu(m, R, th))) / sem, "o",
                  color=color, label=m)
         sq.plot(grid**2, log_mu(m, grid, th), ls, color=color)
-    ps = paper_shape or {}
-    if "s0" in ps:  # the paper's shape, its s0 fitted to ours (the paper gives none)
-        grid_pp = grid[grid < ps["R_c"]]
-        ax.semilogy(grid_pp, ps["s0"] / (ps["R_c"] - grid_pp) ** ps["gamma"], "--", color="0.5",
-                    label=f"paper's power law (R_c = {ps['R_c']:g}, γ = {ps['gamma']:g}), s0 fitted"
-                          + (f": χ²/dof = {ps['chi2_dof']:.2f}" if ps.get("dof") else ""))
+    plot_paper_shape(ax, grid, result.get("paper_shape"))
     ax.set_yscale("log")
     ax.set_xlabel("R = d_h / d_ave")
     ax.set_ylabel("⟨s⟩")
