@@ -16,9 +16,9 @@ is left for a later campaign (it stays in the journal and is continued then), an
 to a new run at an R whose first segment does fit: the R below target that is furthest from it
 among those.  Nor does a run go on once its R has its target (ledger plus running segments): it too
 is left in the journal, for a campaign with a higher target, so a target is overshot by at most
-the segments running when it is reached, not by the rest of a run.  The campaign ends by itself once
-nothing fits and its running segments have ended.  A run that fails is kept for inspection and its finished segments stay in
-the ledger; `max_failures` failures in a row stop the campaign.
+the segments running when it is reached, not by the rest of a run.  The campaign ends by itself
+once nothing fits and its running segments have ended.  A run that fails is kept for inspection
+and its finished segments stay in the ledger; `max_failures` failures in a row stop the campaign.
 """
 
 from __future__ import annotations
