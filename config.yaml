@@ -72,16 +72,16 @@ analysis:
 
 campaign:                # ./run campaign [--hours H] [--preset P] [--jobs J]: new runs (fresh seeds) whose
                          # avalanches accumulate in the committed ledger data/<preset>/, segment by segment
-  preset: fast           # what a plain `./run campaign` runs
+  preset: fast14         # what a plain `./run campaign` runs: validated against paper at R = 3.6 (2026-12-15)
   run_avalanches: 200    # avalanches of one run (one seed), a chain of segments
   segment_avalanches: 25 # avalanches per segment: what a kill can lose, and how often the ledger grows
   max_failures: 3        # failed segments in a row stop the campaign
   plans:                 # per preset: hole sizes R and the avalanches wanted at each (the R furthest
                          # below its target, relative to it, gets the next run)
-    fast:
-      R: [3.4, 3.5, 3.6, 3.7, 3.8, 3.9, 4.0, 4.1, 4.2, 4.3, 4.4, 4.5]
-      target: [250, 250, 1000, 250, 250, 250, 250, 250, 250, 250, 250, 250]  # 3.6: the validation against paper
-    fast14:              # validated against paper at R = 3.6 first (1000 there), then the paper's range
+    fast:                # the variants' base (issue 11), validated against paper at R = 3.6
+      R: [3.6]
+      target: 1000
+    fast14:              # the campaign's preset: 1000 at R = 3.6 (its validation), 250 at every other R
       R: [3.4, 3.5, 3.6, 3.7, 3.8, 3.9, 4.0, 4.1, 4.2, 4.3, 4.4, 4.5]
       target: [250, 250, 1000, 250, 250, 250, 250, 250, 250, 250, 250, 250]
     paper:               # the validation: paper-faithful avalanches at R = 3.6 to hold fast against
@@ -114,10 +114,12 @@ presets:
                          # second than `paper` (benchmark, 2026-12-12 idle and 2026-12-14 shared, R = 3.6);
                          # restitution over 16 contact phases +0.02 % (the one-phase scene's +3.7 % is its
                          # extreme phase), mean overlap and packing fraction near the runs' noise (4.7 %, 0.5 %);
-                         # the campaign's preset until its validation against `paper` says otherwise
+                         # validated against `paper` at R = 3.6 (2026-12-15); the base of the variants, while
+                         # the cheaper `fast14` is the campaign's preset
     time:
       dt_over_tcoll: 0.1
-  fast14:                # candidate, not yet validated: the largest step the config allows, 0.14 t_coll, with the
+  fast14:                # the campaign's preset (validated 2026-12-15: <s> 1.078 ± 0.060 of paper's at R = 3.6, 1000
+                         # against 310 avalanches, AD p 0.57): the largest step the config allows, 0.14 t_coll, with the
                          # damping calibrated so that the phase-averaged restitution is ε (+0.26 % without);
                          # 7.8-9.5x fewer core-seconds per simulated second than `paper` (benchmark, 2026-12-12
                          # uncalibrated idle, 2026-12-14 calibrated shared); mean overlap 0.5 %, packing 0.4 %
