@@ -25,6 +25,7 @@ from matplotlib.patches import Circle  # noqa: E402
 from . import statistics as st  # noqa: E402
 from .atomic import replace_with  # noqa: E402
 from .fit import FitResult, exponential_curve, power_law_curve  # noqa: E402
+from .paper import power_law_shape  # noqa: E402
 from .models import MODELS, log_mu  # noqa: E402
 from .parsers import iter_dump_frames, read_params  # noqa: E402
 
@@ -69,7 +70,7 @@ def plot_paper_shape(ax, grid, ps: dict | None):
     if not ps or "s0" not in ps:
         return
     grid = grid[grid < ps["R_c"]]
-    ax.semilogy(grid, ps["s0"] / (ps["R_c"] - grid) ** ps["gamma"], "--", color="0.5",
+    ax.semilogy(grid, ps["s0"] * power_law_shape(grid), "--", color="0.5",
                 label=f"paper's power law (R_c = {ps['R_c']:g}, γ = {ps['gamma']:g}), s0 fitted"
                       + (f": χ²/dof = {ps['chi2_dof']:.2f}" if ps.get("dof") else ""))
 

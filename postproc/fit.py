@@ -115,7 +115,7 @@ def paper_shape(R, mean, sem) -> dict:
     if len(R) == 0:
         return {"error": "no R with a mean and a standard error"}
     pp = PAPER["power_law"]
-    g = 1.0 / (pp["R_c"] - R) ** pp["gamma"]
+    g = paper.power_law_shape(R)
     w = 1.0 / sem**2
     s0 = float(np.sum(w * mean * g) / np.sum(w * g * g))
     chi2 = float(np.sum(w * (mean - s0 * g) ** 2))

@@ -18,9 +18,13 @@ EXPONENTIAL = {"R_0_10": 0.768, "R_0": 0.768 / math.log(10.0), "chi2_dof": 1.61}
 NULL_PROB = ((3.4, 0.20), (4.4, 0.019))  # (R, probability of a null avalanche)
 
 
+def power_law_shape(R):
+    """1/(R_c − R)^γ of the paper's power law (array-safe; R below R_c): ⟨s⟩ = s0 times this."""
+    return 1.0 / (POWER_LAW["R_c"] - np.asarray(R, dtype=float)) ** POWER_LAW["gamma"]
+
+
 def power_law_ratio(R: float, R_ref: float) -> float:
     """⟨s⟩(R) / ⟨s⟩(R_ref) on the paper's power law s0/(R_c − R)^γ."""
-    Rc, g = POWER_LAW["R_c"], POWER_LAW["gamma"]
-    if max(R, R_ref) >= Rc:
-        raise ValueError(f"R = {max(R, R_ref):g} is at or beyond the paper's R_c = {Rc:g}")
-    return ((Rc - R_ref) / (Rc - R)) ** g
+    if max(R, R_ref) >= POWER_LAW["R_c"]:
+        raise ValueError(f"R = {max(R, R_ref):g} is at or beyond the paper's R_c = {POWER_LAW['R_c']:g}")
+    return float(power_law_shape(R) / power_law_shape(R_ref))
