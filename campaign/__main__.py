@@ -7,8 +7,10 @@ has no room for another segment (a running segment is let finish), when every ta
 on SIGTERM/Ctrl-C (the running segments are lost, nothing else).  One line per finished segment:
 the ledger's totals per R, core-hours, and the time left to the targets at the measured rate.
 Arguments after `--` go to Snakemake, e.g. `-- --profile profiles/slurm` on a cluster.
-Several presets run one after another within the one budget: the next starts when every target of
-the one before is met (`--preset fast_N1000 fast_N3000 fast_hyst`, issue 11's queue).
+Several presets are a queue within the one budget (`--preset fast_N1000 fast_N3000 fast_hyst`,
+issue 11's): a job slot that a preset cannot use (its targets are covered by the segments running,
+or its next segments would not fit the budget) goes to the next one, so no core stands idle while
+the last runs of a preset finish.
 """
 
 from __future__ import annotations
@@ -23,7 +25,7 @@ from decks.config import ConfigError, read_raw
 from decks.params import format_R
 from postproc.ledger import LedgerError
 
-from .driver import Campaign
+from .driver import Campaign, run_queue
 from .plan import load_plan
 
 
@@ -48,7 +50,7 @@ def main(argv=None) -> int:
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--hours", type=float, default=1.0, help="budget of wall time [h] (default 1)")
     ap.add_argument("--preset", nargs="+", default=[None],
-                    help="preset(s) whose plan to run, in turn (default: campaign.preset)")
+                    help="preset(s) whose plans to run, as a queue (default: campaign.preset)")
     ap.add_argument("--jobs", type=int, default=os.cpu_count() or 1, help="runs at a time (default: the cores)")
     ap.add_argument("--R", type=float, nargs="+", default=None, help="only these hole sizes of the plan")
     ap.add_argument("--dataset", default=None, help="ledger folder name under data/ (default: the preset)")
@@ -64,17 +66,12 @@ def main(argv=None) -> int:
         raw = read_raw(args.config)
         plans = [(only_R(plan, args.R), cfg) for plan, cfg in (load_plan(raw, preset, args.dataset)
                                                                for preset in args.preset)]  # all checked before any runs
-        status = 0
-        for plan, cfg in plans:
-            left = (deadline - time.monotonic()) / 3600.0
-            if left <= 0:
-                break
-            campaign = Campaign(plan=plan, cfg=cfg, workdir=Path.cwd(), ledger=Path(args.data) / plan.dataset,
-                                jobs=args.jobs, hours=left, snakemake_args=extra)
-            status = campaign.run()
-            if campaign.ended != "every target met":
-                break
-        return status
+        ledger = Path(args.data)
+
+        def maker(plan, cfg):
+            return lambda: Campaign(plan=plan, cfg=cfg, workdir=Path.cwd(), ledger=ledger / plan.dataset, jobs=args.jobs,
+                                    hours=max(0.0, (deadline - time.monotonic()) / 3600.0), snakemake_args=extra)
+        return run_queue([maker(plan, cfg) for plan, cfg in plans], args.jobs, deadline)
     except (ConfigError, LedgerError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

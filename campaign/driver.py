@@ -34,7 +34,7 @@ from pathlib import Path
 
 import yaml
 
-from decks.config import REPO
+from decks.config import REPO, ConfigError
 from decks.proc import die_with_parent, signal_tree
 from decks.provenance import HASHED_FILES, hash_config, liggghts_version, machine, normalise, physics_hash, project_commit
 from decks.params import derive
@@ -61,6 +61,7 @@ class Slot:
     started: float = 0.0
     log: Path | None = None
     done: bool = False
+    campaign: "Campaign | None" = field(default=None, repr=False, compare=False)  # whose run it is
 
 
 @dataclass
@@ -87,6 +88,8 @@ class Campaign:
         self.failures = 0
         self.stopping = False
         self.ended = ""  # why run() ended: every target met, budget spent, stopped, failures
+        self.waiting: list[Slot] = []  # runs of the journal to continue before new ones start
+        self.tag = ""  # "<dataset>: " before each line, when a queue's campaigns run side by side
         version = liggghts_version()
         self.meta = {
             "dataset": self.plan.dataset, "preset": self.plan.preset,
@@ -102,7 +105,7 @@ class Campaign:
 
     # ------------------------------------------------------------ bookkeeping
     def say(self, text: str) -> None:
-        print(f"[{(time.monotonic() - self.t0) / 60:6.1f} min] {text}", file=self.out, flush=True)
+        print(f"[{(time.monotonic() - self.t0) / 60:6.1f} min] {self.tag}{text}", file=self.out, flush=True)
 
     def chain_dir(self, R: str, seed: int) -> Path:
         return self.workdir / "results" / self.plan.preset / "runs" / f"R{R}" / f"seed{seed}"
@@ -302,74 +305,128 @@ class Campaign:
             self.say(f"R={slot.R} seed {slot.seed} seg {seg} FAILED (status {status}; see {slot.log}); "
                      f"its finished segments stay in the ledger | {self.progress(tot)}")
 
-    def run(self) -> int:
+    def begin(self) -> list[Slot]:
+        """Announce the campaign and recover its journal: the runs to continue before new ones start."""
         self.say(f"campaign {self.plan.dataset} (preset {self.plan.preset}, physics {self.meta['physics_hash'][:12]}): "
                  f"{self.jobs} job(s), budget {self.hours:g} h, runs of {self.plan.run_avalanches} avalanches in segments "
                  f"of {self.plan.segment_avalanches}; ledger {self.ledger}")
-        waiting = self.recover()  # runs to continue before new ones start
-        slots: list[Slot] = []
-        draining = False  # the budget has no room for another segment: no new starts
-        previous = {s: signal.getsignal(s) for s in (signal.SIGTERM, signal.SIGINT)}
+        self.waiting = self.recover()
+        return self.waiting
 
-        def stop(signum, frame):
-            self.stopping = True
-        for s in previous:
-            signal.signal(s, stop)
-        try:
-            while True:
-                for s in slots:
-                    if s.proc is not None and s.proc.poll() is not None:
-                        self.finish(s, s.proc.returncode)
-                if self.failures >= self.plan.max_failures:
-                    self.stopping = True
-                if self.stopping:
-                    for s in slots:
-                        if s.proc is not None and s.proc.poll() is None:
-                            signal_tree(s.proc.pid)  # Snakemake alone would let the segment finish
-                    for s in slots:
-                        if s.proc is not None:
-                            s.proc.wait()
-                            self.finish(s, s.proc.returncode)
-                    break
-                slots = [s for s in slots if not s.done]
-                tot = L.totals(self.ledger)
-                now = time.monotonic()
-                if now >= self.deadline:
-                    draining = True
-                while not draining and len(slots) < self.jobs:
-                    s = waiting.pop(0) if waiting else self.new_slot(tot, slots, now)
-                    if s is None:
-                        break
-                    slots.append(s)
-                parked = False
-                for s in slots:
-                    if s.proc is not None or draining:
-                        continue
-                    if s.next_segment > 0 and self.target_met(s, tot, slots):
-                        s.done = parked = True  # no avalanches past the target: a raised target continues it
-                        self.say(f"R={s.R} seed {s.seed}: R has its {self.plan.target[s.R]} avalanches; the run "
-                                 f"is left at seg {s.next_segment} for a later campaign")
-                        continue
-                    if not self.fits(s.R, s.next_segment, tot, now):
-                        s.done = parked = True  # left in the journal: a later campaign continues it
-                        self.say(f"R={s.R} seed {s.seed} seg {s.next_segment}: expected to take "
-                                 f"{self.expected_seconds(s.R, s.next_segment, tot) / 60:.0f} min, past the budget: "
-                                 "left for a later campaign")
-                        continue
-                    self.start(s)
-                if parked:
-                    continue  # its job slot may go to a new run whose first segment fits
-                if not any(s.proc is not None for s in slots):
-                    break
-                time.sleep(POLL_SECONDS)
-        finally:
-            for s, h in previous.items():
-                signal.signal(s, h)
+    def offer(self, tot: dict, slots: list[Slot], now: float) -> Slot | None:
+        """The run a free job slot should take for this campaign: a recovered one, else a new one, else None."""
+        if self.waiting:
+            return self.waiting.pop(0)
+        return self.new_slot(tot, slots, now)
+
+    def conclude(self) -> None:
         tot = L.totals(self.ledger)
         failed = self.failures >= self.plan.max_failures
-        why = (f"{self.failures} failed segments in a row" if failed else "stopped" if self.stopping else
-               "every target met" if next_R(self.plan, {r: t["avalanches"] for r, t in tot.items()}, {}) is None else
-               "budget spent")
-        self.ended = why
-        self.say(f"campaign ends ({why}) | {self.progress(tot)}")
-        return 1 if failed else 0
+        self.ended = (f"{self.failures} failed segments in a row" if failed else "stopped" if self.stopping else
+                      "every target met" if next_R(self.plan, {r: t["avalanches"] for r, t in tot.items()}, {}) is None
+                      else "budget spent")
+        self.say(f"campaign ends ({self.ended}) | {self.progress(tot)}")
+
+    def run(self) -> int:
+        return run_queue([lambda: self], self.jobs, self.deadline)
+
+
+def run_queue(queue, jobs: int, deadline: float) -> int:
+    """Keep `jobs` runs going over a queue of campaigns (callables, each building the next Campaign when a
+    job slot first goes to it).  A free slot goes to the first campaign that has a run for it: a
+    recovered run, or a new run at an R below target whose first segment fits the budget.  So the
+    next campaign of the queue starts as soon as the ones before it cannot use a slot (their targets
+    are covered by the segments running, or their segments would not fit), not when they have ended:
+    no slot stands idle while a run of the last campaign finishes.  A stop (SIGTERM, Ctrl-C), a change
+    of physics or too many failures in any campaign stops them all.  A campaign that cannot start (its
+    ledger holds other physics) is reported and the queue goes on without it.  Returns 2 if one could
+    not start, 1 if one ended by failures, else 0."""
+    makers = list(queue)
+    started: list[Campaign] = []
+    slots: list[Slot] = []
+    draining = False  # the budget has no room for another segment: no new starts
+    stop_all = False
+    errors = 0  # campaigns of the queue that could not start
+    previous = {s: signal.getsignal(s) for s in (signal.SIGTERM, signal.SIGINT)}
+
+    def stop(signum, frame):
+        nonlocal stop_all
+        stop_all = True
+    for s in previous:
+        signal.signal(s, stop)
+    try:
+        while True:
+            for s in slots:
+                if s.proc is not None and s.proc.poll() is not None:
+                    s.campaign.finish(s, s.proc.returncode)
+            for c in started:
+                if stop_all or c.failures >= c.plan.max_failures:
+                    c.stopping = True
+            if any(c.stopping for c in started):
+                for s in slots:
+                    if s.proc is not None and s.proc.poll() is None:
+                        signal_tree(s.proc.pid)  # Snakemake alone would let the segment finish
+                for s in slots:
+                    if s.proc is not None:
+                        s.proc.wait()
+                        s.campaign.stopping = True  # a segment cut short is "stopped", not a failure
+                        s.campaign.finish(s, s.proc.returncode)
+                break
+            slots = [s for s in slots if not s.done]
+            now = time.monotonic()
+            if now >= deadline:
+                draining = True
+            tots = {id(c): L.totals(c.ledger) for c in started}
+            while not draining and len(slots) < jobs:
+                s = None
+                for c in started:
+                    s = c.offer(tots[id(c)], [y for y in slots if y.campaign is c], now)
+                    if s is not None:
+                        s.campaign = c
+                        break
+                if s is None and makers:
+                    try:
+                        c = makers.pop(0)()
+                    except (ConfigError, L.LedgerError) as exc:  # e.g. its ledger holds other physics
+                        print(f"error: {exc}", file=sys.stderr, flush=True)
+                        errors += 1
+                        continue
+                    started.append(c)
+                    if len(makers) + len(started) + errors > 1:
+                        c.tag = f"{c.plan.dataset}: "
+                        c.t0 = started[0].t0  # the queue's clock on every line
+                    c.begin()
+                    tots[id(c)] = L.totals(c.ledger)
+                    continue
+                if s is None:
+                    break
+                slots.append(s)
+            parked = False
+            for s in slots:
+                c = s.campaign
+                tot = tots[id(c)]
+                if s.proc is not None or draining:
+                    continue
+                if s.next_segment > 0 and c.target_met(s, tot, [y for y in slots if y.campaign is c]):
+                    s.done = parked = True  # no avalanches past the target: a raised target continues it
+                    c.say(f"R={s.R} seed {s.seed}: R has its {c.plan.target[s.R]} avalanches; the run "
+                          f"is left at seg {s.next_segment} for a later campaign")
+                    continue
+                if not c.fits(s.R, s.next_segment, tot, now):
+                    s.done = parked = True  # left in the journal: a later campaign continues it
+                    c.say(f"R={s.R} seed {s.seed} seg {s.next_segment}: expected to take "
+                          f"{c.expected_seconds(s.R, s.next_segment, tot) / 60:.0f} min, past the budget: "
+                          "left for a later campaign")
+                    continue
+                c.start(s)
+            if parked:
+                continue  # its job slot may go to a new run whose first segment fits
+            if not any(s.proc is not None for s in slots):
+                break
+            time.sleep(POLL_SECONDS)
+    finally:
+        for s, h in previous.items():
+            signal.signal(s, h)
+    for c in started:
+        c.conclude()
+    return 2 if errors else 1 if any(c.failures >= c.plan.max_failures for c in started) else 0

@@ -160,8 +160,10 @@ def test_a_template_changed_under_a_running_campaign_stops_what_it_would_add(tmp
         c.verify_deck("3.00", 123)
 
 
-def test_several_presets_run_in_turn_within_one_budget(tmp_path):
-    """`--preset A B`: B starts once A's targets are met; both ledgers fill, each with its own physics."""
+def test_several_presets_share_the_job_slots_as_a_queue(tmp_path):
+    """`--preset A B --jobs 2` where one run meets A's target: the second job slot goes to B at once
+    (B's run starts before A's ends) instead of standing idle until A is done; both ledgers fill,
+    each with its own physics, and each line names its data set."""
     import yaml
 
     work = copy_project(tmp_path / "queue")
@@ -179,6 +181,10 @@ def test_several_presets_run_in_turn_within_one_budget(tmp_path):
     assert a["2.60"]["avalanches"] >= 5 and b["2.60"]["avalanches"] >= 5
     hashes = {json.loads((work / "data" / name / "dataset.json").read_text())["physics_hash"] for name in ("quick", "quick_mu")}
     assert len(hashes) == 2
+    a_done = re.search(r"\] quick: R=2\.60 seed \d+ seg 0: \+5 avalanches", out.stdout)
+    b_begins = re.search(r"\] quick_mu: campaign quick_mu ", out.stdout)
+    assert a_done and b_begins and b_begins.start() < a_done.start(), out.stdout  # side by side, not in turn
+    assert re.search(r"\] quick_mu: R=2\.60 seed \d+ seg 0: \+5 avalanches", out.stdout), out.stdout
 
 
 def test_sigterm_stops_the_campaign_and_its_liggghts_at_once(tmp_path):
