@@ -2,7 +2,7 @@
 what they cost.
 
     python -m postproc.design DATA... [--json] [--target-delta-aic 10] [--prob 0.95] [--R-max 5.0]
-                              [--truth data|paper] [--sims 100] [--plan-yaml F]
+                              [--truth data|paper] [--sims 100] [--plan-yaml F] [--question TRUTH:RIVAL ...]
 
 DATA are ledger folders (data/<dataset>, whose records give the cost) or avalanche CSVs.
 
@@ -35,6 +35,10 @@ time, so this over-prices the small R and under-prices nothing by much); null av
 cost but do not inform the fit, at the probability the data measure at that R or else the
 paper's, log-linear between 0.20 at R = 3.4 and 0.019 at 4.4.  The cheapest deciding design is
 printed with its per-R totals in the form of config.yaml's campaign plans (`--plan-yaml`).
+
+`--question TRUTH:RIVAL` (repeatable) prices narrower questions instead: that truth beating that
+one rival, on the grids to R = 4.5 and to --R-max (`exp_R2:exponential`, say: does ln⟨s⟩ bend
+like R²?).
 """
 
 from __future__ import annotations
@@ -350,6 +354,14 @@ def cost_of(design: Design, N: float, data: Data, ref_theta, ref_model: str) -> 
             "core_s_per_avalanche": per.tolist(), "core_hours": float(np.sum(added * per) / 3600.0)}
 
 
+def truths_and_reference(data: Data, truth_mode: str) -> tuple[dict, str]:
+    """The truths, and the model whose ⟨s⟩(R) prices the avalanches: the paper's power law, or the best fit."""
+    truths = truths_from_data(data) if truth_mode == "data" else truths_from_paper(data)
+    ref = "power_law" if truth_mode == "paper" else min(
+        MODELS, key=lambda m: _aic(m, fit_suff(m, data.R, data.n, data.S, truths[m])[1]))
+    return truths, ref
+
+
 def design_all(data: Data, truth_mode: str, target: float, prob: float, R_max: float, sims: int,
                n_max: float = 1e6) -> dict:
     _need_cost(data)
@@ -357,9 +369,7 @@ def design_all(data: Data, truth_mode: str, target: float, prob: float, R_max: f
     if truth_mode == "data" and len(data.R) < 3:
         truth_mode = "paper"
         note = f"the data have {len(data.R)} value(s) of R: the truths are the paper's power law and its closest rivals"
-    truths = truths_from_data(data) if truth_mode == "data" else truths_from_paper(data)
-    ref = "power_law" if truth_mode == "paper" else min(
-        MODELS, key=lambda m: _aic(m, fit_suff(m, data.R, data.n, data.S, truths[m])[1]))
+    truths, ref = truths_and_reference(data, truth_mode)
     ds = designs(data, R_max)
     # the pairs every design must decide: those the richest design (every R to R_max) can decide
     richest = max((d for d in ds if d.family == "grid"), key=lambda d: d.R_hi)
@@ -385,6 +395,50 @@ def design_all(data: Data, truth_mode: str, target: float, prob: float, R_max: f
             "target_delta_aic": target, "prob": prob, "sims": sims, "R_max": R_max,
             "cost": {"R": data.cost_R, "core_s_per_avalanche": data.core_s_per_avalanche},
             "designs": rows, "cheapest": best, "preset": data.preset}
+
+
+def parse_question(text: str) -> tuple[str, str]:
+    """'TRUTH:RIVAL' -> (truth, rival), both model names."""
+    truth, sep, rival = text.partition(":")
+    if not sep or truth not in MODELS or rival not in MODELS or truth == rival:
+        raise DesignError(f"--question {text!r}: give TRUTH:RIVAL, two different models of {', '.join(MODELS)}")
+    return truth, rival
+
+
+def price_questions(data: Data, truth_mode: str, questions, target: float, prob: float, R_max: float,
+                    sims: int, n_max: float = 1e6) -> dict:
+    """One question at a time, on the grid to the paper's R = 4.5 and to R_max: the N per R (and its
+    core-hours) with which TRUTH beats RIVAL alone by ΔAIC ≥ target with probability ≥ prob."""
+    _need_cost(data)
+    truths, ref = truths_and_reference(data, truth_mode)
+    grids = [d for d in designs(data, R_max) if d.family == "grid" and (np.isclose(d.R_hi, PAPER_R[-1])
+                                                                         or np.isclose(d.R_hi, R_max))]
+    rows = []
+    for t, q in questions:
+        for d in grids:
+            req = required_N(truths, d, target, prob, sims, n_max, {t: [q]})
+            row = {"truth": t, "rival": q, "R_hi": d.R_hi, **req}
+            if req["N"] is not None:
+                row["core_hours"] = cost_of(d, req["N"], data, truths[ref], ref)["core_hours"]
+            rows.append(row)
+    return {"truth": truth_mode, "reference_model": ref, "truths": {m: list(map(float, th)) for m, th in truths.items()},
+            "target_delta_aic": target, "prob": prob, "sims": sims,
+            "cost": {"R": data.cost_R, "core_s_per_avalanche": data.core_s_per_avalanche}, "questions": rows}
+
+
+def questions_text(res: dict) -> str:
+    lines = [f"truths: {res['truth']}; cost scaled with ⟨s⟩ of {res['reference_model']}",
+             f"each truth against one rival: ΔAIC ≥ {res['target_delta_aic']:g} with probability ≥ {res['prob']:g} "
+             f"({res['sims']} simulations per point)", "",
+             "truth        rival        R_hi  N per R (non-null)  core-hours  P"]
+    for r in res["questions"]:
+        head = f"{r['truth']:<12} {r['rival']:<12} {r['R_hi']:<5.2f}"
+        if r["N"] is None:
+            lines.append(f"{head} {r['reason']}")
+        else:
+            lines.append(f"{head} {r['N']:>19.0f}  {r['core_hours']:>10.4g}  "
+                         f"{r['worst_probability']:.2f} ± {r['worst_probability_err']:.2f}")
+    return "\n".join(lines)
 
 
 def plan_yaml(best: dict, name: str = "design") -> str:
@@ -434,13 +488,21 @@ def main(argv=None) -> int:
     ap.add_argument("--cost-per-avalanche", type=float, help="core-seconds per avalanche (instead of the ledger's)")
     ap.add_argument("--cost-R", type=float, help="the R at which --cost-per-avalanche was measured")
     ap.add_argument("--plan-yaml", help="write the cheapest design as a campaign plan entry here")
+    ap.add_argument("--question", action="append", default=[], metavar="TRUTH:RIVAL",
+                    help="price only this pair (repeatable), on the grids to R = 4.5 and to --R-max")
     args = ap.parse_args(argv)
     if not 0 < args.prob < 1 or args.sims < 20:
         print("error: --prob must lie in (0, 1) and --sims be at least 20", file=sys.stderr)
         return 2
     try:
+        questions = [parse_question(q) for q in args.question]
         data = load(args.data, args.cost_per_avalanche, args.cost_R)
         with np.errstate(all="ignore"):
+            if questions:
+                res = price_questions(data, args.truth, questions, args.target_delta_aic, args.prob, args.R_max,
+                                      args.sims, args.n_max)
+                print(json.dumps(res, indent=2, default=float) if args.json else questions_text(res))
+                return 0
             res = design_all(data, args.truth, args.target_delta_aic, args.prob, args.R_max, args.sims, args.n_max)
     except DesignError as exc:
         print(f"error: {exc}", file=sys.stderr)

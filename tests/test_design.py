@@ -106,3 +106,28 @@ def test_the_cheapest_design_is_a_plan_the_campaign_takes():
     raw["campaign"]["plans"]["fast"] = yaml.safe_load(D.plan_yaml(best, "fast"))["fast"]
     plan, _ = load_plan(raw, "fast")
     assert plan.target == {"3.40": 1200, "3.50": 900, "4.50": 700}
+
+
+def test_a_question_prices_one_pair_and_a_wider_range_needs_fewer_avalanches_per_R(tmp_path):
+    """`--question exp_R2:exponential` on six R of exp_R2 data (our ledger's shape): an N per R on the
+    grid to 4.5 and to 5.0, the wider range needing fewer; a bad pair is refused by name."""
+    rng = np.random.default_rng(5)
+    R6 = np.round(np.arange(3.4, 3.95, 0.1), 2)
+    rows = [pd.DataFrame({"R": r, "seed": 1, "index": np.arange(1, 301),
+                          "size": rng.geometric(1 / float(np.exp(-0.14 + 0.3126 * r * r)), 300)}) for r in R6]
+    table = tmp_path / "six.csv"
+    pd.concat(rows).to_csv(table, index=False)
+    cmd = [sys.executable, "-m", "postproc.design", str(table), "--cost-per-avalanche", "3.8", "--cost-R", "3.6",
+           "--sims", "40", "--json", "--question", "exp_R2:exponential"]
+    out = subprocess.run(cmd, cwd=REPO, capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr
+    import json
+
+    res = json.loads(out.stdout)
+    by_hi = {q["R_hi"]: q for q in res["questions"]}
+    assert set(by_hi) == {4.5, 5.0} and all(q["truth"] == "exp_R2" and q["rival"] == "exponential" for q in by_hi.values())
+    assert 0 < by_hi[5.0]["N"] < by_hi[4.5]["N"] and by_hi[5.0]["worst_probability"] >= 0.9
+    assert by_hi[4.5]["core_hours"] > 0
+    assert all(list(q["asimov_median_N"]) == ["exp_R2 vs exponential"] for q in by_hi.values())  # that pair, that way
+    bad = subprocess.run(cmd[:-1] + ["exp_R2:gaussian"], cwd=REPO, capture_output=True, text=True)
+    assert bad.returncode == 1 and "exp_R2:gaussian" in bad.stderr
