@@ -11,6 +11,8 @@ same run with more segments, never fewer, and never by another physics.
     python -m postproc.ledger check data/fast            exit 1, naming the file, on any problem
     python -m postproc.ledger table data/fast --out A.csv one table (refuses mixed physics)
     python -m postproc.ledger summary data/fast [--json]  per R: avalanches, runs, nulls, ⟨s⟩, core-hours
+    python -m postproc.ledger packing data/fast --runs results/fast/runs [DIR ...]
+                                                          φ near the opening, for records harvested without it
 
 `check` refuses a record whose physics hash is not its data set's (or another record's), a table
 that does not match its record (avalanche or null count, R, seed, checksum), a table without a
@@ -156,6 +158,48 @@ def harvest(ledger: Path, chain: Path, meta: dict) -> dict | None:
     write_text_atomic(csv_path, text)
     write_text_atomic(rec_path, json.dumps(record, indent=2, sort_keys=True) + "\n")
     return record
+
+
+def add_packing(ledger: Path, runs_dirs) -> tuple[int, list[str]]:
+    """Give each record harvested before the packing was measured (no `orifice_packing`) the packing
+    near the opening of its own jams, from its chain's jam dumps (`runs_dirs`: folders holding
+    R<R>/seed<seed>/seg<k>).  The chain must be that very run: its first `segments` finished
+    segments must give the record's table, byte for byte (sha256), and each must hold its dump.
+    Nothing else in the record changes.  Returns the records given a packing, and why the others
+    were not."""
+    added, skipped = 0, []
+    for run in _runs(Path(ledger))[0]:
+        rec = run.record
+        if "orifice_packing" in rec:
+            continue
+        where = f"{run.record_path}"
+        chains = [Path(d) / f"R{rec['R']:.2f}" / f"seed{rec['seed']}" for d in runs_dirs]
+        chain = next((c for c in chains if c.is_dir()), None)
+        if chain is None:
+            skipped.append(f"{where}: no chain R{rec['R']:.2f}/seed{rec['seed']} under {', '.join(map(str, runs_dirs))}")
+            continue
+        segs = finished_segments(chain)[:rec["segments"]]
+        if len(segs) < rec["segments"]:
+            skipped.append(f"{where}: {chain} has {len(segs)} finished segments, the record {rec['segments']}")
+            continue
+        try:
+            text = run_table(None, segs).to_csv(index=False)
+        except (ParseError, SequenceError) as exc:
+            skipped.append(f"{where}: {chain}: {exc}")
+            continue
+        if hashlib.sha256(text.encode()).hexdigest() != rec["table_sha256"]:
+            skipped.append(f"{where}: {chain} does not give the record's table: another run")
+            continue
+        dumps = [sg / "jams.dump" for sg in segs]
+        if not all(d.is_file() for d in dumps):
+            skipped.append(f"{where}: {chain}: a segment has no jams.dump")
+            continue
+        with open(segs[0] / "params.json", encoding="utf-8") as fh:
+            hole = float(json.load(fh)["hole"])
+        write_text_atomic(run.record_path, json.dumps({**rec, "orifice_packing": orifice_packing(dumps, hole)},
+                                                      indent=2, sort_keys=True) + "\n")
+        added += 1
+    return added, skipped
 
 
 # ---------------------------------------------------------------- reading and checking
@@ -332,7 +376,16 @@ def main(argv=None) -> int:
     s.add_argument("ledgers", nargs="+")
     s.add_argument("--json", action="store_true")
     s.add_argument("--out", default=None, help="write the Markdown table here too")
+    k = sub.add_parser("packing", help="φ near the opening for records harvested without it, from their chains")
+    k.add_argument("ledger")
+    k.add_argument("--runs", nargs="+", required=True, help="folders of chains: R<R>/seed<seed>/seg<k>")
     args = ap.parse_args(argv)
+    if args.cmd == "packing":
+        added, skipped = add_packing(Path(args.ledger), [Path(d) for d in args.runs])
+        for why in skipped:
+            print(f"skipped: {why}", file=sys.stderr)
+        print(f"{args.ledger}: {added} record(s) given their packing near the opening, {len(skipped)} not")
+        return 0
     if args.cmd == "check":
         problems = check(args.ledgers)
         for p in problems:

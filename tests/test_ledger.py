@@ -10,6 +10,7 @@ import pytest
 
 from postproc import ledger as L
 from postproc.avalanches import run_table
+from postproc.parsers import iter_dump_frames
 
 from conftest import DATA, REPO
 
@@ -128,3 +129,33 @@ def test_summary_gives_counts_and_cost_per_R(ledger, tmp_path):
     row = json.loads(out.stdout)[0]
     assert (row["R"], row["n"], row["n_runs"]) == (2.8, 4, 1)
     assert row["core_seconds"] == 19.0 and row["core_s_per_avalanche"] == pytest.approx(19.0 / 4)
+
+
+def test_an_old_record_gets_its_packing_from_its_own_chain_only(ledger, chain, tmp_path):
+    """`ledger packing`: a record harvested without φ near the opening gets it from its chain's jam
+    dumps, and nothing else in it changes; a chain with a segment's dump missing, or one that does not
+    give the record's table (another run under the same name), is refused by name."""
+    path = ledger / "R2.80" / "seed1.json"
+    before = json.loads(path.read_text())
+    assert "orifice_packing" not in before
+    dump = DATA / "tiny_run" / "jams.dump"
+    shutil.copy(dump, chain / "seg000" / "jams.dump")
+    added, skipped = L.add_packing(ledger, [chain.parent.parent])
+    assert added == 0 and "no jams.dump" in skipped[0] and "seed1" in skipped[0]
+    other = tmp_path / "other" / "R2.80" / "seed1"
+    shutil.copytree(chain, other)
+    shutil.copy(dump, other / "seg001" / "jams.dump")
+    ev = other / "seg001" / "events.txt"
+    ev.write_text(ev.read_text().replace("3.56240427362241 185", "3.56240427362241 186"))
+    added, skipped = L.add_packing(ledger, [other.parent.parent])
+    assert added == 0 and "another run" in skipped[0] and str(other) in skipped[0]
+    assert json.loads(path.read_text()) == before
+    shutil.copy(dump, chain / "seg001" / "jams.dump")
+    out = cli("packing", ledger, "--runs", other.parent.parent.parent / "missing", chain.parent.parent)
+    assert out.returncode == 0 and "1 record(s) given" in out.stdout, out.stdout + out.stderr
+    after = json.loads(path.read_text())
+    phi = after.pop("orifice_packing")
+    assert after == before
+    assert phi["jams"] == 2 * len(list(iter_dump_frames(dump))) and 0.3 < phi["mean"] < 0.95
+    assert L.check([ledger]) == []
+    assert L.add_packing(ledger, [chain.parent.parent]) == (0, [])  # already there: untouched
