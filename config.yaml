@@ -150,6 +150,9 @@ presets:
   fast_kn4e5:            # κ 10x softer (every κ variant keeps fast's dt/t_coll)
     base: fast
     contact: {kn: 4.0e+5}
+    protocol:              # soft disks compress the 2000-disk packing: the first jams of two runs overlapped
+      max_overlap: 0.25    # 0.107-0.120 d_ave pairwise and 0.105-0.118 d_ave on the walls (2026-12-15),
+      max_wall_overlap: 0.25  # past the 0.1 bound; a blown-up integration still trips max_speed
   fast_kn1.3e6:          # κ x 10^-0.5
     base: fast
     contact: {kn: 1.264911e+6}
