@@ -52,7 +52,8 @@ def main(argv=None) -> int:
     c.add_argument("--json", action="store_true")
     x = sub.add_parser("crosscheck", help="all scenes in both engines")
     x.add_argument("--out", default="results/crosscheck")
-    x.add_argument("--quick", action="store_true", help="a subset of the speeds and angles")
+    x.add_argument("--quick", action="store_true",
+                   help="a subset of the speeds and angles, and of the time steps (calibration: the largest only)")
     args = ap.parse_args(argv)
     try:
         cfg = _config(args)
@@ -77,7 +78,7 @@ def main(argv=None) -> int:
             for k, v in out.items():
                 print(f"{k:14s} {v}")
         return 0
-    from .crosscheck import CALIBRATED_DT, analytic_summary, calibration_rows, convergence, crosscheck
+    from .crosscheck import CALIBRATED_DT, CONVERGENCE_DT, analytic_summary, calibration_rows, convergence, crosscheck
     from .report import write_hysteresis_outputs, write_outputs
 
     if p.normal_model == "hysteresis":
@@ -91,9 +92,10 @@ def main(argv=None) -> int:
         write_hysteresis_outputs(table, meta, restitution_curve(p), args.out)
         return _verdict(table, args.out)
     table = crosscheck(p, quick=args.quick)
-    cal = calibration_rows(cfg, p.R, CALIBRATED_DT, CALIBRATED_DT[-1:] if args.quick else CALIBRATED_DT)
+    fracs = CALIBRATED_DT[-1:] if args.quick else CALIBRATED_DT
+    cal = calibration_rows(cfg, p.R, fracs, fracs)
     table = pd.concat([table, pd.DataFrame(cal)], ignore_index=True)
-    conv = convergence(p)
+    conv = convergence(p, CONVERGENCE_DT[::2] if args.quick else CONVERGENCE_DT)
     d, _ = S.centre_class(p)
     meta = {"preset": args.preset, "kn": p.kn, "restitution": p.restitution, "friction": p.friction,
             "dt": p.dt, "dt_over_tcoll": p.dt / p.t_coll, "d": d, "analytic": analytic_summary(p),

@@ -141,10 +141,10 @@ def calibration_rows(cfg: dict, R: float, fractions=CALIBRATED_DT, uncalibrated=
     return rows
 
 
-def convergence(p: RunParams) -> pd.DataFrame:
+def convergence(p: RunParams, fractions=CONVERGENCE_DT) -> pd.DataFrame:
     """Error of the head-on restitution and contact time against the closed forms, per dt."""
     rows = []
-    for frac in CONVERGENCE_DT:
+    for frac in fractions:
         dt = frac * p.t_coll
         sc = S.disk_disk(p, p.v0, dt=dt)
         an = S.collision_analytic(p, sc, p.v0)
