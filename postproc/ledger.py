@@ -58,6 +58,11 @@ def _sha256(path: Path) -> str:
     return hashlib.sha256(Path(path).read_bytes()).hexdigest()
 
 
+def _text_sha256(text: str) -> str:
+    """The checksum a record keeps of its table's CSV text."""
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
 def _read_json(path: Path) -> dict:
     try:
         with open(path, encoding="utf-8") as fh:
@@ -120,8 +125,7 @@ def harvest(ledger: Path, chain: Path, meta: dict) -> dict | None:
         last = read_events(segs[-1] / "events.txt")
     except (ParseError, SequenceError) as exc:
         raise LedgerError(f"{chain}: {exc}") from None
-    with open(segs[0] / "params.json", encoding="utf-8") as fh:
-        params = json.load(fh)
+    params = _read_json(segs[0] / "params.json")
     R_text, seed = f"{params['R']:.2f}", int(params["seed"])
     csv_path, rec_path = run_paths(ledger, R_text, seed)
     old = _read_json(rec_path) if rec_path.exists() else None
@@ -150,7 +154,7 @@ def harvest(ledger: Path, chain: Path, meta: dict) -> dict | None:
         "wall_seconds": float(sum(t["wall_s"] for t in timings)),
         "cpu_model": meta["cpu_model"], "cores": int(meta["cores"]),
         "started": old["started"] if old else _now(), "date": _now(),
-        "table_sha256": hashlib.sha256(text.encode()).hexdigest(),
+        "table_sha256": _text_sha256(text),
     }
     dumps = [s / "jams.dump" for s in segs if (s / "jams.dump").exists()]
     if dumps:  # the jammed configurations themselves are not kept: their packing near the opening is
@@ -187,15 +191,14 @@ def add_packing(ledger: Path, runs_dirs) -> tuple[int, list[str]]:
         except (ParseError, SequenceError) as exc:
             skipped.append(f"{where}: {chain}: {exc}")
             continue
-        if hashlib.sha256(text.encode()).hexdigest() != rec["table_sha256"]:
+        if _text_sha256(text) != rec["table_sha256"]:
             skipped.append(f"{where}: {chain} does not give the record's table: another run")
             continue
         dumps = [sg / "jams.dump" for sg in segs]
         if not all(d.is_file() for d in dumps):
             skipped.append(f"{where}: {chain}: a segment has no jams.dump")
             continue
-        with open(segs[0] / "params.json", encoding="utf-8") as fh:
-            hole = float(json.load(fh)["hole"])
+        hole = float(_read_json(segs[0] / "params.json")["hole"])
         write_text_atomic(run.record_path, json.dumps({**rec, "orifice_packing": orifice_packing(dumps, hole)},
                                                       indent=2, sort_keys=True) + "\n")
         added += 1
