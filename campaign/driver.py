@@ -24,6 +24,7 @@ and its finished segments stay in the ledger; `max_failures` failures in a row s
 from __future__ import annotations
 
 import fcntl
+import json
 import os
 import signal
 import subprocess
@@ -90,6 +91,7 @@ class Campaign:
         self.ended = ""  # why run() ended: every target met, budget spent, stopped, failures
         self.waiting: list[Slot] = []  # runs of the journal to continue before new ones start
         self.tag = ""  # "<dataset>: " before each line, when a queue's campaigns run side by side
+        self.exhausted = False  # in a queue: nothing running and nothing more to offer (run_queue)
         version = liggghts_version()
         self.meta = {
             "dataset": self.plan.dataset, "preset": self.plan.preset,
@@ -127,9 +129,13 @@ class Campaign:
         used = {s for seeds in L.used_seeds(self.ledger).values() for s in seeds}
         return used | {s for _, s in self.journal_chains()}
 
-    def verify_deck(self, R: str, seed: int) -> None:
+    def verify_deck(self, R: str, seed: int, whole: bool = False) -> None:
         """The deck a run used is the deck the campaign's config renders (no stale physics), and the
-        templates on disk still give the physics hash the campaign started with."""
+        templates on disk still give the physics hash the campaign started with.  With `whole`, for a
+        run that is to go on, its params.json must be the config's too: the guards (overlap bounds,
+        timeouts) are not physics and not in the hash, so a finished segment run under older guards is
+        still the ledger's, but its next segment would run under them (Snakemake, with --rerun-triggers
+        mtime, does not re-render a deck that exists)."""
         changed = ("the templates changed under the running campaign (the physics hash is not the one it started "
                    "with): stop it and start again, as a new data set if the physics changed")
         try:  # with the code this campaign runs: templates edited for newer code may not even render
@@ -146,6 +152,12 @@ class Campaign:
             if normalise(have) != normalise(want[name]):
                 raise L.LedgerError(f"{deck / name} is not what the campaign's config renders for R = {R}, seed = "
                                     f"{seed}: the run integrated other physics and is not added")
+        if whole:
+            have, want = json.loads((deck / "params.json").read_text(encoding="utf-8")), json.loads(want["params.json"])
+            if have != want:
+                keys = sorted(k for k in have.keys() | want.keys() if have.get(k) != want.get(k))
+                raise L.LedgerError(f"{deck / 'params.json'} is not what the campaign's config renders for R = {R}, "
+                                    f"seed = {seed} (it differs in {', '.join(keys)}): the run is not continued")
 
     def harvest(self, R: str, seed: int) -> dict | None:
         chain = self.chain_dir(R, seed)
@@ -211,8 +223,9 @@ class Campaign:
         if k > 0 and not all((chain / f"seg{k - 1:03d}" / f).is_file() for f in ("restart.seg", "state.seg")):
             return False
         try:
-            self.verify_deck(R, seed)
-        except (L.LedgerError, OSError):
+            self.verify_deck(R, seed, whole=True)
+        except (L.LedgerError, OSError, ValueError) as exc:
+            self.say(f"R={R} seed {seed} is not continued: {exc}")
             return False
         lock = chain / f"seg{k:03d}.lock"
         if not lock.exists():
@@ -376,14 +389,20 @@ def run_queue(queue, jobs: int, deadline: float) -> int:
             now = time.monotonic()
             if now >= deadline:
                 draining = True
-            tots = {id(c): L.totals(c.ledger) for c in started}
+            # an exhausted campaign (no runs of its own going, none to offer) stays so: its ledger no
+            # longer grows and its budget test only gets harder, so it is not read again
+            tots = {id(c): L.totals(c.ledger) for c in started if not c.exhausted}
             while not draining and len(slots) < jobs:
                 s = None
                 for c in started:
-                    s = c.offer(tots[id(c)], [y for y in slots if y.campaign is c], now)
+                    if c.exhausted:
+                        continue
+                    mine = [y for y in slots if y.campaign is c]
+                    s = c.offer(tots[id(c)], mine, now)
                     if s is not None:
                         s.campaign = c
                         break
+                    c.exhausted = not mine
                 if s is None and makers:
                     try:
                         c = makers.pop(0)()

@@ -354,22 +354,24 @@ def cost_of(design: Design, N: float, data: Data, ref_theta, ref_model: str) -> 
             "core_s_per_avalanche": per.tolist(), "core_hours": float(np.sum(added * per) / 3600.0)}
 
 
-def truths_and_reference(data: Data, truth_mode: str) -> tuple[dict, str]:
-    """The truths, and the model whose ⟨s⟩(R) prices the avalanches: the paper's power law, or the best fit."""
+def truths_and_reference(data: Data, truth_mode: str) -> tuple[dict, str, str, str]:
+    """The truths, the model whose ⟨s⟩(R) prices the avalanches (the paper's power law, or the best
+    fit), the truth mode used and a note: data with fewer than 3 R cannot fit the models, so their
+    truths are the paper's (through their measured ⟨s⟩) and the note says so."""
+    note = ""
+    if truth_mode == "data" and len(data.R) < 3:
+        truth_mode = "paper"
+        note = f"the data have {len(data.R)} value(s) of R: the truths are the paper's power law and its closest rivals"
     truths = truths_from_data(data) if truth_mode == "data" else truths_from_paper(data)
     ref = "power_law" if truth_mode == "paper" else min(
         MODELS, key=lambda m: _aic(m, fit_suff(m, data.R, data.n, data.S, truths[m])[1]))
-    return truths, ref
+    return truths, ref, truth_mode, note
 
 
 def design_all(data: Data, truth_mode: str, target: float, prob: float, R_max: float, sims: int,
                n_max: float = 1e6) -> dict:
     _need_cost(data)
-    note = ""
-    if truth_mode == "data" and len(data.R) < 3:
-        truth_mode = "paper"
-        note = f"the data have {len(data.R)} value(s) of R: the truths are the paper's power law and its closest rivals"
-    truths, ref = truths_and_reference(data, truth_mode)
+    truths, ref, truth_mode, note = truths_and_reference(data, truth_mode)
     ds = designs(data, R_max)
     # the pairs every design must decide: those the richest design (every R to R_max) can decide
     richest = max((d for d in ds if d.family == "grid"), key=lambda d: d.R_hi)
@@ -410,7 +412,7 @@ def price_questions(data: Data, truth_mode: str, questions, target: float, prob:
     """One question at a time, on the grid to the paper's R = 4.5 and to R_max: the N per R (and its
     core-hours) with which TRUTH beats RIVAL alone by ΔAIC ≥ target with probability ≥ prob."""
     _need_cost(data)
-    truths, ref = truths_and_reference(data, truth_mode)
+    truths, ref, truth_mode, note = truths_and_reference(data, truth_mode)
     grids = [d for d in designs(data, R_max) if d.family == "grid" and (np.isclose(d.R_hi, PAPER_R[-1])
                                                                          or np.isclose(d.R_hi, R_max))]
     rows = []
@@ -421,13 +423,17 @@ def price_questions(data: Data, truth_mode: str, questions, target: float, prob:
             if req["N"] is not None:
                 row["core_hours"] = cost_of(d, req["N"], data, truths[ref], ref)["core_hours"]
             rows.append(row)
-    return {"truth": truth_mode, "reference_model": ref, "truths": {m: list(map(float, th)) for m, th in truths.items()},
-            "target_delta_aic": target, "prob": prob, "sims": sims,
+    return {"truth": truth_mode, "note": note, "reference_model": ref,
+            "truths": {m: list(map(float, th)) for m, th in truths.items()}, "target_delta_aic": target, "prob": prob, "sims": sims,
             "cost": {"R": data.cost_R, "core_s_per_avalanche": data.core_s_per_avalanche}, "questions": rows}
 
 
+def truth_line(res: dict) -> str:
+    return f"truths: {res['truth']}" + (f" ({res['note']})" if res["note"] else "")
+
+
 def questions_text(res: dict) -> str:
-    lines = [f"truths: {res['truth']}; cost scaled with ⟨s⟩ of {res['reference_model']}",
+    lines = [f"{truth_line(res)}; cost scaled with ⟨s⟩ of {res['reference_model']}",
              f"each truth against one rival: ΔAIC ≥ {res['target_delta_aic']:g} with probability ≥ {res['prob']:g} "
              f"({res['sims']} simulations per point)", "",
              "truth        rival        R_hi  N per R (non-null)  core-hours  P"]
@@ -452,7 +458,7 @@ def plan_yaml(best: dict, name: str = "design") -> str:
 
 def text(res: dict) -> str:
     und = "; ".join(f"{t} vs {', '.join(q)}" for t, q in res["undecidable"].items() if q) or "none"
-    lines = [f"truths: {res['truth']}" + (f" ({res['note']})" if res["note"] else ""),
+    lines = [truth_line(res),
              f"decision: the true model beats each rival it can be told from by ΔAIC ≥ {res['target_delta_aic']:g} "
              f"with probability ≥ {res['prob']:g} ({res['sims']} simulations per point)",
              f"undecidable by AIC (the rival contains the truth as a limit, or needs N > n-max): {und}",

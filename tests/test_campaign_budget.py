@@ -75,6 +75,16 @@ def test_a_run_whose_next_segment_is_too_long_is_left_and_its_slot_goes_to_a_run
     assert c.ended == "budget spent", text
     seed = next(int(line.split("\t")[1]) for line in c.journal.read_text().splitlines() if line.startswith("3.40"))
     assert c.can_continue("3.40", seed, 1)  # a later campaign goes on with it
+    # ... unless its config changed a guard since: not physics (the hash and the harvest stand), but
+    # the next segment would run under the deck's old bound, so the run is not continued
+    raw["protocol"] = {**raw.get("protocol", {}), "max_overlap": 0.3}
+    (work / "config.yaml").write_text(yaml.safe_dump(raw, sort_keys=False, allow_unicode=True))
+    p, cfg = load_plan(read_raw(work / "config.yaml"), "quick")
+    with open(log, "a") as out:
+        c = Campaign(plan=p, cfg=cfg, workdir=work, ledger=work / "data" / "quick", jobs=1, hours=0.25, out=out)
+        c.verify_deck("3.40", seed)  # its finished segment is the ledger's physics
+        assert not c.can_continue("3.40", seed, 1)
+    assert "differs in max_overlap" in log.read_text()
 
 
 def test_a_run_stops_at_its_R_target_and_is_left_for_a_higher_one(tmp_path, monkeypatch):
@@ -106,3 +116,53 @@ def test_a_run_stops_at_its_R_target_and_is_left_for_a_higher_one(tmp_path, monk
     assert "continuing R=2.60" in text and c.ended == "every target met", text
     tot = L.totals(work / "data" / "quick")
     assert tot["2.60"]["avalanches"] == 20 and tot["2.60"]["runs"] == 1, (tot, text)
+
+
+def test_a_queue_stops_reading_the_ledger_of_a_campaign_with_nothing_left(tmp_path, monkeypatch):
+    """run_queue with a campaign that has no run to offer (A) before one whose run takes a while (B): A
+    is asked once and then left alone, its ledger not read at every poll while B's run goes on.
+    (The campaigns here are stand-ins for the queue's bookkeeping; the run is a real process.)"""
+    import subprocess
+    import sys
+    from types import SimpleNamespace
+
+    import campaign.driver as drv
+
+    reads = {}
+    real_totals = L.totals
+    monkeypatch.setattr(L, "totals", lambda d: reads.__setitem__(d.name, reads.get(d.name, 0) + 1) or real_totals(d))
+    monkeypatch.setattr(drv, "POLL_SECONDS", 0.02)
+
+    class Standin(SimpleNamespace):
+        def begin(self):
+            return []
+
+        def offer(self, tot, mine, now):
+            if self.runs:
+                self.runs -= 1
+                return drv.Slot(R="3.60", seed=1)
+            return None
+
+        def fits(self, R, k, tot, now):
+            return True
+
+        def target_met(self, slot, tot, slots):
+            return False
+
+        def start(self, slot):
+            slot.proc = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(1.5)"])
+
+        def finish(self, slot, status):
+            slot.proc, slot.done = None, True
+            self.finished += 1
+
+        def conclude(self):
+            pass
+
+    def standin(name, runs):
+        return Standin(ledger=tmp_path / name, plan=SimpleNamespace(max_failures=3, dataset=name), runs=runs,
+                       failures=0, stopping=False, exhausted=False, tag="", t0=0.0, finished=0)
+    a, b = standin("a", 0), standin("b", 1)
+    assert drv.run_queue([lambda: a, lambda: b], 2, time.monotonic() + 60) == 0
+    assert b.finished == 1 and a.exhausted
+    assert reads["a"] <= 3 and reads["b"] > 20, reads  # B is polled all along, A no longer

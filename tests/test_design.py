@@ -131,3 +131,17 @@ def test_a_question_prices_one_pair_and_a_wider_range_needs_fewer_avalanches_per
     assert all(list(q["asimov_median_N"]) == ["exp_R2 vs exponential"] for q in by_hi.values())  # that pair, that way
     bad = subprocess.run(cmd[:-1] + ["exp_R2:gaussian"], cwd=REPO, capture_output=True, text=True)
     assert bad.returncode == 1 and "exp_R2:gaussian" in bad.stderr
+
+
+def test_a_question_on_fewer_than_three_R_takes_the_paper_truths_as_the_whole_design_does(tmp_path):
+    """One R cannot fit the models: `--question` falls back to the paper's truths (through the measured
+    ⟨s⟩) and says so, as the design of every pair does, instead of stopping."""
+    table = one_R_table(tmp_path / "a.csv")
+    cmd = [sys.executable, "-m", "postproc.design", str(table), "--cost-per-avalanche", "3.8", "--cost-R", "3.6",
+           "--sims", "20", "--question", "power_law:exponential"]
+    out = subprocess.run(cmd, cwd=REPO, capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.startswith("truths: paper (the data have 1 value(s) of R"), out.stdout
+    res = D.price_questions(D.load([table], cost=3.8, cost_R=3.6), "data", [("power_law", "exponential")],
+                            10.0, 0.95, 5.0, 20)
+    assert res["truth"] == "paper" and res["truths"]["power_law"][1:] == pytest.approx([6.7, 8.16])
