@@ -127,6 +127,24 @@ def ledger_analysis(wildcards):
         return resolve(config, "paper")["analysis"]
 
 
+# On a cluster (--profile profiles/slurm) only LIGGGHTS' segments and the bootstrap fits are worth a
+# batch job: the rest take seconds, and each sbatch round trip would add the plugin's status polling
+# (10-40 s a step) to the sweep's critical path.
+localrules:
+    all,
+    render,
+    avalanches,
+    combine,
+    figures,
+    report,
+    ledger,
+    variants,
+    variants_table,
+    ledger_table,
+    ledger_figures,
+    ledger_report,
+
+
 rule all:
     input:
         f"{OUT}/report.md",

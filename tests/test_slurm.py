@@ -25,8 +25,10 @@ def test_the_sweep_through_slurm_gives_the_local_results(cluster, sweep, tmp_pat
     shutil.copy(TINY_CONFIG, tmp_path / "config.yaml")
     out = snakemake(tmp_path, "--profile", str(REPO / "profiles" / "slurm"))
     text = out.stdout + out.stderr
-    # every job but the local `all`: 3 renders, 3 x 2 segments, 3 avalanche tables, combine, fit, figures, report
-    assert text.count("has been submitted with SLURM jobid") == 16, text
+    # only the heavy jobs go to SLURM, 3 x 2 segments and the fit; the renders, tables, figures and
+    # report run locally (the Snakefile's localrules)
+    assert text.count("has been submitted with SLURM jobid") == 7, text
+    assert "rule simulate:" in text and "rule render:" in text
     for name in ("avalanches.csv", "fits.json", "stats.csv"):
         assert (tmp_path / "results" / "tiny" / name).read_text() == (sweep / "results" / "tiny" / name).read_text()
     assert (tmp_path / "results" / "tiny" / "figures" / "mean_vs_R.png").exists()
