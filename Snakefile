@@ -46,6 +46,7 @@ wildcard_constraints:
     seg=r"\d{3}",
     dataset=r"[A-Za-z0-9_.-]+",
     base=r"[A-Za-z0-9_.-]+",
+    knob=r"[a-z_]+\.[a-z_0-9]+",
 
 
 def deck_config():
@@ -140,6 +141,7 @@ localrules:
     ledger,
     variants,
     variants_table,
+    variants_scan,
     ledger_table,
     ledger_figures,
     ledger_report,
@@ -337,9 +339,15 @@ rule ledger:
 
 rule variants:
     """What sets ⟨s⟩: every variant ledger against its base at analysis.variants_R, from the ledgers
-    alone (`snakemake --cores 2 variants`): results/variants/<base>.md and <base>.png."""
+    alone (`snakemake --cores 2 variants`): results/variants/<base>.md and <base>.png, and per knob of
+    analysis.variant_scans ⟨s⟩ against it, results/variants/<base>/scan_<knob>.{md,png}."""
     input:
         expand("results/variants/{base}.md", base=sorted(VARIANTS)),
+        expand(
+            "results/variants/{base}/scan_{knob}.md",
+            base=sorted(VARIANTS),
+            knob=CFG["analysis"]["variant_scans"],
+        ),
 
 
 rule variants_table:
@@ -357,6 +365,25 @@ rule variants_table:
         variants=lambda wildcards: " ".join(f"data/{d}" for d in VARIANTS[wildcards.base]),
     shell:
         "python -m postproc.variants --base data/{wildcards.base} --R {params.R} {params.variants}"
+        " --figure {output.figure} > {output.table} 2> {log}"
+
+
+rule variants_scan:
+    """⟨s⟩ against one knob (analysis.variant_scans) over the variants that change only it."""
+    input:
+        lambda wildcards: [f for d in [wildcards.base] + VARIANTS[wildcards.base] for f in files_of_ledger(d)],
+    output:
+        table="results/variants/{base}/scan_{knob}.md",
+        figure="results/variants/{base}/scan_{knob}.png",
+    log:
+        "logs/variants/{base}_scan_{knob}.log",
+    conda:
+        "envs/silo.yaml"
+    params:
+        R=CFG["analysis"]["variants_R"],
+        variants=lambda wildcards: " ".join(f"data/{d}" for d in VARIANTS[wildcards.base]),
+    shell:
+        "python -m postproc.scan --knob {wildcards.knob} --base data/{wildcards.base} --R {params.R} {params.variants}"
         " --figure {output.figure} > {output.table} 2> {log}"
 
 

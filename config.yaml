@@ -69,6 +69,8 @@ analysis:
   bootstrap: 200         # block-bootstrap replicates of the models' parameter intervals (postproc.models)
   lr_sims: 100           # simulations of the likelihood ratio per rival model: P(the preferred model is wrong)
   variants_R: 3.6        # R of `snakemake variants`: each variant ledger (a preset with a `base`) against its base's
+  variant_scans: [contact.kn, disks.n]  # ... and ⟨s⟩ against each of these knobs (κ [dyn/cm], N) over the variants
+                         # that change only it: local exponents and a power law (postproc.scan)
 
 campaign:                # ./run campaign [--hours H] [--preset P] [--jobs J]: new runs (fresh seeds) whose
                          # avalanches accumulate in the committed ledger data/<preset>/, segment by segment

@@ -207,6 +207,14 @@ def resolve(raw: dict, preset: str | None = None) -> dict:
     return merged
 
 
+def with_defaults(sections: dict) -> dict:
+    """Run-parameter sections (e.g. a ledger's recorded `physics`) with the schema's defaults filled
+    in: a record written before a key existed holds that key's default."""
+    schema = load_schema()
+    sub = {"properties": {k: schema["properties"][k] for k in sections if k in schema["properties"]}}
+    return _fill_defaults(sections, sub)
+
+
 def section(raw: dict, name: str) -> dict:
     """A top-level section that is not part of a run's parameters (e.g. `campaign`), validated and with
     the schema's defaults filled in."""

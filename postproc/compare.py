@@ -79,6 +79,11 @@ def block_null_error(sub, block: int = 10, n_boot: int = 4000, seed: int = 1) ->
     return float(np.std(_boot_null(_blocks(sub, block), np.random.default_rng(seed), n_boot), ddof=1))
 
 
+def block_mean_error(sub, block: int = 10, n_boot: int = 4000, seed: int = 1) -> float:
+    """The block-bootstrap error of one data set's ⟨s⟩ (non-null)."""
+    return float(np.std(_boot_means(_blocks(sub, block), np.random.default_rng(seed), n_boot), ddof=1))
+
+
 def compare(table_a, table_b, R: float, block: int = 10, n_boot: int = 4000, seed: int = 1) -> dict:
     a, b = _sizes_at(table_a, R), _sizes_at(table_b, R)
     sa, sb = a["size"].to_numpy(), b["size"].to_numpy()

@@ -97,3 +97,6 @@ def test_snakemake_variants_sets_each_variant_ledger_against_its_base(tmp_path):
     rows = [line for line in table.splitlines() if line.startswith("| fast (base)") or line.startswith("| paper ")]
     assert len(rows) == 2, table
     assert (work / "results" / "variants" / "fast.png").stat().st_size > 10_000
+    # the scans of analysis.variant_scans: here no variant changes κ or N alone, and the scan says so
+    scan = (work / "results" / "variants" / "fast" / "scan_contact.kn.md").read_text()
+    assert "a scan needs 2" in scan and "paper (differs in" in scan, scan
