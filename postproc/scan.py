@@ -17,6 +17,8 @@ with x the knob's value:
 - a power law ⟨s⟩ = A x^α over all points (weighted least squares in ln⟨s⟩), α ± its error, and its
   χ²/dof with the p-value: a small p says that one exponent does not describe the scan (e.g. ⟨s⟩
   levels off);
+- with four points or more, a levelling off ⟨s⟩ = s_∞ + C x^−β (weighted least squares in ⟨s⟩):
+  s_∞ and β with their errors and the fit's χ²/dof;
 - the last exponent against the first, in σ (independent when they share no point): a convergence
   shows as a last exponent nearer 0.
 """
@@ -91,6 +93,30 @@ def fit_power_law(points: list[dict]) -> dict:
             "chi2": chi2, "dof": dof, "p": float(stats.chi2.sf(chi2, dof)) if dof > 0 else float("nan")}
 
 
+def fit_plateau(points: list[dict]) -> dict | None:
+    """⟨s⟩ = s_∞ + C x^−β (β > 0: ⟨s⟩ levels off at s_∞ as x grows), weighted least squares in ⟨s⟩;
+    None if the fit does not converge."""
+    from scipy.optimize import curve_fit
+
+    x = np.array([p["value"] for p in points])
+    y, e = np.array([p["mean"] for p in points]), np.array([p["sem"] for p in points])
+    x0 = float(np.exp(np.mean(np.log(x))))  # scale x for conditioning
+
+    def f(x, s_inf, c, beta):
+        return s_inf + c * (x / x0) ** (-beta)
+    try:
+        th, cov = curve_fit(f, x, y, p0=[0.5 * y.min(), y[0] - 0.5 * y.min(), 1.0], sigma=e, absolute_sigma=True,
+                            bounds=([0.0, -np.inf, 1e-3], [np.inf, np.inf, 10.0]), maxfev=20000)
+    except (RuntimeError, ValueError):
+        return None
+    chi2 = float(np.sum(((y - f(x, *th)) / e) ** 2))
+    dof = len(points) - 3
+    err = np.sqrt(np.diag(cov))
+    return {"s_inf": float(th[0]), "s_inf_err": float(err[0]), "beta": float(th[2]), "beta_err": float(err[2]),
+            "chi2": chi2, "dof": dof, "p": float(stats.chi2.sf(chi2, dof)) if dof > 0 else float("nan"),
+            "c": float(th[1]), "x0": x0}
+
+
 def local_exponents(points: list[dict]) -> list[dict]:
     out = []
     for p, q in zip(points, points[1:]):
@@ -128,7 +154,8 @@ def scan_sets(knob: str, sets: list[dict], R: float, allow=()) -> dict:
             pts.append(p)
     pts.sort(key=lambda p: p["value"])
     out = {"knob": knob, "R": R, "base": base["name"], "points": pts, "left_out": left_out,
-           "local_exponents": local_exponents(pts), "power_law": fit_power_law(pts) if len(pts) >= 3 else None}
+           "local_exponents": local_exponents(pts), "power_law": fit_power_law(pts) if len(pts) >= 3 else None,
+           "plateau": fit_plateau(pts) if len(pts) >= 4 else None}
     le = out["local_exponents"]
     if len(le) >= 2:
         first, last = le[0], le[-1]
@@ -164,6 +191,10 @@ def markdown(res: dict) -> str:
         f = res["power_law"]
         lines.append(f"power law ⟨s⟩ ∝ x^α: α = {f['alpha']:+.3f} ± {f['alpha_err']:.3f}, "
                      f"χ²/dof = {f['chi2']:.2f}/{f['dof']} (p = {f['p']:.2g})")
+    if res.get("plateau"):
+        f = res["plateau"]
+        lines.append(f"levelling off, ⟨s⟩ = s_∞ + C x^−β: s_∞ = {f['s_inf']:.1f} ± {f['s_inf_err']:.1f}, "
+                     f"β = {f['beta']:.2f} ± {f['beta_err']:.2f}, χ²/dof = {f['chi2']:.2f}/{f['dof']} (p = {f['p']:.2g})")
     if "last_vs_first_sigmas" in res:
         lines.append(f"last exponent against the first: {res['last_vs_first_sigmas']:+.1f} σ"
                      + (" (they share a point)" if res["last_and_first_share_a_point"] else ""))
@@ -193,6 +224,12 @@ def figure(res: dict, path) -> None:
         xs = np.geomspace(x.min(), x.max(), 50)
         ax.plot(xs, f["A"] * xs ** f["alpha"], "--", lw=1,
                 label=f"⟨s⟩ ∝ x^{f['alpha']:.2f}, χ²/dof {f['chi2']:.1f}/{f['dof']}")
+    if res.get("plateau"):
+        f = res["plateau"]
+        xs = np.geomspace(x.min(), x.max(), 50)
+        ax.plot(xs, f["s_inf"] + f["c"] * (xs / f["x0"]) ** (-f["beta"]), "-", lw=1,
+                label=f"s_∞ + C x^−β: s_∞ = {f['s_inf']:.1f} ± {f['s_inf_err']:.1f}, χ²/dof {f['chi2']:.1f}/{f['dof']}")
+        ax.axhline(f["s_inf"], color="0.5", ls=":", lw=1)
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.xaxis.set_minor_formatter(NullFormatter())

@@ -39,6 +39,8 @@ def test_an_exact_power_law_is_recovered_and_not_rejected():
     f = res["power_law"]
     assert abs(f["alpha"] + 0.5) < 3 * f["alpha_err"] and f["alpha_err"] < 0.03 and f["dof"] == 2
     assert f["p"] > 1e-3
+    g = res["plateau"]  # no plateau where there is none: s_∞ consistent with 0, β the exponent
+    assert g["s_inf"] < 3 * g["s_inf_err"] and abs(g["beta"] - 0.5) < 3 * g["beta_err"]
     for e in res["local_exponents"]:
         assert abs(e["exponent"] + 0.5) < 4 * e["err"]
     assert res["base"] == "k1" and not res["last_and_first_share_a_point"]
@@ -52,6 +54,8 @@ def test_a_mean_that_levels_off_is_told_from_one_power_law(tmp_path):
     assert le[0]["exponent"] < le[1]["exponent"] < le[2]["exponent"] < 0  # flatter and flatter
     assert res["last_vs_first_sigmas"] > 5
     assert res["power_law"]["p"] < 1e-4  # one exponent does not describe it
+    f = res["plateau"]  # ... and the levelling off does, with its truth s_∞ = 30, β = 1
+    assert abs(f["s_inf"] - 30.0) < 3 * f["s_inf_err"] and abs(f["beta"] - 1.0) < 3 * f["beta_err"] and f["p"] > 1e-3
     text = S.markdown(res)
     assert "local exponents" in text and "p = " in text
     S.figure(res, tmp_path / "scan.png")
