@@ -1,7 +1,8 @@
-"""Numbers as the reports and summaries print them."""
+"""Numbers as the reports and summaries print them, and a command's result as it prints it."""
 
 from __future__ import annotations
 
+import json
 import math
 
 
@@ -13,3 +14,11 @@ def fmt(value, digits: int = 4, err=None) -> str:
     if err is not None and isinstance(err, (int, float)) and math.isfinite(err):
         text += f" ± {err:.2g}"
     return text
+
+
+def emit(result, as_json: bool, text, figure=None, figure_path=None) -> int:
+    """Write the result's figure if asked, print it as JSON or as text(result); exit status 0."""
+    if figure_path:
+        figure(result, figure_path)
+    print(json.dumps(result, indent=2) if as_json else text(result))
+    return 0

@@ -320,6 +320,11 @@ def load(ledgers) -> tuple[pd.DataFrame, list[dict]]:
     return table[COLUMNS], [r.record for r in runs]
 
 
+def has_runs(ledger) -> bool:
+    """Does the folder hold any run record (a data set declared in config.yaml may have none yet)?"""
+    return Path(ledger).is_dir() and any(Path(ledger).glob("R*/seed*.json"))
+
+
 def used_seeds(ledger: Path) -> dict[str, set[int]]:
     """R text -> the seeds the ledger holds at that R."""
     out: dict[str, set[int]] = {}

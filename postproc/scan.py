@@ -37,7 +37,8 @@ from scipy import stats
 from decks.config import with_defaults
 
 from .compare import block_mean_error
-from .ledger import LedgerError, load
+from .formatting import emit
+from .ledger import LedgerError, has_runs, load
 
 
 def flatten(d: dict, prefix: str = "") -> dict:
@@ -168,9 +169,9 @@ def scan(knob: str, base, variants, R: float, allow=()) -> dict:
     """The scan over ledger folders (the base first)."""
     sets = []
     for folder in [base, *variants]:
-        has_runs = Path(folder).is_dir() and any(Path(folder).glob("R*/seed*.json"))
-        sets.append({"name": Path(folder).name, "physics": physics_of(folder) if has_runs else {},
-                     "table": load([folder])[0] if has_runs else None})
+        runs = has_runs(folder)
+        sets.append({"name": Path(folder).name, "physics": physics_of(folder) if runs else {},
+                     "table": load([folder])[0] if runs else None})
     if sets[0]["table"] is None:
         raise LedgerError(f"the base {base} has no runs")
     return scan_sets(knob, sets, R, allow)
@@ -261,10 +262,7 @@ def main(argv=None) -> int:
     except LedgerError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 1
-    if args.figure:
-        figure(res, args.figure)
-    print(json.dumps(res, indent=2) if args.json else markdown(res))
-    return 0
+    return emit(res, args.json, markdown, figure, args.figure)
 
 
 if __name__ == "__main__":

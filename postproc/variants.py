@@ -30,7 +30,8 @@ from pathlib import Path
 import numpy as np
 
 from .compare import block_null_error, compare, null_probability
-from .ledger import LedgerError, load
+from .formatting import emit
+from .ledger import LedgerError, has_runs, load
 
 
 def _at(table, records, R: float):
@@ -154,7 +155,7 @@ def main(argv=None) -> int:
         rows = [base_row(Path(args.base).name, bt, brec, args.R)]
         for folder in args.variants:
             name = Path(folder).name
-            if not Path(folder).is_dir() or not any(Path(folder).glob("R*/seed*.json")):
+            if not has_runs(folder):
                 rows.append({"variant": name, "R": args.R, "missing": True})
                 continue
             t, rec = load([folder])
@@ -162,10 +163,7 @@ def main(argv=None) -> int:
     except LedgerError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 1
-    if args.figure:
-        figure(rows, args.figure)
-    print(json.dumps(rows, indent=2) if args.json else markdown(rows))
-    return 0
+    return emit(rows, args.json, markdown, figure, args.figure)
 
 
 if __name__ == "__main__":
