@@ -132,8 +132,22 @@ def figure(rows: list[dict], path) -> None:
     have = [r for r in rows if not r["missing"] and not r["variant"].endswith("(base)")]
     fig, ax = plt.subplots(figsize=(7, 0.45 * max(len(have), 2) + 1.5))
     y = np.arange(len(have))[::-1]
-    ax.errorbar([r["ratio"] for r in have], y, xerr=[r["ratio_err"] for r in have], fmt="o", capsize=3)
+    for beyond, colour, label in ((False, "C0", "within 2σ of 1"), (True, "C3", "beyond 2σ")):
+        sel = [i for i, r in enumerate(have) if bool(r["beyond_2sigma"]) == beyond]
+        if sel:
+            ax.errorbar([have[i]["ratio"] for i in sel], y[sel], xerr=[have[i]["ratio_err"] for i in sel], fmt="o",
+                        capsize=3, color=colour, label=label)
     ax.axvline(1.0, color="k", lw=1)
+    ratios = [r["ratio"] for r in have]
+    if ratios and max(ratios) / min(ratios) > 2.5:  # factors both ways read alike on a log axis
+        from matplotlib.ticker import FormatStrFormatter, NullFormatter
+
+        ax.set_xscale("log")
+        ax.xaxis.set_major_formatter(FormatStrFormatter("%g"))
+        ax.xaxis.set_minor_formatter(NullFormatter())
+        ax.set_xticks([t for t in (0.5, 0.7, 1, 1.5, 2, 3, 5, 7, 10) if min(ratios) / 1.3 <= t <= max(ratios) * 1.3])
+    if have:
+        ax.legend(fontsize=8, loc="best")
     ax.set_yticks(y, [f"{r['variant']} ({r['avalanches']})" for r in have])
     ax.set_xlabel(f"⟨s⟩ / ⟨s⟩ of the base at R = {have[0]['R']:.2f} (±1 s.e.)" if have else "⟨s⟩ ratio")
     ax.set_title("What sets ⟨s⟩: one modelling choice at a time")
