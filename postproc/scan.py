@@ -39,6 +39,7 @@ from decks.config import with_defaults
 from .compare import block_mean_error
 from .formatting import emit
 from .ledger import LedgerError, has_runs, load
+from .statistics import per_R
 
 
 def flatten(d: dict, prefix: str = "") -> dict:
@@ -72,12 +73,10 @@ def point(name: str, table, value: float, R: float) -> dict | None:
     sub = table[np.isclose(table["R"], R)]
     if sub.empty:
         return None
-    sizes = sub["size"].to_numpy()
-    nz = sizes[sizes > 0]
-    mean = float(nz.mean())
-    sem = max(float(nz.std(ddof=1) / math.sqrt(len(nz))), block_mean_error(sub))
-    return {"data_set": name, "value": float(value), "avalanches": int(len(sizes)), "runs": int(sub["seed"].nunique()),
-            "nonnull": int(len(nz)), "mean": mean, "sem": sem, "null": float((sizes == 0).mean())}
+    row = per_R(sub).iloc[0]
+    return {"data_set": name, "value": float(value), "avalanches": int(row["n"]), "runs": int(row["n_runs"]),
+            "nonnull": int(row["n_nonnull"]), "mean": float(row["mean"]),
+            "sem": max(float(row["sem"]), block_mean_error(sub)), "null": float(row["null_prob"])}
 
 
 def fit_power_law(points: list[dict]) -> dict:

@@ -22,7 +22,6 @@ The figure shows the ratios with their error bars and a line at 1.
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import sys
 from pathlib import Path
