@@ -83,9 +83,10 @@ campaign:                # ./run campaign [--hours H] [--preset P] [--jobs J]: n
     fast:                # the variants' base (issue 11), validated against paper at R = 3.6
       R: [3.6]
       target: 1000
-    fast14:              # the campaign's preset: 1000 at R = 3.6 (its validation), 250 at every other R
+    fast14:              # the campaign's preset: the paper's 1000 avalanches at every R (issue 8's
+                         # milestone of 250 per R and 1000 at 3.6 was reached on 2026-12-16)
       R: [3.4, 3.5, 3.6, 3.7, 3.8, 3.9, 4.0, 4.1, 4.2, 4.3, 4.4, 4.5]
-      target: [250, 250, 1000, 250, 250, 250, 250, 250, 250, 250, 250, 250]
+      target: 1000
     paper:               # the validation: paper-faithful avalanches at R = 3.6 to hold fast against
       R: [3.6]
       target: 300
