@@ -31,6 +31,7 @@ import numpy as np
 from .compare import block_null_error, compare, null_probability
 from .formatting import emit
 from .ledger import LedgerError, has_runs, load
+from .statistics import per_R
 
 
 def _at(table, records, R: float):
@@ -68,13 +69,13 @@ def describe(name: str, table, records, R: float) -> dict | None:
     sub, recs = _at(table, records, R)
     if sub.empty:
         return None
-    sizes = sub["size"].to_numpy()
-    nz, k, n = sizes[sizes > 0], int((sizes == 0).sum()), len(sizes)
+    stats = per_R(sub).iloc[0]
+    n = int(stats["n"])
     rate, rate_err = discharge_rate(sub.assign(duration=sub["end"] - sub["start"]))
     phi, phi_err = packing(recs)
-    null = null_probability(k, n, block_null_error(sub))
-    return {"variant": name, "R": R, "missing": False, "avalanches": n, "runs": int(sub["seed"].nunique()),
-            "mean": float(nz.mean()), "sem": float(nz.std(ddof=1) / math.sqrt(len(nz))),
+    null = null_probability(n - int(stats["n_nonnull"]), n, block_null_error(sub))
+    return {"variant": name, "R": R, "missing": False, "avalanches": n, "runs": int(stats["n_runs"]),
+            "mean": float(stats["mean"]), "sem": float(stats["sem"]),
             "null": null["p"], "null_err": null["err"],
             "discharge_rate": rate, "discharge_rate_err": rate_err, "orifice_packing": phi, "orifice_packing_err": phi_err,
             "core_s_per_avalanche": sum(r["core_seconds"] for r in recs) / sum(r["avalanches"] for r in recs)}
@@ -88,7 +89,7 @@ def row(name: str, table, records, base_table, R: float) -> dict:
     res = compare(table, base_table, R)
     out.update(null_err=res["null_a"]["err"], null_sigmas=res["null_diff_sigmas"],
                ratio=res["ratio"], ratio_err=res["ratio_err"], ratio_sigmas=res["ratio_sigmas"],
-               beyond_2sigma=abs(res["ratio_sigmas"]) > 2, null_fisher_p=res["null_fisher_p"],
+               beyond_2sigma=bool(abs(res["ratio_sigmas"]) > 2), null_fisher_p=res["null_fisher_p"],
                anderson_darling_p=res["anderson_darling_p"],
                detectable_ratio_change_80pct=res["detectable_ratio_change_80pct"])
     return out

@@ -1,5 +1,6 @@
 """The variants' table (postproc.variants) on synthetic tables of known truth."""
 
+import json
 import math
 
 import numpy as np
@@ -46,6 +47,9 @@ def test_a_larger_mean_is_flagged_and_an_equal_one_is_not(tmp_path):
     assert r_same["core_s_per_avalanche"] == pytest.approx(2.5) and b["core_s_per_avalanche"] == pytest.approx(5.0)
     assert r_big["discharge_rate"] == pytest.approx(60.0, rel=1e-9)
     missing = {"variant": "fast_hyst", "R": 3.6, "missing": True}
+    plain = json.loads(json.dumps([b, r_big, r_same, missing]))  # `--json` prints the rows as they are
+    assert plain[1]["beyond_2sigma"] is True and plain[2]["beyond_2sigma"] is False
+    assert plain[1]["mean"] == pytest.approx(big.loc[big["size"] > 0, "size"].mean(), rel=1e-12)
     text = markdown([b, r_big, r_same, missing])
     assert "| fast_hyst | none yet |" in text and " **" in text.split("fast_kn4e5")[1].split("\n")[0]
     figure([b, r_big, r_same, missing], tmp_path / "v.png")
