@@ -137,7 +137,7 @@ def analyse(table, n_boot: int = 0, n_lr: int = 0) -> dict:
             out["fits"][name] = {"model": name, "error": str(exc)}
     out["paper_shape"] = paper_shape(stats["R"], stats["mean"], stats["sem"])
     with np.errstate(all="ignore"):
-        out.update(compare_models(table, stats, n_boot, n_lr))  # models, ranking, geometric_gof, p_wrong
+        out.update(compare_models(table, stats, n_boot, n_lr))  # models, ranking, geometric_gof, small_s, p_wrong
     return out
 
 

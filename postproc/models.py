@@ -14,7 +14,8 @@ Fits, both reported:
 
 AIC = 2k − 2 ln L and BIC = k ln n − 2 ln L of each; `ranking` orders the models by the MLE's AIC
 (the one that uses every avalanche), with ΔAIC to the best.  `geometric_gof` tests, per R, the
-geometric distribution against the sizes (χ² over bins with ≥ 5 expected).
+geometric distribution against the sizes (χ² over bins with ≥ 5 expected); `small_s` counts the
+smallest avalanches against it, which is where the paper sees its "weak dip" of n(s).
 """
 
 from __future__ import annotations
@@ -285,6 +286,39 @@ def geometric_gof(sizes) -> dict:
     return {"n": n, "chi2": c2, "dof": int(dof), "p_value": float(stats.chi2.sf(c2, dof))}
 
 
+SMALL_S_FRACTION = 0.1   # the small avalanches: s <= this fraction of <s>
+
+
+def small_s(sizes, fraction: float = SMALL_S_FRACTION) -> dict:
+    """The non-null avalanches with s <= c = max(1, floor(fraction <s>)) against the geometric law of
+    the same mean: observed, expected n q with q = 1 - (1 - 1/<s>)^c, and the variance n q (1 - q) of
+    the count under that law (avalanches taken as independent; the mean's own error is left out)."""
+    s = np.asarray(sizes, dtype=int)
+    s = s[s > 0]
+    n = len(s)
+    if n == 0:
+        return {"n": 0, "cut": 0, "observed": 0, "expected": float("nan"), "variance": float("nan")}
+    mean = s.mean()
+    cut = max(1, int(math.floor(fraction * mean)))
+    q = 1.0 - (1.0 - 1.0 / mean) ** cut if mean > 1 else 1.0
+    return {"n": n, "cut": cut, "observed": int((s <= cut).sum()), "expected": float(n * q),
+            "variance": float(n * q * (1.0 - q))}
+
+
+def small_s_summary(per_R: dict) -> dict:
+    """Observed over expected small avalanches per R and pooled over R, each with its error and its
+    distance from the geometric law in σ (the count's binomial s.d. under that law)."""
+    def ratio(obs, exp, var):
+        sd = math.sqrt(var) if var > 0 else float("nan")
+        return {"observed": int(obs), "expected": float(exp), "ratio": obs / exp if exp > 0 else float("nan"),
+                "ratio_err": sd / exp if exp > 0 else float("nan"), "sigmas": (obs - exp) / sd if sd > 0 else float("nan")}
+    rows = {R: {"cut": e["cut"], **ratio(e["observed"], e["expected"], e["variance"])}
+            for R, e in per_R.items() if e["n"]}
+    live = [e for e in per_R.values() if e["n"]]
+    pooled = ratio(sum(e["observed"] for e in live), sum(e["expected"] for e in live), sum(e["variance"] for e in live))
+    return {"fraction": SMALL_S_FRACTION, "per_R": rows, "all": pooled}
+
+
 def compare(table, per_R, n_boot: int = 0, n_lr: int = 0) -> dict:
     """Every model by both methods, the ranking (MLE AIC) and the geometric test per R; with n_boot
     block-bootstrap intervals of each model's parameters, with n_lr the probability that the best
@@ -314,8 +348,11 @@ def compare(table, per_R, n_boot: int = 0, n_lr: int = 0) -> dict:
         a0 = out["models"][ranked[0]]["aic"]
         out["ranking"] = [{"model": m, "aic": out["models"][m]["aic"], "delta_aic": out["models"][m]["aic"] - a0}
                           for m in ranked]
+    small = {}
     for R, grp in table.groupby("R"):
         out["geometric_gof"][f"{R:.2f}"] = geometric_gof(grp["size"].to_numpy())
+        small[f"{R:.2f}"] = small_s(grp["size"].to_numpy())
+    out["small_s"] = small_s_summary(small)
     mle = {m: out["models"][m]["mle"] for m in MODELS if "aic" in out["models"][m].get("mle", {})}
     if n_boot and mle:
         for m, iv in bootstrap_intervals(table, mle, n_boot).items():

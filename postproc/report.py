@@ -80,11 +80,39 @@ def render(result: dict, preset: str, figures_rel: str, summary: str | None = No
                 "| R | ⟨s⟩ non-null | ⟨s⟩ all |", "|---|---|---|"]
         for r in result["per_R"]:
             out.append(f"| {r['R']:.2f} | {_f(r['mean'])} ± {_f(r['sem'], 2)} | {_f(r['mean_all'])} ± {_f(r['sem_all'], 2)} |")
+    out += distribution_section(result)
     out += ["", "## Figures", ""]
     for name in (FIGURES if figures is None else figures):
         out.append(f"![{name}]({figures_rel}/{name})")
         out.append("")
     return "\n".join(out)
+
+
+def distribution_section(result: dict) -> list[str]:
+    """n(s) against the exponential (geometric) law per R: the χ² test, and the smallest avalanches,
+    where the paper's Fig. 1 shows a weak dip (its Figs. 1-3 are histogram.png, cumulative.png and
+    collapse.png)."""
+    gof, small = result.get("geometric_gof"), result.get("small_s")
+    if not gof or not small:
+        return []
+    out = ["", "## n(s) against the exponential law (the paper's Figs. 1–3)", "",
+           "Non-null sizes at each R against a geometric law of the same mean (the paper: \"basically an "
+           "exponential form, except for a spike at s = 0 and a weak dip for small s\"). χ² over bins of ≥ 5 "
+           f"expected; the small avalanches are those with s ≤ max(1, ⌊{small['fraction']:g}·⟨s⟩⌋), their "
+           "count against the law's, with its binomial error under the law. Avalanches are taken as independent.", "",
+           "| R | non-null | χ²/dof | p | small s: cut | observed | expected | observed/expected | σ |",
+           "|---|---|---|---|---|---|---|---|---|"]
+    for R, g in gof.items():
+        k = small["per_R"].get(R)
+        if k is None:
+            continue
+        out.append(f"| {R} | {g['n']} | {_f(g['chi2'], 3)}/{g['dof']} | {_f(g['p_value'], 2)} | {k['cut']} | "
+                   f"{k['observed']} | {_f(k['expected'], 3)} | {_f(k['ratio'], 2)} ± {_f(k['ratio_err'], 2)} | "
+                   f"{_f(k['sigmas'], 2)} |")
+    a = small["all"]
+    out.append(f"| all | {sum(g['n'] for g in gof.values())} | | | | {a['observed']} | {_f(a['expected'], 4)} | "
+               f"{_f(a['ratio'], 3)} ± {_f(a['ratio_err'], 2)} | {_f(a['sigmas'], 2)} |")
+    return out
 
 
 def main(argv=None) -> int:

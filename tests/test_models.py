@@ -74,6 +74,24 @@ def test_the_geometric_test_accepts_geometric_sizes_and_rejects_others():
     assert M.geometric_gof(rng.poisson(30, 2000) + 1)["p_value"] < 1e-6
 
 
+def test_the_small_avalanches_are_counted_against_the_geometric_law(results):
+    """Geometric sizes give as many small avalanches as the law (within 3σ, here 12 R pooled); a dip,
+    half of the avalanches with s <= 4 taken away at R = 3.6 only, is found there and not elsewhere."""
+    small = results["exponential"]["small_s"]
+    assert abs(small["all"]["sigmas"]) < 3 and abs(small["all"]["ratio"] - 1) < 3 * small["all"]["ratio_err"]
+    assert small["per_R"]["3.40"]["cut"] in (1, 2) and small["per_R"]["4.50"]["cut"] > 20   # ⟨s⟩ 20 and ~570
+    rng = np.random.default_rng(7)
+    geo = rng.geometric(1 / 40, 3000)
+    dip = geo[(geo > 4) | (rng.random(len(geo)) < 0.5)]
+    d = M.small_s_summary({"3.60": M.small_s(dip), "3.70": M.small_s(geo)})
+    assert d["per_R"]["3.60"]["ratio"] < 0.7 and d["per_R"]["3.60"]["sigmas"] < -4
+    assert abs(d["per_R"]["3.70"]["sigmas"]) < 3
+    assert d["all"]["observed"] == d["per_R"]["3.60"]["observed"] + d["per_R"]["3.70"]["observed"]
+    from postproc.report import distribution_section
+    text = "\n".join(distribution_section(results["exponential"]))
+    assert "| 3.60 | " in text and "| all | 18" in text and "Figs. 1–3" in text
+
+
 def test_block_bootstrap_intervals_cover_the_truth_in_about_95_percent_of_replicas():
     """60 small replicas (6 R x 150 avalanches of one run each, exponential truth), 25 bootstrap
     draws each, blocks of 5 avalanches: the 95 % interval of R_0_10 holds 0.768 in 52-60 of them
