@@ -1,0 +1,44 @@
+"""The ledger committed in data/: every data set is whole, and its preset still renders its physics.
+
+A change to the templates, the decks or a preset that alters the physics of a preset with committed
+runs fails here, before a campaign refuses to add to that data set on some machine: such a change
+belongs in a new preset (or a new data set with --dataset), and the old data set stays as it is.
+A data set whose preset's physics moved on on purpose is listed in RETIRED with the reason.
+"""
+
+import json
+
+import pytest
+
+from decks.config import load_config
+from decks.provenance import liggghts_version, physics_hash
+from postproc import ledger as L
+
+from conftest import REPO
+
+LEDGERS = sorted(p.parent for p in (REPO / "data").glob("*/dataset.json"))
+RETIRED: dict[str, str] = {}   # data set name -> why its preset no longer renders its physics
+
+
+def test_the_repository_holds_the_campaigns_data_sets():
+    names = {p.name for p in LEDGERS}
+    assert {"fast14", "fast", "paper"} <= names, names
+
+
+@pytest.mark.parametrize("ledger", LEDGERS, ids=[p.name for p in LEDGERS])
+def test_a_committed_data_set_passes_the_ledger_check(ledger):
+    assert L.check([ledger]) == []
+
+
+@pytest.fixture(scope="module")
+def version():
+    return liggghts_version()
+
+
+@pytest.mark.parametrize("ledger", [p for p in LEDGERS if p.name not in RETIRED], ids=lambda p: p.name)
+def test_a_committed_data_set_is_still_the_physics_of_its_preset(ledger, version):
+    ds = json.loads((ledger / L.DATASET_FILE).read_text())
+    now = physics_hash(load_config(preset=ds["preset"]), version)
+    assert now == ds["physics_hash"], (
+        f"{ledger.name}: preset {ds['preset']!r} now renders physics {now[:12]}, its committed runs have "
+        f"{ds['physics_hash'][:12]}: give the changed physics a new preset (or list the data set in RETIRED)")
