@@ -26,7 +26,7 @@ from . import statistics as st  # noqa: E402
 from .atomic import replace_with  # noqa: E402
 from .fit import FitResult, exponential_curve, power_law_curve  # noqa: E402
 from .paper import power_law_shape  # noqa: E402
-from .models import MODELS, log_mu  # noqa: E402
+from .models import MODELS, geometric_below, log_mu  # noqa: E402
 from .parsers import iter_dump_frames, read_params  # noqa: E402
 
 FIGURES = ("histogram.png", "cumulative.png", "collapse.png", "mean_vs_R.png", "models.png", "jammed.png")
@@ -47,7 +47,7 @@ def plot_cumulative(ax, s, w, R, mean=None):
     ax.semilogy(s, w, "o", ms=3, label="simulation")
     if mean and mean > 1 and len(s):
         grid = np.linspace(1, s.max(), 200)
-        ax.semilogy(grid, (1 - 1 / mean) ** (grid - 1), "k--", lw=1, label=f"exponential, <s> = {mean:.1f}")
+        ax.semilogy(grid, 1 - geometric_below(grid, mean), "k--", lw=1, label=f"exponential, <s> = {mean:.1f}")
     ax.set_xlabel("s")
     ax.set_ylabel("w(s)")
     ax.set_title(f"Cumulative distribution w(s), R = {R:.2f} (nulls excluded)")

@@ -266,6 +266,11 @@ def fit_mle(model: str, R_each, sizes, per_R_stats=None, theta0=None, polish: bo
                     _chi2_dof(model, th, Rs, mean, sem), _at_bound(model, th, Rs.max()), {"theta": th.tolist()})
 
 
+def geometric_below(x, mean):
+    """P(S < x) of geometric sizes S >= 1 with mean `mean`: 1 - (1 - 1/mean)^(x - 1)."""
+    return 1.0 - (1.0 - 1.0 / mean) ** (np.asarray(x) - 1)
+
+
 def geometric_gof(sizes) -> dict:
     """χ² test of a geometric distribution (mean fitted) against non-null sizes, bins with ≥ 5 expected."""
     s = np.asarray(sizes, dtype=int)
@@ -273,11 +278,9 @@ def geometric_gof(sizes) -> dict:
     n = len(s)
     if n < 20:
         return {"n": n, "chi2": float("nan"), "dof": 0, "p_value": float("nan")}
-    p = 1.0 / s.mean()
     q = np.quantile(s, np.linspace(0, 1, min(12, n // 5) + 1)[1:-1])
     edges = np.unique(np.r_[1, np.ceil(q).astype(int), s.max() + 1])
-    cdf = lambda x: 1.0 - (1.0 - p) ** (x - 1)  # noqa: E731  P(S < x)
-    expected = n * np.diff(np.r_[cdf(edges[:-1]), 1.0])
+    expected = n * np.diff(np.r_[geometric_below(edges[:-1], s.mean()), 1.0])
     observed = np.histogram(s, bins=np.r_[edges[:-1], np.inf])[0]
     dof = len(observed) - 2
     if dof < 1:
@@ -289,8 +292,8 @@ def geometric_gof(sizes) -> dict:
 SMALL_S_FRACTION = 0.1   # the small avalanches: s <= this fraction of <s>
 
 
-def small_s(sizes, fraction: float = SMALL_S_FRACTION) -> dict:
-    """The non-null avalanches with s <= c = max(1, floor(fraction <s>)) against the geometric law of
+def small_s(sizes) -> dict:
+    """The non-null avalanches with s <= c = max(1, floor(SMALL_S_FRACTION <s>)) against the geometric law of
     the same mean: observed, expected n q with q = 1 - (1 - 1/<s>)^c, and the variance n q (1 - q) of
     the count under that law (avalanches taken as independent; the mean's own error is left out)."""
     s = np.asarray(sizes, dtype=int)
@@ -299,8 +302,8 @@ def small_s(sizes, fraction: float = SMALL_S_FRACTION) -> dict:
     if n == 0:
         return {"n": 0, "cut": 0, "observed": 0, "expected": float("nan"), "variance": float("nan")}
     mean = s.mean()
-    cut = max(1, int(math.floor(fraction * mean)))
-    q = 1.0 - (1.0 - 1.0 / mean) ** cut if mean > 1 else 1.0
+    cut = max(1, int(math.floor(SMALL_S_FRACTION * mean)))
+    q = float(geometric_below(cut + 1, mean)) if mean > 1 else 1.0
     return {"n": n, "cut": cut, "observed": int((s <= cut).sum()), "expected": float(n * q),
             "variance": float(n * q * (1.0 - q))}
 
@@ -316,7 +319,7 @@ def small_s_summary(per_R: dict) -> dict:
             for R, e in per_R.items() if e["n"]}
     live = [e for e in per_R.values() if e["n"]]
     pooled = ratio(sum(e["observed"] for e in live), sum(e["expected"] for e in live), sum(e["variance"] for e in live))
-    return {"fraction": SMALL_S_FRACTION, "per_R": rows, "all": pooled}
+    return {"fraction": SMALL_S_FRACTION, "per_R": rows, "all": {"n": sum(e["n"] for e in live), **pooled}}
 
 
 def compare(table, per_R, n_boot: int = 0, n_lr: int = 0) -> dict:
@@ -350,8 +353,9 @@ def compare(table, per_R, n_boot: int = 0, n_lr: int = 0) -> dict:
                           for m in ranked]
     small = {}
     for R, grp in table.groupby("R"):
-        out["geometric_gof"][f"{R:.2f}"] = geometric_gof(grp["size"].to_numpy())
-        small[f"{R:.2f}"] = small_s(grp["size"].to_numpy())
+        sizes = grp["size"].to_numpy()
+        out["geometric_gof"][f"{R:.2f}"] = geometric_gof(sizes)
+        small[f"{R:.2f}"] = small_s(sizes)
     out["small_s"] = small_s_summary(small)
     mle = {m: out["models"][m]["mle"] for m in MODELS if "aic" in out["models"][m].get("mle", {})}
     if n_boot and mle:

@@ -110,7 +110,7 @@ def distribution_section(result: dict) -> list[str]:
                    f"{k['observed']} | {_f(k['expected'], 3)} | {_f(k['ratio'], 2)} ± {_f(k['ratio_err'], 2)} | "
                    f"{_f(k['sigmas'], 2)} |")
     a = small["all"]
-    out.append(f"| all | {sum(g['n'] for g in gof.values())} | | | | {a['observed']} | {_f(a['expected'], 4)} | "
+    out.append(f"| all | {a['n']} | | | | {a['observed']} | {_f(a['expected'], 4)} | "
                f"{_f(a['ratio'], 3)} ± {_f(a['ratio_err'], 2)} | {_f(a['sigmas'], 2)} |")
     return out
 
