@@ -105,6 +105,9 @@ campaign:                # ./run campaign [--hours H] [--preset P] [--jobs J]: n
     fast_wmu0.25: {R: [3.6], target: 300}
     fast_wmu0: {R: [3.6], target: 300}
     fast_hyst: {R: [3.6], target: 300}
+    # issue 21: the search for the paper's numbers, one data set per point (fast14's dt and damping)
+    fast14_kn1e6: {R: [3.4, 3.9, 4.4], target: [300, 150, 300], run_avalanches: 150}
+    fast14_kn4e5: {R: [3.4, 3.9, 4.4], target: [300, 150, 300], run_avalanches: 150}
     quick:
       R: [2.6, 3.0, 3.4]
       target: 60
@@ -175,6 +178,17 @@ presets:
     base: fast           # Walton-Braun); it sets k_t = k_n, so k_t/κ = 1 and dt 0.08 t_coll as in fast_kt1,
     contact: {normal_model: hysteresis, kt_over_kn: 1.0}  # and γ_t = 0 (no dashpot to follow)
     time: {dt_over_tcoll: 0.08}
+  # issue 21: the search for the paper's numbers.  Each point is fast14 (its dt/t_coll and calibrated
+  # damping) with one knob moved; κ first, since softer disks raise both ⟨s⟩ and the nulls (at R = 3.6).
+  fast14_kn1e6:          # κ/4: the stiffness ratio κ d_ave/(m g) a mass σ π d² (a diameter taken for a radius) gives
+    base: fast14
+    contact: {kn: 1.0e+6}
+  fast14_kn4e5:          # κ/10
+    base: fast14
+    contact: {kn: 4.0e+5}
+    protocol:            # as fast_kn4e5: the soft packing's first jams overlap past 0.1 d_ave
+      max_overlap: 0.25
+      max_wall_overlap: 0.25
   quick:                 # the default: a narrower (10 d_ave), softer silo so that the whole sweep takes minutes
     disks:
       n: 300
