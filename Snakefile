@@ -6,7 +6,7 @@ from pathlib import Path
 
 from snakemake.utils import min_version, validate
 
-from decks.config import ConfigError, coerce_config, resolve, shadowed
+from settings.config import ConfigError, coerce_config, resolve, shadowed
 from decks.params import derive, format_R, segment_plan
 from decks.provenance import deck_code_version
 from postproc.statistics import nearest
@@ -252,7 +252,7 @@ rule avalanches:
     conda:
         "envs/silo.yaml"
     shell:
-        "python -m postproc.avalanches --chain {input} --out {output} > {log} 2>&1"
+        "python -m runfiles.avalanches --chain {input} --out {output} > {log} 2>&1"
 
 
 rule combine:

@@ -21,7 +21,7 @@ import sys
 import time
 from pathlib import Path
 
-from decks.config import ConfigError, read_raw
+from settings.config import ConfigError, read_raw
 from decks.params import format_R
 from postproc.ledger import LedgerError
 

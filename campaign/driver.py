@@ -35,13 +35,13 @@ from pathlib import Path
 
 import yaml
 
-from decks.config import REPO, ConfigError
+from settings.config import REPO, ConfigError
 from decks.proc import die_with_parent, signal_tree
 from decks.provenance import HASHED_FILES, hash_config, liggghts_version, machine, normalise, physics_hash, project_commit
 from decks.params import derive
 from decks.render import render_files
 from postproc import ledger as L
-from postproc.atomic import write_text_atomic
+from runfiles.atomic import write_text_atomic
 
 from .plan import Plan, new_seed, next_R, overlay, predicted_cost
 

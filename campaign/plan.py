@@ -18,7 +18,7 @@ from __future__ import annotations
 import secrets
 from dataclasses import dataclass
 
-from decks.config import ConfigError, deep_merge, resolve, section
+from settings.config import ConfigError, deep_merge, resolve, section
 from decks.params import format_R, segment_plan
 from postproc.paper import POWER_LAW, power_law_ratio
 

@@ -38,14 +38,15 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from postproc.atomic import replace_with
+from runfiles.atomic import replace_with
+from runfiles.names import TIMING
 
-from .config import REPO, deep_merge, load_config
+from settings.config import REPO, deep_merge, load_config
 from .params import derive
 from .refdem import scenes as S
 from .refdem.crosscheck import phase_mean_restitution
 from .render import contact_tables, environment, write_deck
-from .run import TIMING, RunError, liggghts_command, liggghts_environment, pair_overlaps, run_deck, run_measured
+from .run import RunError, liggghts_command, liggghts_environment, pair_overlaps, run_deck, run_measured
 
 # soft contacts compress the 2000-disk packing beyond the runs' safety bound on overlaps (0.1 d_ave):
 # raised here so that the benchmark measures the overlap instead of refusing the run
@@ -86,7 +87,7 @@ def setting_config(base: dict, override: dict, avalanches: int) -> dict:
 
 def run_setting(name: str, cfg: dict, R: float, seed: int, out: Path, reuse: bool = False) -> dict:
     """Run one setting (or, with reuse, take its finished run from an earlier invocation)."""
-    from postproc.parsers import ParseError, read_events
+    from runfiles.parsers import ParseError, read_events
 
     p = derive(cfg, R, seed)
     work = out / "runs" / slug(name)
@@ -127,8 +128,8 @@ def core_seconds(timing: dict, wall0: float, wall1: float) -> float:
 
 def measure(res: dict) -> dict:
     """Cost and physics observables of one finished setting."""
-    from postproc.avalanches import run_table
-    from postproc.parsers import iter_dump_frames, read_events, read_reinjections
+    from runfiles.avalanches import run_table
+    from runfiles.parsers import iter_dump_frames, read_events, read_reinjections
 
     p, run = res["params"], res["run"]
     ev = read_events(run / "events.txt")
@@ -241,7 +242,7 @@ def overhead(base: dict, R: float, seed: int, out: Path) -> dict:
     only). Both start from data.silo with the opening closed and integrate the same trajectory
     (the final maximum speeds are compared to show it), so the difference in CPU seconds is
     overhead."""
-    from postproc.parsers import read_events
+    from runfiles.parsers import read_events
 
     cfg = setting_config(base, {}, 1)
     p = derive(cfg, R, seed)

@@ -39,7 +39,7 @@ from typing import Any
 
 import numpy as np
 
-from .config import ConfigError
+from settings.config import ConfigError
 from . import hysteresis as H
 from .springdashpot import PHASES, SpringDashpot, calibrated_gamman, discrete_restitution
 

@@ -17,6 +17,7 @@ The hole size R and the seed are not in the hash: they are what a data set varie
 
 from __future__ import annotations
 
+import ast
 import copy
 import functools
 import hashlib
@@ -27,7 +28,7 @@ import subprocess
 import tempfile
 from pathlib import Path
 
-from .config import REPO, deep_merge
+from settings.config import REPO, deep_merge
 from .params import derive
 from .proc import liggghts_exe
 from .render import render_files
@@ -95,14 +96,57 @@ def physics_hash(cfg: dict, version: str | None = None) -> str:
     return h.hexdigest()
 
 
-DECK_CODE = ("decks/params.py", "decks/render.py", "decks/geometry.py", "decks/springdashpot.py", "decks/config.py")
+RENDERER = "decks/render.py"  # the command that writes a deck (python -m decks.render)
+
+
+def _module_file(repo: Path, module: str) -> Path | None:
+    """The file of a dotted module name inside the repository, or None (a library's module)."""
+    base = repo.joinpath(*module.split("."))
+    for path in (base.with_suffix(".py"), base / "__init__.py"):
+        if path.is_file():
+            return path
+    return None
+
+
+def _imported_modules(path: Path, package: str) -> set[str]:
+    """The dotted names a Python file imports (relative imports resolved against `package`)."""
+    names = set()
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"), filename=str(path))):
+        if isinstance(node, ast.Import):
+            names.update(a.name for a in node.names)
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                parts = package.split(".")[: len(package.split(".")) - node.level + 1]
+                base = ".".join(parts + ([node.module] if node.module else []))
+            else:
+                base = node.module or ""
+            names.add(base)
+            names.update(f"{base}.{a.name}" for a in node.names)  # `from . import geometry` is a module
+    return names
+
+
+def deck_code(repo: Path = REPO) -> tuple[str, ...]:
+    """The repository's Python files that the renderer imports, directly or not (repository-relative,
+    sorted): every file whose edit can change a rendered deck."""
+    seen, todo = set(), [repo / RENDERER]
+    while todo:
+        path = todo.pop()
+        if path in seen:
+            continue
+        seen.add(path)
+        package = ".".join(path.relative_to(repo).parts[:-1])  # the package a relative import starts from
+        for name in _imported_modules(path, package):
+            found = _module_file(repo, name)
+            if found is not None and found not in seen:
+                todo.append(found)
+    return tuple(sorted(str(p.relative_to(repo)) for p in seen))
 
 
 def deck_code_version(repo: Path = REPO) -> str:
-    """SHA-256 of the templates and of the code that derives and renders the decks: the render rule's
-    parameter, so that editing any of them re-renders (and reruns) the decks of a sweep."""
+    """SHA-256 of the templates and of the code that derives and renders the decks (`deck_code`): the
+    render rule's parameter, so that editing any of them re-renders (and reruns) the decks of a sweep."""
     h = hashlib.sha256()
-    for path in sorted((repo / "templates").glob("*.j2")) + [repo / f for f in DECK_CODE]:
+    for path in sorted((repo / "templates").glob("*.j2")) + [repo / f for f in deck_code(repo)]:
         h.update(f"== {path.relative_to(repo)}\n".encode())
         h.update(path.read_bytes())
     return h.hexdigest()

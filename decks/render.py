@@ -20,7 +20,7 @@ from pathlib import Path
 from jinja2 import Environment, FileSystemLoader, StrictUndefined
 
 from . import geometry
-from .config import REPO, ConfigError, load_config
+from settings.config import REPO, ConfigError, load_config
 from .params import DECK_DIGITS, RunParams, derive
 
 TEMPLATES = REPO / "templates"

@@ -45,11 +45,11 @@ import numpy as np
 
 from decks.geometry import silo_panels, wall_overlaps
 from decks.proc import die_with_parent, liggghts_exe
+from runfiles.names import TIMING
 
 DECK_FILES = ("in.silo", "inject.in", "data.silo", "silo.stl", "lid.stl", "count.stl", "params.json")
 SEGMENT_FILES = ("restart.seg", "state.seg")  # what segment k leaves for segment k+1
 TAIL_LINES = 60
-TIMING = "timing.json"  # wall and CPU seconds of the segment's LIGGGHTS processes
 
 
 class RunError(RuntimeError):
@@ -132,7 +132,7 @@ def check_jams(run: Path, params: dict) -> str | None:
     Every dumped jam must hold all N disks, and neither two disks nor a disk and the silo's walls
     (panels and the opening's edges) may overlap by more than protocol.max_overlap (max_wall_overlap).  The largest
     overlaps of each jam are written to jams.csv in the run folder (step, pair and wall, in d_ave)."""
-    from postproc.parsers import ParseError, iter_dump_frames
+    from runfiles.parsers import ParseError, iter_dump_frames
 
     dump = run / "jams.dump"
     if not dump.exists():

@@ -21,7 +21,7 @@ import tempfile
 from pathlib import Path
 
 from . import geometry
-from .config import load_config
+from settings.config import load_config
 from .params import RunParams, derive
 from .proc import liggghts_exe
 from .render import contact_tables, environment, render_data

@@ -8,7 +8,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from .avalanches import COLUMNS
+from runfiles.avalanches import COLUMNS
 from .statistics import TableError, read_tables, write_csv
 
 

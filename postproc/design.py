@@ -54,7 +54,7 @@ import numpy as np
 import pandas as pd
 
 from . import paper
-from .atomic import write_text_atomic
+from runfiles.atomic import write_text_atomic
 from .models import MODELS, N_PARAMS, fit_suff, log_mu, start
 from .statistics import TableError, read_tables
 

@@ -23,11 +23,11 @@ from matplotlib.collections import PatchCollection  # noqa: E402
 from matplotlib.patches import Circle  # noqa: E402
 
 from . import statistics as st  # noqa: E402
-from .atomic import replace_with  # noqa: E402
+from runfiles.atomic import replace_with  # noqa: E402
 from .fit import FitResult, exponential_curve, power_law_curve  # noqa: E402
 from .paper import power_law_shape  # noqa: E402
 from .models import MODELS, geometric_below, log_mu  # noqa: E402
-from .parsers import iter_dump_frames, read_params  # noqa: E402
+from runfiles.parsers import iter_dump_frames, read_params  # noqa: E402
 
 FIGURES = ("histogram.png", "cumulative.png", "collapse.png", "mean_vs_R.png", "models.png", "jammed.png")
 MODEL_STYLE = {"power_law": ("tab:red", "-"), "exponential": ("tab:blue", ":"), "exp_R2": ("tab:green", "--"),

@@ -29,7 +29,7 @@ import numpy as np
 from scipy import stats as scipy_stats
 
 from . import paper
-from .atomic import write_text_atomic
+from runfiles.atomic import write_text_atomic
 from .formatting import fmt
 from .models import N_PARAMS, fit_wls, names
 from .models import compare as compare_models

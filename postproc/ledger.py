@@ -33,12 +33,12 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from decks.run import TIMING  # the timings decks.run writes beside each segment's output
+from runfiles.names import TIMING
 
-from .atomic import write_text_atomic
-from .avalanches import COLUMNS, SequenceError, run_table
+from runfiles.atomic import write_text_atomic
+from runfiles.avalanches import COLUMNS, SequenceError, run_table
 from .packing import orifice_packing
-from .parsers import ParseError, read_events
+from runfiles.parsers import ParseError, read_events
 from .statistics import TableError, per_R, read_tables
 
 DATASET_FILE = "dataset.json"

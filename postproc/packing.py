@@ -16,7 +16,7 @@ import os
 
 import numpy as np
 
-from .parsers import iter_dump_frames
+from runfiles.parsers import iter_dump_frames
 
 GRID = 100  # grid points per region radius
 

@@ -11,7 +11,7 @@ import os
 import sys
 from pathlib import Path
 
-from .atomic import write_text_atomic
+from runfiles.atomic import write_text_atomic
 from .formatting import fmt
 from .figures import FIGURES
 

@@ -34,7 +34,7 @@ from pathlib import Path
 import numpy as np
 from scipy import stats
 
-from decks.config import with_defaults
+from settings.config import with_defaults
 
 from .compare import block_mean_error
 from .formatting import emit

@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from .atomic import write_csv_atomic
+from runfiles.atomic import write_csv_atomic
 
 
 class TableError(ValueError):

@@ -12,7 +12,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from decks.config import load_config  # noqa: E402
+from settings.config import load_config  # noqa: E402
 from decks.params import derive  # noqa: E402
 from decks.refdem import scenes as S  # noqa: E402
 from decks.render import contact_tables, environment, render_files  # noqa: E402

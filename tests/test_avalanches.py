@@ -2,8 +2,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from postproc.avalanches import SequenceError, assign_crossings, avalanche_table, run_table
-from postproc.parsers import read_events, read_exits
+from runfiles.avalanches import SequenceError, assign_crossings, avalanche_table, run_table
+from runfiles.parsers import read_events, read_exits
 
 from conftest import TINY_RUN
 

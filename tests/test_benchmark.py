@@ -6,7 +6,7 @@ import sys
 import pandas as pd
 import pytest
 
-from decks.config import deep_merge, load_config
+from settings.config import deep_merge, load_config
 from decks.params import derive
 from decks.refdem import scenes as S
 from decks.refdem.crosscheck import phase_mean_restitution

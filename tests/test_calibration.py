@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from decks.config import ConfigError, load_config
+from settings.config import ConfigError, load_config
 from decks.params import derive
 from decks.refdem import scenes as S
 from decks.refdem.crosscheck import CALIBRATED_TOL, calibration_rows

@@ -142,7 +142,7 @@ def test_a_template_changed_under_a_running_campaign_stops_what_it_would_add(tmp
     import decks.render
     from campaign.driver import Campaign
     from campaign.plan import load_plan
-    from decks.config import read_raw
+    from settings.config import read_raw
 
     templates = tmp_path / "templates"
     shutil.copytree(decks.render.TEMPLATES, templates)

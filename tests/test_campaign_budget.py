@@ -45,7 +45,7 @@ def test_a_run_whose_next_segment_is_too_long_is_left_and_its_slot_goes_to_a_run
     to its target instead of standing idle (before, one such segment ended the whole campaign)."""
     from campaign.driver import Campaign
     from campaign.plan import load_plan
-    from decks.config import read_raw
+    from settings.config import read_raw
 
     work = copy_project(tmp_path / "w")
     raw = yaml.safe_load((work / "config.yaml").read_text())
@@ -92,7 +92,7 @@ def test_a_run_stops_at_its_R_target_and_is_left_for_a_higher_one(tmp_path, monk
     the run stays in the journal, and a campaign with the target raised to 20 continues it."""
     from campaign.driver import Campaign
     from campaign.plan import load_plan
-    from decks.config import read_raw
+    from settings.config import read_raw
 
     work = copy_project(tmp_path / "w")
     monkeypatch.chdir(work)

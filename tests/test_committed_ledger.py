@@ -10,7 +10,7 @@ import json
 
 import pytest
 
-from decks.config import load_config
+from settings.config import load_config
 from decks.provenance import liggghts_version, physics_hash
 from postproc import ledger as L
 

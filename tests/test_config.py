@@ -3,7 +3,7 @@ import copy
 import pytest
 import yaml
 
-from decks.config import ConfigError, load_config, read_raw, resolve
+from settings.config import ConfigError, load_config, read_raw, resolve
 from decks.params import derive
 
 from conftest import REPO, TINY_CONFIG
@@ -117,7 +117,7 @@ def test_unstable_time_step_is_refused():
 
 
 def test_string_leaves_are_coerced_by_the_schema_and_bad_ones_named(raw):
-    from decks.config import coerce_config
+    from settings.config import coerce_config
     raw["sweep"] = {"R": ["3.6", "3.7"], "seeds": ["1"], "avalanches": "10"}
     raw["time"] = {"calibrate_damping": "true", "dt_over_tcoll": "0.05"}
     raw["presets"]["quick"]["disks"]["n"] = "310"
@@ -131,7 +131,7 @@ def test_string_leaves_are_coerced_by_the_schema_and_bad_ones_named(raw):
 
 
 def test_the_notes_name_every_top_level_value_a_preset_replaces(raw):
-    from decks.config import shadowed
+    from settings.config import shadowed
     notes = shadowed(raw, "quick")
     assert any("disks.n = 300; the top-level 2000 is not used" in n for n in notes)
     assert not shadowed(raw, "paper")

@@ -98,7 +98,7 @@ def test_the_cheapest_design_is_a_plan_the_campaign_takes():
     import yaml
 
     from campaign.plan import load_plan
-    from decks.config import read_raw
+    from settings.config import read_raw
 
     best = {"family": "grid", "R_hi": 4.5, "cost": {"core_hours": 12.0, "R": [3.4, 3.5, 4.5],
                                                      "target_avalanches": [1200, 900, 700]}}

@@ -7,7 +7,7 @@ import math
 import pytest
 
 from decks import hysteresis as H
-from decks.config import ConfigError, load_config
+from settings.config import ConfigError, load_config
 from decks.params import derive, disk_mass
 from decks.refdem import scenes as S
 from decks.refdem.hysteresis_check import hysteresis_crosscheck

@@ -9,8 +9,8 @@ import pandas as pd
 import pytest
 
 from postproc import ledger as L
-from postproc.avalanches import run_table
-from postproc.parsers import iter_dump_frames
+from runfiles.avalanches import run_table
+from runfiles.parsers import iter_dump_frames
 
 from conftest import DATA, REPO
 

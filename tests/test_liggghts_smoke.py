@@ -6,12 +6,12 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from decks.config import load_config
+from settings.config import load_config
 from decks.params import derive
 from decks.render import write_deck
 from decks.run import RunError, run_deck
-from postproc.avalanches import chain_events, run_table
-from postproc.parsers import iter_dump_frames, read_events, read_exits, read_reinjections
+from runfiles.avalanches import chain_events, run_table
+from runfiles.parsers import iter_dump_frames, read_events, read_exits, read_reinjections
 
 from conftest import TINY_CONFIG
 
@@ -229,7 +229,7 @@ def test_a_deck_runs_under_mpi_and_its_outputs_parse(tmp_path):
     deck = write_deck(p, tmp_path / "deck")
     run = run_deck(deck, tmp_path / "run", log=open(tmp_path / "log", "w"), np_=2)
     assert sorted(f.name for f in run.glob("exits.txt*")) == ["exits.txt.0", "exits.txt.1"]
-    from postproc.parsers import read_exit_files
+    from runfiles.parsers import read_exit_files
 
     ev = read_events(run / "events.txt")
     crossings = read_exit_files(run)

@@ -6,7 +6,7 @@ import numpy as np
 from hypothesis import given, strategies as st
 
 from decks import geometry
-from decks.config import load_config
+from settings.config import load_config
 from decks.params import _coprime_stride, derive
 from decks.render import render_files, write_deck
 

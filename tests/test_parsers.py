@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from postproc.parsers import (DumpFormatError, EventsFormatError, ExitsFormatError, ParseError,
+from runfiles.parsers import (DumpFormatError, EventsFormatError, ExitsFormatError, ParseError,
                               ReinjectionFormatError, iter_dump_frames, read_events, read_exit_files,
                               read_exits, read_params, read_reinjections)
 

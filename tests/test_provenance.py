@@ -6,7 +6,7 @@ import shutil
 import pytest
 
 import decks.render
-from decks.config import load_config
+from settings.config import load_config
 from decks.provenance import normalise, physics_hash
 
 from conftest import TINY_CONFIG

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from decks.config import load_config
+from settings.config import load_config
 from decks.params import derive
 from decks.refdem import crosscheck as X
 from decks.refdem.contact import ContactParams, hooke_history

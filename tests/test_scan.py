@@ -9,7 +9,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from decks.config import with_defaults
+from settings.config import with_defaults
 from postproc import scan as S
 from postproc.ledger import LedgerError
 

@@ -6,13 +6,13 @@ import math
 import numpy as np
 import pytest
 
-from decks.config import ConfigError, load_config
+from settings.config import ConfigError, load_config
 from decks.params import derive
 from decks.refdem import scenes as S
 from decks.render import write_deck
 from decks.run import RunError, run_deck
-from postproc.avalanches import run_table
-from postproc.parsers import iter_dump_frames, read_reinjections
+from runfiles.avalanches import run_table
+from runfiles.parsers import iter_dump_frames, read_reinjections
 
 from conftest import REPO, TINY_CONFIG
 

@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from decks.config import load_config
+from settings.config import load_config
 from decks.params import derive
 from decks.tapprobe import drift
 

@@ -5,12 +5,12 @@ import copy
 
 import pytest
 
-from decks.config import deep_merge, load_config, read_raw, resolve
+from settings.config import deep_merge, load_config, read_raw, resolve
 from decks.params import derive
 from decks.provenance import physics_hash
 from decks.render import write_deck
 from decks.run import run_deck
-from postproc.parsers import read_events
+from runfiles.parsers import read_events
 
 from conftest import REPO, TINY_CONFIG
 

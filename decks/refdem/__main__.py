@@ -19,7 +19,7 @@ import sys
 
 import pandas as pd
 
-from ..config import REPO, ConfigError, load_config
+from settings.config import REPO, ConfigError, load_config
 from ..params import derive
 from . import scenes as S
 

@@ -116,7 +116,7 @@ def liggghts_files(scene: Scene, p: RunParams) -> dict[str, str]:
 
 
 def read_traj_dump(path, n: int, dt: float) -> Trajectory:
-    from postproc.parsers import iter_dump_frames  # the project's dump parser
+    from runfiles.parsers import iter_dump_frames  # the project's dump parser
 
     steps, xs, vs, ws = [], [], [], []
     for f in iter_dump_frames(path):

@@ -7,8 +7,8 @@ jam k+1; its size is exits(jam k+1) - exits(jam k), exact integers from
 flow after the last jam (unfinished).  A size of 0 is a null avalanche: the tap
 did not break the arch.
 
-    python -m postproc.avalanches RUN_DIR... --out FILE.csv
-    python -m postproc.avalanches --chain SEG0 SEG1 ... --out FILE.csv
+    python -m runfiles.avalanches RUN_DIR... --out FILE.csv
+    python -m runfiles.avalanches --chain SEG0 SEG1 ... --out FILE.csv
 
 writes one row per avalanche: R, seed, index, size, start, end [s], null.  A RUN_DIR
 holding segment folders seg000, seg001, ... is read as one chain; --chain names the

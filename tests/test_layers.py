@@ -1,0 +1,64 @@
+"""The house has one direction: settings and runfiles at the bottom, decks and postproc above them
+(neither importing the other), campaign on top; and the deck code is what the renderer imports."""
+
+import ast
+import subprocess
+import sys
+from pathlib import Path
+
+from decks.provenance import deck_code
+
+REPO = Path(__file__).resolve().parent.parent
+PACKAGES = ("settings", "runfiles", "decks", "postproc", "campaign")
+# package -> the project packages it may import
+ALLOWED = {
+    "settings": set(),
+    "runfiles": set(),
+    "decks": {"settings", "runfiles"},
+    "postproc": {"settings", "runfiles"},
+    "campaign": {"settings", "runfiles", "decks", "postproc"},
+}
+
+
+def package_imports(package: str) -> dict:
+    """(file, imported project package) -> line, for every import in the package's files."""
+    out = {}
+    for path in sorted((REPO / package).rglob("*.py")):
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if isinstance(node, ast.Import):
+                tops = [a.name.split(".")[0] for a in node.names]
+            elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+                tops = [node.module.split(".")[0]]
+            else:
+                continue  # a relative import stays inside its package
+            for top in tops:
+                if top in PACKAGES and top != package:
+                    out[(str(path.relative_to(REPO)), top)] = node.lineno
+    return out
+
+
+def test_imports_between_the_packages_run_one_way():
+    wrong = [f"{f}:{line} imports {top}" for pkg in PACKAGES
+             for (f, top), line in package_imports(pkg).items() if top not in ALLOWED[pkg]]
+    assert not wrong, "imports against the layering:\n" + "\n".join(wrong)
+
+
+def test_the_graph_of_the_packages_has_no_cycle():
+    edges = {pkg: {top for (_, top) in package_imports(pkg)} for pkg in PACKAGES}
+    for a in PACKAGES:
+        for b in edges[a]:
+            assert a not in edges.get(b, set()), f"{a} and {b} import each other"
+
+
+def test_the_deck_code_is_every_project_module_the_renderer_loads():
+    """Loaded, not listed: importing decks.render in a fresh interpreter names the project's files
+    it pulls in, and each of them is hashed into the render rule's code version."""
+    probe = ("import sys, decks.render; from pathlib import Path; r = Path.cwd().resolve();"
+             "print('\\n'.join(sorted(str(Path(m.__file__).resolve().relative_to(r)) for m in list(sys.modules.values())"
+             " if getattr(m, '__file__', None) and Path(m.__file__).resolve().is_relative_to(r))))")
+    loaded = subprocess.run([sys.executable, "-c", probe], cwd=REPO, capture_output=True, text=True,
+                            check=True).stdout.split()
+    code = set(deck_code())
+    missing = [f for f in loaded if f not in code and not f.endswith("__init__.py")]
+    assert not missing, f"the renderer loads {missing}, which deck_code() does not hash"
+    assert "decks/hysteresis.py" in code  # contact.j2 writes numbers decks/hysteresis.py computes
