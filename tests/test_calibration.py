@@ -67,9 +67,62 @@ def test_params_record_the_calibration_beside_the_continuous_damping():
     assert a < 0.85 and b > 0.95  # what no damping can remove: the spread over phases
 
 
+def head_on_restitution(w2: float, gamman: float, dt: float, phase: float) -> float:
+    """Rebound speed over impact speed of a head-on collision integrated here, one step at a time, by
+    velocity Verlet as LIGGGHTS' nve/sphere does it (the dashpot sees the half-step velocity); the
+    overlap x, unit approach speed, first touch `phase` of a step after the start.  Written apart
+    from decks.springdashpot, which the calibration solves with."""
+    x, v, acc, touched = -phase * dt, 1.0, 0.0, False
+    for _ in range(100_000):
+        v += 0.5 * dt * acc
+        x += dt * v
+        acc = -w2 * x - gamman * v if x > 0 else 0.0
+        v += 0.5 * dt * acc
+        if x > 0:
+            touched = True
+        elif touched:
+            return -v
+    raise AssertionError("the collision did not end")
+
+
+def class_pairs(p):
+    """(row, column, m_eff) of every disk class against every class and against the wall (the last type)."""
+    m = [p.density * math.pi * d * d / 4 for d in p.class_diameters]
+    for a in range(p.n_classes):
+        for b in range(p.n_classes):
+            yield a, b, m[a] * m[b] / (m[a] + m[b])
+        yield a, p.wall_type - 1, m[a]
+
+
 def test_calibrated_presets_keep_the_decks_of_the_others():
-    base = derive(paper(), 3.6, 1)
-    assert base.gamman == base.gamman_analytic
+    """The switch changes the damping and nothing else, and without it each pair keeps the continuous
+    oscillator's γ_n: the one whose collision, integrated with a step of t_c/4000, rebounds with ε."""
+    off, on = derive(paper(dt_over_tcoll=0.14), 3.6, 1), derive(paper(dt_over_tcoll=0.14, calibrate_damping=True), 3.6, 1)
+    a, b = off.to_dict(), on.to_dict()
+    assert {k for k in a if a[k] != b[k]} == {"gamman", "gammat", "damping_calibrated",  # and the damping's diagnostics:
+                                              "restitution_discrete", "restitution_spread"}
+    assert on.gamman_analytic == off.gamman == off.gamman_analytic
+    for i, j, meff in class_pairs(off):
+        w2 = off.kn / meff
+        e = head_on_restitution(w2, off.gamman[i][j], math.pi / math.sqrt(w2) / 4000, 0.5)
+        assert e == pytest.approx(0.9, abs=1e-5), (i, j)
+
+
+def test_calibrated_damping_gives_epsilon_in_a_collision_integrated_here():
+    """fast14's γ_n against this file's own velocity-Verlet collision at its dt (0.14 t_coll): averaged over
+    the 16 contact phases it is calibrated on, ε to 1e-9 at every class pair and wall; averaged over 256
+    phases (what a packing samples) within CALIBRATED_TOL, which the continuous γ_n misses."""
+    p = derive(load_config(REPO / "config.yaml", "fast14"), 3.6, 1)
+    assert p.damping_calibrated and p.dt / p.t_coll == pytest.approx(0.14)
+    worst_on = worst_off = 0.0
+    for i, j, meff in class_pairs(p):
+        w2 = p.kn / meff
+        e16 = np.mean([head_on_restitution(w2, p.gamman[i][j], p.dt, (k + 0.5) / 16) for k in range(16)])
+        assert e16 == pytest.approx(0.9, abs=1e-9), (i, j)
+        fine = lambda g: np.mean([head_on_restitution(w2, g, p.dt, (k + 0.5) / 256) for k in range(256)])  # noqa: E731
+        worst_on = max(worst_on, abs(fine(p.gamman[i][j]) / 0.9 - 1))
+        worst_off = max(worst_off, abs(fine(p.gamman_analytic[i][j]) / 0.9 - 1))
+    assert worst_on < CALIBRATED_TOL < worst_off
 
 
 def test_no_damping_reaches_epsilon_near_the_stability_edge():

@@ -1,4 +1,5 @@
 import copy
+import math
 
 import pytest
 import yaml
@@ -16,10 +17,35 @@ def raw():
 
 
 @pytest.mark.parametrize("preset", ["paper", "quick"])
-def test_shipped_presets_are_valid(preset):
+def test_shipped_presets_are_valid(preset, raw):
+    """load_config gives, key by key, the preset's value, else the top-level one, else the schema's default
+    (merged here from the YAML files themselves), and derive runs on those values at every R of the preset."""
+    with open(REPO / "schemas" / "config.schema.yaml") as fh:
+        schema = yaml.safe_load(fh)
+    over = raw["presets"][preset] or {}
+    assert "base" not in over  # a shipped preset of its own: the preset's keys over the top level
     cfg = load_config(REPO / "config.yaml", preset)
+    sections = [k for k in raw if k not in ("preset", "presets", "campaign")]
+    assert sorted(cfg) == sorted(sections + ["preset"]) and cfg["preset"] == preset
+    for sec in sections:
+        want = {}
+        for key, sub in schema["properties"][sec]["properties"].items():
+            if key in over.get(sec, {}):
+                want[key] = over[sec][key]
+            elif key in raw[sec]:
+                want[key] = raw[sec][key]
+            elif "default" in sub:
+                want[key] = sub["default"]
+        assert cfg[sec] == want, sec
+    d, sigma = cfg["disks"]["d_ave"], cfg["disks"]["density"]
     for R in cfg["sweep"]["R"]:
-        derive(cfg, R, 1)
+        p = derive(cfg, R, 1)
+        assert (p.preset, p.R, p.n, p.width, p.kn, p.friction, p.restitution) == \
+            (preset, R, cfg["disks"]["n"], cfg["silo"]["width"], cfg["contact"]["kn"], cfg["contact"]["friction"],
+             cfg["contact"]["restitution"])
+        assert p.hole == pytest.approx(R * d, rel=1e-15) and p.avalanches == cfg["sweep"]["avalanches"]
+        t_coll = math.pi * math.sqrt(sigma * math.pi * d**2 / 4 / cfg["contact"]["kn"])
+        assert p.dt == pytest.approx(cfg["time"]["dt_over_tcoll"] * t_coll, rel=1e-11)
 
 
 def test_paper_preset_has_the_papers_parameters():

@@ -1,6 +1,9 @@
 import json
 import math
+import os
 import re
+import subprocess
+import sys
 
 import numpy as np
 from hypothesis import given, strategies as st
@@ -102,9 +105,33 @@ def test_rendered_deck_is_complete_and_consistent(tmp_path):
     assert json.loads((out / "params.json").read_text())["R"] == 2.8
 
 
-def test_rendering_is_deterministic():
-    p = derive(load_config(TINY_CONFIG), 2.8, 1)
-    assert render_files(p) == render_files(p)
+RENDER_IN_A_FRESH_PROCESS = """
+import sys
+from pathlib import Path
+from settings.config import load_config
+from decks.params import derive
+from decks.render import write_deck
+write_deck(derive(load_config(sys.argv[1]), 2.8, 1), Path("deck"))
+"""
+
+
+def test_rendering_is_deterministic(tmp_path):
+    """The deck folder is the same bytes whatever the process: two fresh interpreters with different hash
+    seeds (set and dict-of-str order), working directories, time zones and locales, and this process."""
+    decks = {}
+    for seed, where, tz, lang in (("1", "a", "UTC", "C"), ("2", "b/c", "Asia/Kolkata", "C.UTF-8")):
+        cwd = tmp_path / where
+        cwd.mkdir(parents=True)
+        env = dict(os.environ, PYTHONHASHSEED=seed, PYTHONPATH=str(REPO), TZ=tz, LC_ALL=lang, LANG=lang)
+        out = subprocess.run([sys.executable, "-c", RENDER_IN_A_FRESH_PROCESS, str(TINY_CONFIG)], cwd=cwd, env=env,
+                             capture_output=True, text=True)
+        assert out.returncode == 0, out.stderr
+        decks[where] = {f.name: f.read_bytes() for f in sorted((cwd / "deck").iterdir())}
+    here = {name: text.encode("utf-8") for name, text in render_files(derive(load_config(TINY_CONFIG), 2.8, 1)).items()}
+    assert set(decks["a"]) == set(here) == {"in.silo", "inject.in", "data.silo", "silo.stl", "lid.stl", "count.stl", "params.json"}
+    for name in sorted(here):
+        assert decks["a"][name] == decks["b/c"][name], f"{name} differs between PYTHONHASHSEED=1 in a/ and =2 in b/c/"
+        assert decks["a"][name] == here[name], f"{name} differs between a fresh process and the test's"
 
 
 def test_wall_segments_are_short_and_cover_the_panels():
