@@ -14,6 +14,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from runfiles.silo import silo_panels
+
 from .params import RunParams
 
 WALL_Z_HALF_D = 0.8  # half-thickness of the wall triangles in z, in d_ave (0.4 cm for the paper's disks); disks sit at z = 0
@@ -50,13 +52,6 @@ def split_panel(x0, y0, x1, y1, max_len):
         (x0 + (x1 - x0) * k / n, y0 + (y1 - y0) * k / n, x0 + (x1 - x0) * (k + 1) / n, y0 + (y1 - y0) * (k + 1) / n)
         for k in range(n)
     ]
-
-
-def silo_panels(width: float, hole: float, wall_height: float):
-    """The silo's four flat panels (x0, y0, x1, y1) [cm]: the bottom on either side of the central
-    opening of width d_h (its inner ends are the opening's edges), and the two side walls."""
-    half, h = 0.5 * width, 0.5 * hole
-    return [(-half, 0.0, -h, 0.0), (h, 0.0, half, 0.0), (-half, 0.0, -half, wall_height), (half, 0.0, half, wall_height)]
 
 
 def silo_segments(p: RunParams):

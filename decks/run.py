@@ -43,7 +43,8 @@ from pathlib import Path
 
 import numpy as np
 
-from decks.geometry import silo_panels, wall_overlaps
+from decks.geometry import wall_overlaps
+from runfiles.silo import silo_panels
 from decks.proc import die_with_parent, liggghts_exe
 from runfiles.names import TIMING
 

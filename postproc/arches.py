@@ -72,7 +72,7 @@ from pathlib import Path
 import numpy as np
 from scipy.spatial import cKDTree
 
-from decks.geometry import silo_panels
+from runfiles.silo import silo_panels
 from runfiles.parsers import ParseError, iter_dump_frames
 
 CONTACT_TOL_D = 1e-4  # contact tolerance, in d_ave: above the dump's rounding, far below the contacts' overlaps
