@@ -1,5 +1,6 @@
-"""The house has one direction: settings and runfiles at the bottom, decks and postproc above them
-(neither importing the other), campaign on top; and the deck code is what the renderer imports."""
+"""The house has one direction: settings and runfiles at the bottom, decks above them, postproc above
+decks (it reads the parameters decks derives; decks never imports postproc), campaign on top; and the
+deck code is what the renderer imports."""
 
 import ast
 import subprocess
@@ -15,7 +16,7 @@ ALLOWED = {
     "settings": set(),
     "runfiles": set(),
     "decks": {"settings", "runfiles"},
-    "postproc": {"settings", "runfiles"},
+    "postproc": {"settings", "runfiles", "decks"},
     "campaign": {"settings", "runfiles", "decks", "postproc"},
 }
 
