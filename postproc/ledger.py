@@ -17,12 +17,26 @@ same run with more segments, never fewer, and never by another physics.
 `check` refuses a record whose physics hash is not its data set's (or another record's), a table
 that does not match its record (avalanche or null count, R, seed, checksum), a table without a
 record or a record without a table, and a seed that appears twice at one R.
+
+A table's columns are those of runfiles.avalanches (R, seed, index, size, start, end, null) and,
+for runs harvested since the arches were measured (issue 23), the arch that ended each avalanche
+(`arch_columns`; the record's `arches` says how many rows have one and why the others do not):
+
+    arch_n          disks in the blocking arch of the jam that ended the avalanche (0: that frame has
+                    no arch; empty: no dumped frame of that jam, see the record)
+    arch_max_angle  its largest angle [degrees] (postproc.arches; > 180 a defect); empty with < 3 disks
+    arch_convex     True when no angle exceeds 180 degrees (so for 1 or 2 disks); empty without an arch
+    arch_span       horizontal distance between the centres of its end disks [cm]; empty without an arch
+    tap_broke       did the next tap break it: the next avalanche is not null (empty on the last row)
+
+Tables of both forms check and load together; `load` gives the avalanche columns only.
 """
 
 from __future__ import annotations
 
 import argparse
 import datetime as _dt
+import functools
 import hashlib
 import json
 import re
@@ -37,8 +51,9 @@ from runfiles.names import TIMING
 
 from runfiles.atomic import write_text_atomic
 from runfiles.avalanches import COLUMNS, SequenceError, run_table
+from .arches import ArchInputError, Silo, check_frame, find_arch, frame_arrays
 from .packing import orifice_packing
-from runfiles.parsers import ParseError, read_events
+from runfiles.parsers import DumpFormatError, ParseError, iter_dump_frames, read_events
 from .statistics import TableError, per_R, read_tables
 
 DATASET_FILE = "dataset.json"
@@ -110,13 +125,192 @@ def finished_segments(chain: Path) -> list[Path]:
     return out
 
 
+# ---------------------------------------------------------------- the arch that ended each avalanche
+
+ARCH_COLUMNS = ["arch_n", "arch_max_angle", "arch_convex", "arch_span", "tap_broke"]
+TABLE_COLUMNS = COLUMNS + ARCH_COLUMNS  # a table harvested with its arches; one of COLUMNS alone is older
+
+
+@functools.lru_cache(maxsize=4096)
+def _dump_arches(path: str, mtime_ns: int, size: int, silo: Silo) -> tuple:
+    """(timestep, n_disks, max_angle, convex, span, why no arch) of every frame of one jam dump
+    (postproc.arches), cached on the file's identity like the packing, so that a campaign harvesting a
+    chain after each segment analyses each finished segment's dump once.  A malformed, truncated or
+    mismatched dump raises."""
+    out = []
+    for k, f in enumerate(iter_dump_frames(path)):
+        xy, r, v, ids = frame_arrays(f, path, k)
+        check_frame(xy, r, v, ids, silo, path, k, f.timestep)
+        a = find_arch(xy, r, ids, silo)
+        out.append((int(f.timestep), a.n_disks, a.max_angle, a.convex, a.span, a.reason))
+    return tuple(out)
+
+
+def segment_arches(seg: Path, silo: Silo) -> tuple[dict, str | None, bool]:
+    """(timestep -> frame tuple of `_dump_arches`, why the segment's jams.dump gives no arches or None,
+    whether the file is at least a readable dump, for the packing)."""
+    dump = Path(seg) / "jams.dump"
+    if not dump.is_file():
+        return {}, f"{dump}: missing", False
+    try:
+        st = dump.stat()
+        frames = _dump_arches(str(dump), st.st_mtime_ns, st.st_size, silo)
+    except ArchInputError as exc:
+        return {}, f"{exc} (its arches are not used)", True
+    except DumpFormatError as exc:
+        return {}, f"{exc} (its arches are not used)", False
+    except Exception as exc:  # noqa: BLE001 -- the avalanches never depend on the dump: say why and go on
+        return {}, f"{dump}: {type(exc).__name__}: {exc} (its arches are not used)", False
+    steps = [f[0] for f in frames]
+    if len(set(steps)) != len(steps):
+        twice = sorted({s for s in steps if steps.count(s) > 1})
+        return {}, (f"{dump}: {len(steps)} frames for {len(set(steps))} timesteps (step {twice[0]} twice: "
+                    "written twice?); its arches are not used"), True
+    return {f[0]: f for f in frames}, None, True
+
+
+def arch_columns(table: pd.DataFrame, segs, params: dict) -> tuple[pd.DataFrame, dict, list[Path]]:
+    """The ARCH_COLUMNS of a chain's avalanche table (`run_table` of `segs`), what the run's record says
+    of them, and the segments' dumps that are readable (for the packing near the opening).
+
+    Avalanche k ends at jam k+1 (runfiles.avalanches; jam 1 ends the first discharge, not in the table).
+    The deck dumps jam j (its `njam`) into its segment's jams.dump when j is a multiple of
+    output.jam_dump_every, at the jam's own step, and events.txt prints the jam's time as step*dt (the
+    step count goes on across a restart).  So the frame of avalanche k is the frame of the dump of the
+    segment where jam k+1 happened whose timestep is round(end / dt): matched by step, never by counting
+    frames.  A row whose jam was not dumped (jam_dump_every), or whose segment's dump is missing or
+    unusable or lacks that step, gets empty arch columns, and the record says why.  An arch-less frame
+    gives arch_n 0 and empty angle, convexity and span.  tap_broke: the next avalanche is not null (the
+    tap after the jam that ended this one broke it); empty on the last row, whose next tap is not in the
+    table."""
+    n = len(table)
+    every = int(params.get("jam_dump_every", 1))
+    problems, readable, frames, seg_of_jam = [], [], [], {}
+    try:
+        silo = Silo.from_params(params, Path(segs[0]) / "params.json")
+        dt = float(params["dt"])
+    except (ParseError, KeyError, TypeError, ValueError) as exc:
+        silo = None
+        problems.append(f"{Path(segs[0]) / 'params.json'}: no arches ({exc})")
+    for s, seg in enumerate(map(Path, segs)):
+        ev = read_events(seg / "events.txt")
+        jams = [int(j) for j in ev.loc[ev.kind == "jam", "index"]]
+        seg_of_jam.update((j, s) for j in jams)
+        dumped = [j for j in jams if j % every == 0]
+        skip = silo is None or (not dumped and not (seg / "jams.dump").exists())
+        by_step, why, ok = ({}, None, False) if skip else segment_arches(seg, silo)
+        frames.append(by_step)
+        if ok:
+            readable.append(seg / "jams.dump")
+        if why and dumped:
+            problems.append(why)
+        if by_step:
+            steps = {int(round(t / dt)) for t in ev.loc[ev.kind == "jam", "time"]}
+            extra = sorted(set(by_step) - steps)
+            if extra:
+                problems.append(f"{seg / 'jams.dump'}: {len(extra)} frame(s) at a step that is no jam of the "
+                                f"segment (step {extra[0]}): not used")
+    arch_n = pd.array([pd.NA] * n, dtype="Int64")
+    convex = pd.array([pd.NA] * n, dtype="boolean")
+    max_angle, span = np.full(n, np.nan), np.full(n, np.nan)
+    not_dumped = missing = 0
+    absent: dict[int, list] = {}  # segment -> (jam, step) of the jams its usable dump lacks
+    for row, (k, end) in enumerate(zip(table["index"], table["end"])):
+        jam = int(k) + 1
+        if jam % every:
+            not_dumped += 1
+            continue
+        s = seg_of_jam[jam]
+        f = frames[s].get(int(round(float(end) / dt))) if frames[s] else None
+        if f is None:
+            missing += 1
+            if frames[s]:  # a usable dump without this jam (an unusable one is listed already)
+                absent.setdefault(s, []).append((jam, int(round(float(end) / dt))))
+            continue
+        _, nd, ang, cvx, sp, _ = f
+        arch_n[row] = nd
+        if nd:
+            max_angle[row] = np.nan if ang is None else ang
+            span[row], convex[row] = sp, cvx
+    for s, lacking in absent.items():
+        (jam, step), more = lacking[0], len(lacking) - 1
+        problems.append(f"{Path(segs[s]) / 'jams.dump'}: no frame at step {step} of jam {jam} (the end of avalanche "
+                        f"{jam - 1})" + (f" nor at the steps of {more} more of its jams" if more else ""))
+    null = table["null"].to_numpy(dtype=bool)
+    broke = pd.array([pd.NA] * n, dtype="boolean")
+    if n > 1:
+        broke[:-1] = ~null[1:]
+    cols = pd.DataFrame({"arch_n": arch_n, "arch_max_angle": max_angle, "arch_convex": convex,
+                         "arch_span": span, "tap_broke": broke}, index=table.index)
+    note = {"with_frame": int(cols["arch_n"].notna().sum()), "with_arch": int((cols["arch_n"] > 0).sum()),
+            "jam_dump_every": every, "not_dumped": not_dumped, "frame_missing": missing, "problems": problems}
+    return cols, note, readable
+
+
+def _check_arch_columns(path: Path) -> list[str]:
+    """A table's arch columns, if it has them: all of them or none, after the avalanche columns; arch_n a
+    non-negative integer or empty; angle, span, convexity empty unless arch_n > 0; tap_broke the next
+    row's null negated, empty on the last row."""
+    df = pd.read_csv(path, dtype=str, keep_default_na=False)
+    cols = list(df.columns)
+    if cols == COLUMNS:
+        return []
+    if cols != TABLE_COLUMNS:
+        return [f"{path}: columns {', '.join(cols)}; a ledger table has {', '.join(COLUMNS)} "
+                f"(harvested before the arches) or those and {', '.join(ARCH_COLUMNS)}"]
+    out = []
+
+    def bad(row, what):
+        out.append(f"{path}, line {row + 2}: {what}")
+
+    n = pd.to_numeric(df["arch_n"], errors="coerce")
+    for c in ("arch_max_angle", "arch_span"):
+        v = pd.to_numeric(df[c], errors="coerce")
+        for i in np.flatnonzero((v.isna() & (df[c] != "")).to_numpy()):
+            bad(i, f"{c} = {df[c].iloc[i]!r} is not a number")
+    for i in range(len(df)):
+        a = df["arch_n"].iloc[i]
+        if a == "":
+            if any(df[c].iloc[i] != "" for c in ("arch_max_angle", "arch_convex", "arch_span")):
+                bad(i, "arch measures without arch_n")
+            continue
+        if pd.isna(n.iloc[i]) or n.iloc[i] < 0 or n.iloc[i] != round(n.iloc[i]):
+            bad(i, f"arch_n = {a!r} is not a non-negative integer")
+            continue
+        if n.iloc[i] == 0 and any(df[c].iloc[i] != "" for c in ("arch_max_angle", "arch_convex", "arch_span")):
+            bad(i, "no arch (arch_n = 0) but arch measures")
+        if n.iloc[i] > 0 and (df["arch_span"].iloc[i] == "" or df["arch_convex"].iloc[i] not in ("True", "False")):
+            bad(i, f"an arch of {a} disks without its span or convexity")
+        if n.iloc[i] >= 3 and df["arch_max_angle"].iloc[i] == "":
+            bad(i, f"an arch of {a} disks without its largest angle")
+    null = df["null"].str.strip().str.lower().isin(["true", "1"]).to_numpy()
+    for i in range(len(df)):
+        want = "" if i == len(df) - 1 else str(not null[i + 1])
+        if df["tap_broke"].iloc[i] != want:
+            bad(i, f"tap_broke = {df['tap_broke'].iloc[i]!r}, "
+                   f"the next avalanche says {want or 'empty (the last row)'!r}")
+    return out[:10] + ([f"{path}: {len(out) - 10} more problems in its arch columns"] if len(out) > 10 else [])
+
+
+def _base_text(path: Path) -> str:
+    """The CSV text a table's avalanche columns (COLUMNS, its first ones) alone would have: the table
+    `run_table` gives, whether or not the arches were harvested beside it."""
+    lines = Path(path).read_text(encoding="utf-8").splitlines()
+    return "".join(",".join(line.split(",")[:len(COLUMNS)]) + "\n" for line in lines)
+
+
 def harvest(ledger: Path, chain: Path, meta: dict) -> dict | None:
     """Write the finished prefix of one chain (results/<preset>/runs/R<R>/seed<seed>) to the ledger.
 
     `meta` holds the data set's keys (dataset, preset, physics_hash, liggghts_version), the run's
     plan (run_avalanches, segment_avalanches), commit and machine (cpu_model, cores).  Returns the
     record, or None when no segment has finished.  The table is written before the record, each
-    atomically; a record is replaced only by a longer prefix of the same run."""
+    atomically; a record is replaced only by a longer prefix of the same run.
+
+    The table has TABLE_COLUMNS: the avalanches (`run_table`) and the arch that ended each one
+    (`arch_columns`).  The avalanches come from events.txt alone: a segment's jams.dump missing,
+    truncated or not matching its params costs only its arch columns (left empty), and the record's
+    `arches` says which and why; the packing near the opening is measured on the readable dumps."""
     segs = finished_segments(chain)
     if not segs:
         return None
@@ -140,6 +334,8 @@ def harvest(ledger: Path, chain: Path, meta: dict) -> dict | None:
             return old
     timings = [_read_json(s / TIMING) for s in segs]
     end = last[last.kind == "end"]
+    arches, arch_note, dumps = arch_columns(table, segs, params)
+    table = pd.concat([table, arches], axis=1)[TABLE_COLUMNS]
     text = table.to_csv(index=False)
     record = {
         "R": float(params["R"]), "seed": seed,
@@ -155,10 +351,13 @@ def harvest(ledger: Path, chain: Path, meta: dict) -> dict | None:
         "cpu_model": meta["cpu_model"], "cores": int(meta["cores"]),
         "started": old["started"] if old else _now(), "date": _now(),
         "table_sha256": _text_sha256(text),
+        "arches": arch_note,
     }
-    dumps = [s / "jams.dump" for s in segs if (s / "jams.dump").exists()]
     if dumps:  # the jammed configurations themselves are not kept: their packing near the opening is
-        record["orifice_packing"] = orifice_packing(dumps, float(params["hole"]))
+        try:
+            record["orifice_packing"] = orifice_packing(dumps, float(params["hole"]))
+        except (ParseError, OSError, KeyError, ValueError) as exc:  # a dump without radius, x or y
+            arch_note["problems"].append(f"no packing near the opening: {type(exc).__name__}: {exc}")
     write_text_atomic(csv_path, text)
     write_text_atomic(rec_path, json.dumps(record, indent=2, sort_keys=True) + "\n")
     return record
@@ -191,7 +390,14 @@ def add_packing(ledger: Path, runs_dirs) -> tuple[int, list[str]]:
         except (ParseError, SequenceError) as exc:
             skipped.append(f"{where}: {chain}: {exc}")
             continue
-        if _text_sha256(text) != rec["table_sha256"]:
+        if "arches" in rec:  # a table with its arches: the chain must give its avalanche columns
+            if _sha256(run.table_path) != rec["table_sha256"]:
+                skipped.append(f"{where}: {run.table_path} is not the table of its record (edited by hand?)")
+                continue
+            same = _base_text(run.table_path) == text
+        else:
+            same = _text_sha256(text) == rec["table_sha256"]
+        if not same:
             skipped.append(f"{where}: {chain} does not give the record's table: another run")
             continue
         dumps = [sg / "jams.dump" for sg in segs]
@@ -272,7 +478,11 @@ def _check_table(run: Run) -> list[str]:
         out.append(f"{path}: avalanche indices are not 1, 2, ..., {len(table)}")
     if _sha256(path) != rec.get("table_sha256"):
         out.append(f"{path}: its checksum is not the one in {run.record_path.name} (edited by hand?)")
-    return out
+    arch_form = list(pd.read_csv(path, nrows=0).columns) == TABLE_COLUMNS
+    if arch_form != ("arches" in rec):
+        out.append(f"{path}: {'has' if arch_form else 'lacks'} the arch columns but its record "
+                   f"{run.record_path.name} {'does not say how they were found' if arch_form else 'says it has them'}")
+    return out + _check_arch_columns(path)
 
 
 def check(ledgers) -> list[str]:

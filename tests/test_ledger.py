@@ -43,7 +43,8 @@ def cli(*args):
 
 def test_a_harvested_run_is_its_chains_table_with_its_provenance(ledger, chain):
     table = pd.read_csv(ledger / "R2.80" / "seed1.csv")
-    pd.testing.assert_frame_equal(table, run_table(None, sorted(chain.glob("seg*"))), check_dtype=False)
+    assert list(table.columns) == L.TABLE_COLUMNS  # the arch columns: tests/test_ledger_arches.py
+    pd.testing.assert_frame_equal(table[L.COLUMNS], run_table(None, sorted(chain.glob("seg*"))), check_dtype=False)
     rec = json.loads((ledger / "R2.80" / "seed1.json").read_text())
     assert (rec["R"], rec["seed"], rec["segments"], rec["avalanches"]) == (2.8, 1, 2, 4)
     assert rec["core_seconds"] == 19.0 and rec["wall_seconds"] == 21.0
