@@ -55,7 +55,7 @@ import pandas as pd
 
 from . import paper
 from runfiles.atomic import write_text_atomic
-from .models import MODELS, N_PARAMS, fit_suff, log_mu, start
+from .models import MODELS, N_PARAMS, curve, fit_suff, log_mu, start
 from .statistics import TableError, read_tables
 
 PAPER_R = paper.R_RANGE
@@ -212,7 +212,7 @@ def _aic(model: str, nll: float) -> float:
 def asimov(truths: dict, truth: str, R, n, fits: dict | None = None, rivals=None) -> dict:
     """ΔAIC of each rival against the truth on the expected data (S = n μ): the median's.  With
     `fits`, each rival's best θ on those data is put there (the start of its fits to simulations)."""
-    mu = np.exp(log_mu(truth, R, truths[truth]))
+    mu = curve(truth, truths[truth], R)
     S = n * mu
     keep = n > 0
     R, n, S = R[keep], n[keep], S[keep]
@@ -246,7 +246,7 @@ def decision_probability(truths: dict, truth: str, R, n, target: float, sims: in
     rivals = [q for q in (rivals if rivals is not None else MODELS) if q != truth]
     starts: dict = {}
     asimov(truths, truth, R, n, starts, rivals)  # each rival starts from its best imitation of the truth
-    mu = np.exp(log_mu(truth, R, truths[truth]))
+    mu = curve(truth, truths[truth], R)
     keep = n > 0
     R, n = R[keep], n[keep]
     sums = simulate_sums(rng, n, mu[keep], sims)
@@ -341,8 +341,8 @@ def _need_cost(data: Data) -> None:
 def cost_of(design: Design, N: float, data: Data, ref_theta, ref_model: str) -> dict:
     """Added avalanches (nulls included) per R, and their core-hours."""
     _need_cost(data)
-    mu = np.exp(log_mu(ref_model, design.R, ref_theta))
-    mu_ref = float(np.exp(log_mu(ref_model, [data.cost_R], ref_theta))[0])
+    mu = curve(ref_model, ref_theta, design.R)
+    mu_ref = float(curve(ref_model, ref_theta, [data.cost_R])[0])
     per = data.core_s_per_avalanche * mu / mu_ref
     added_nonnull = np.round(N * design.add_w)
     total = design.counts(N)

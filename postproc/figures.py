@@ -1,10 +1,11 @@
 """The paper's four figures and a picture of a jammed configuration (PNG).
 
 Each `plot_*` function draws given data on a given matplotlib Axes; the
-numbers come from `postproc.statistics` and `postproc.fit`.
+numbers come from `postproc.statistics` and the fits.json of `postproc.fit`, and every fitted
+curve from `postproc.models.curve`.
 
-    python -m postproc.figures --tables A.csv... --fits fits.json --jam-run RUN_DIR \
-        --bin 4 --figure-R 3.6 --outdir results/figures
+    python -m postproc.figures --tables A.csv... --fits fits.json --bin 4 --figure-R 3.6 --outdir results/figures
+    python -m postproc.figures --jam-run RUN_DIR --out-jammed results/figures/jammed.png
 """
 
 from __future__ import annotations
@@ -24,9 +25,7 @@ from matplotlib.patches import Circle  # noqa: E402
 
 from . import statistics as st  # noqa: E402
 from runfiles.atomic import replace_with  # noqa: E402
-from .fit import FitResult, exponential_curve, power_law_curve  # noqa: E402
-from .paper import power_law_shape  # noqa: E402
-from .models import MODELS, geometric_below, log_mu  # noqa: E402
+from .models import MODELS, RANK_METHOD, curve, geometric_below, log_mu, theta_of  # noqa: E402
 from runfiles.parsers import iter_dump_frames, read_params  # noqa: E402
 
 FIGURES = ("histogram.png", "cumulative.png", "collapse.png", "mean_vs_R.png", "models.png", "jammed.png")
@@ -70,26 +69,28 @@ def plot_paper_shape(ax, grid, ps: dict | None):
     if not ps or "s0" not in ps:
         return
     grid = grid[grid < ps["R_c"]]
-    ax.semilogy(grid, ps["s0"] * power_law_shape(grid), "--", color="0.5",
+    ax.semilogy(grid, curve("power_law", ps, grid), "--", color="0.5",
                 label=f"paper's power law (R_c = {ps['R_c']:g}, γ = {ps['gamma']:g}), s0 fitted"
                       + (f": χ²/dof = {ps['chi2_dof']:.2f}" if ps.get("dof") else ""))
 
 
-def plot_mean_vs_R(ax, stats, fits: dict, paper_shape: dict | None = None):
+def plot_mean_vs_R(ax, stats, result: dict):
+    """Fig. 4: ⟨s⟩(R) with the paper's two fits done our way (the models' weighted fits, result
+    being fits.json) and the paper's power law with s0 fitted."""
     ax.errorbar(stats["R"], stats["mean"], yerr=stats["sem"], fmt="o", color="k", capsize=3, label="<s> (non-null)")
     R = np.asarray(stats["R"], dtype=float)
     grid = np.linspace(R.min() - 0.05, R.max() + 0.05, 200)
-    pl, ex = fits.get("power_law", {}), fits.get("exponential", {})
+    models = result.get("models", {})
+    pl, ex = models.get("power_law", {}).get("wls", {}), models.get("exponential", {}).get("wls", {})
     if "params" in pl:
-        f = FitResult(**pl)
-        grid_pl = grid[grid < f.params["R_c"]]
-        ax.semilogy(grid_pl, power_law_curve(f, grid_pl), "-", color="tab:red",
-                    label=f"power law: R_c = {f.params['R_c']:.2f}, γ = {f.params['gamma']:.2f}, χ²/dof = {f.chi2_dof:.2f}")
+        p = pl["params"]
+        grid_pl = grid[grid < p["R_c"]]
+        ax.semilogy(grid_pl, curve("power_law", pl, grid_pl), "-", color="tab:red",
+                    label=f"power law: R_c = {p['R_c']:.2f}, γ = {p['gamma']:.2f}, χ²/dof = {pl['chi2_dof']:.2f}")
     if "params" in ex:
-        f = FitResult(**ex)
-        ax.semilogy(grid, exponential_curve(f, grid), ":", color="tab:blue",
-                    label=f"exponential: ⟨s⟩ ∝ 10^(R/{f.params['R_0_10']:.3f}), χ²/dof = {f.chi2_dof:.2f}")
-    plot_paper_shape(ax, grid, paper_shape)
+        ax.semilogy(grid, curve("exponential", ex, grid), ":", color="tab:blue",
+                    label=f"exponential: ⟨s⟩ ∝ 10^(R/{ex['params']['R_0_10']:.3f}), χ²/dof = {ex['chi2_dof']:.2f}")
+    plot_paper_shape(ax, grid, result.get("paper_shape"))
     ax.set_yscale("log")
     ax.set_xlabel("R = d_h / d_ave")
     ax.set_ylabel("<s>")
@@ -97,19 +98,19 @@ def plot_mean_vs_R(ax, stats, fits: dict, paper_shape: dict | None = None):
     ax.legend(fontsize=8)
 
 
-def _mle(result: dict):
-    """(model, θ, bootstrap θ draws) of every model with a maximum-likelihood fit."""
+def _ranked_fits(result: dict):
+    """(model, its RANK_METHOD fit, bootstrap θ draws) of every model with such a fit."""
     for m in MODELS:
         entry = result.get("models", {}).get(m, {})
-        if "extra" in entry.get("mle", {}):
-            yield m, entry["mle"]["extra"]["theta"], entry.get("bootstrap_intervals", {}).get("theta_draws", [])
+        if "extra" in entry.get(RANK_METHOD, {}):
+            yield m, entry[RANK_METHOD], entry.get("bootstrap_intervals", {}).get("theta_draws", [])
 
 
 def model_band(model, draws, grid, level=0.95):
     """The pointwise `level` band of μ(R) over bootstrap θ draws (None with fewer than 10)."""
     if len(draws) < 10:
         return None
-    curves = np.exp(np.array([log_mu(model, grid, th) for th in draws]))
+    curves = np.array([curve(model, th, grid) for th in draws])
     q = 50 * (1 - level)
     return np.percentile(curves, q, axis=0), np.percentile(curves, 100 - q, axis=0)
 
@@ -124,18 +125,18 @@ def plot_models(axes, stats, result: dict):
     rank = {r["model"]: r["delta_aic"] for r in result.get("ranking", [])}
     ax.errorbar(R, mean, yerr=sem, fmt="o", color="k", capsize=3, label="⟨s⟩ (non-null)", zorder=5)
     sq.errorbar(R**2, np.log(mean), yerr=sem / mean, fmt="o", color="k", capsize=3, zorder=5)
-    fitted = list(_mle(result))
+    fitted = list(_ranked_fits(result))
     width = 0.6 / max(1, len(fitted))
-    for k, (m, th, draws) in enumerate(fitted):
+    for k, (m, fit, draws) in enumerate(fitted):
         color, ls = MODEL_STYLE[m]
         label = f"{m} (ΔAIC {rank[m]:.1f})" if m in rank else m
-        ax.semilogy(grid, np.exp(log_mu(m, grid, th)), ls, color=color, label=label)
+        ax.semilogy(grid, curve(m, fit, grid), ls, color=color, label=label)
         band = model_band(m, draws, grid)
         if band is not None:
             ax.fill_between(grid, *band, color=color, alpha=0.15, lw=0)
-        res.plot(R + (k - (len(fitted) - 1) / 2) * width * 0.1, (mean - np.exp(log_mu(m, R, th))) / sem, "o",
+        res.plot(R + (k - (len(fitted) - 1) / 2) * width * 0.1, (mean - curve(m, fit, R)) / sem, "o",
                  color=color, label=m)
-        sq.plot(grid**2, log_mu(m, grid, th), ls, color=color)
+        sq.plot(grid**2, log_mu(m, grid, theta_of(m, fit)), ls, color=color)
     plot_paper_shape(ax, grid, result.get("paper_shape"))
     ax.set_yscale("log")
     ax.set_xlabel("R = d_h / d_ave")
@@ -184,7 +185,8 @@ def _save(fig, path):
     plt.close(fig)
 
 
-def make_all(tables, fits_json, jam_run, bin_width, figure_R, outdir) -> list[Path]:
+def make_all(tables, fits_json, bin_width, figure_R, outdir) -> list[Path]:
+    """The paper's four figures and the models' figure of an avalanche table and its fits.json."""
     outdir = Path(outdir)
     outdir.mkdir(parents=True, exist_ok=True)
     table = st.read_tables(tables)
@@ -208,35 +210,48 @@ def make_all(tables, fits_json, jam_run, bin_width, figure_R, outdir) -> list[Pa
 
     fig, ax = plt.subplots(figsize=(7, 4.5))
     stats = st.per_R(table)
-    plot_mean_vs_R(ax, stats, result["fits"], result.get("paper_shape"))
+    plot_mean_vs_R(ax, stats, result)
     _save(fig, outdir / "mean_vs_R.png")
 
     fig, axes = plt.subplots(1, 3, figsize=(16, 4.8))
     plot_models(axes, stats, result)
     _save(fig, outdir / "models.png")
+    return [outdir / f for f in FIGURES if f != "jammed.png"]
 
-    if jam_run is None:  # e.g. figures of a ledger, which keeps avalanches, not configurations
-        return [outdir / f for f in FIGURES if f != "jammed.png"]
+
+def make_jammed(jam_run, out) -> Path:
+    """The first jammed configuration of a run's segment folder, coloured by speed."""
     params = read_params(jam_run)
     frame = next(iter_dump_frames(Path(jam_run) / "jams.dump"))
     fig, ax = plt.subplots(figsize=(7, 6))
     coll = plot_jammed(ax, frame, params)
     fig.colorbar(coll, ax=ax, label="speed [cm/s]", shrink=0.7)
-    _save(fig, outdir / "jammed.png")
-    return [outdir / f for f in FIGURES]
+    _save(fig, Path(out))
+    return Path(out)
 
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--tables", nargs="+", required=True)
-    ap.add_argument("--fits", required=True, help="JSON of postproc.fit --out-json")
-    ap.add_argument("--jam-run", default=None, help="run folder whose first jammed configuration is drawn (jammed.png)")
-    ap.add_argument("--bin", type=int, required=True, help="histogram bin width [disks]")
-    ap.add_argument("--figure-R", type=float, required=True)
-    ap.add_argument("--outdir", required=True)
+    ap.add_argument("--tables", nargs="+", help="avalanche CSVs (with --fits, --bin, --figure-R, --outdir)")
+    ap.add_argument("--fits", help="JSON of postproc.fit --out-json")
+    ap.add_argument("--bin", type=int, help="histogram bin width [disks]")
+    ap.add_argument("--figure-R", type=float)
+    ap.add_argument("--outdir", help="folder of the five figures")
+    ap.add_argument("--jam-run", default=None, help="run folder whose first jammed configuration is drawn")
+    ap.add_argument("--out-jammed", default=None, help="the picture of --jam-run's jam (e.g. figures/jammed.png)")
     args = ap.parse_args(argv)
+    analysis = (args.tables, args.fits, args.bin, args.figure_R, args.outdir)
+    if any(a is not None for a in analysis) and not all(a is not None for a in analysis):
+        ap.error("--tables, --fits, --bin, --figure-R and --outdir go together")
+    if (args.jam_run is None) != (args.out_jammed is None):
+        ap.error("--jam-run and --out-jammed go together")
+    if args.tables is None and args.jam_run is None:
+        ap.error("nothing to draw: give --tables ... --outdir, or --jam-run with --out-jammed")
     try:
-        make_all(args.tables, args.fits, args.jam_run, args.bin, args.figure_R, args.outdir)
+        if args.tables is not None:
+            make_all(args.tables, args.fits, args.bin, args.figure_R, args.outdir)
+        if args.jam_run is not None:
+            make_jammed(args.jam_run, args.out_jammed)
     except (ValueError, OSError, StopIteration) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 1

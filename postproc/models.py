@@ -16,6 +16,10 @@ AIC = 2k − 2 ln L and BIC = k ln n − 2 ln L of each; `ranking` orders the mo
 (the one that uses every avalanche), with ΔAIC to the best.  `geometric_gof` tests, per R, the
 geometric distribution against the sizes (χ² over bins with ≥ 5 expected); `small_s` counts the
 smallest avalanches against it, which is where the paper sees its "weak dip" of n(s).
+`paper_shape` is the paper's own power law (R_c = 6.7, γ = 8.16) with only its s0 fitted.
+
+Every fit is a `ModelFit` (its dict in JSON: `compare` gives models[m]["wls"] and ["mle"]);
+`curve` is μ(R) of a fit, of its reported parameters or of a θ, which the figures draw.
 """
 
 from __future__ import annotations
@@ -26,6 +30,8 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 import pandas as pd
 from scipy import optimize, stats
+
+from . import paper
 
 MODELS = ("power_law", "exponential", "exp_R2", "essential")
 N_PARAMS = {"power_law": 3, "exponential": 2, "exp_R2": 2, "essential": 3}
@@ -110,6 +116,30 @@ def names(model: str) -> tuple:
             "exp_R2": ("ln_s0", "a"), "essential": ("ln_s0", "b", "R_c")}[model]
 
 
+def theta_of(model: str, fit) -> np.ndarray:
+    """θ of a fit, in the order of `names(model)`: from a ModelFit or its dict (its extra["theta"]),
+    from a dict of reported parameters alone (s0 or ln_s0, with R_c and gamma, R_0 or R_0_10, a,
+    or b and R_c), or θ given as a sequence."""
+    if isinstance(fit, ModelFit):
+        return np.asarray(fit.extra["theta"], dtype=float)
+    if not isinstance(fit, dict):
+        return np.asarray(fit, dtype=float)
+    if "theta" in fit.get("extra", {}):
+        return np.asarray(fit["extra"]["theta"], dtype=float)
+    p = fit.get("params", fit)
+    ln_s0 = p["ln_s0"] if "ln_s0" in p else math.log(p["s0"])
+    if model == "exponential":
+        inv_R0 = 1.0 / p["R_0"] if "R_0" in p else math.log(10.0) / p["R_0_10"]
+        return np.array([ln_s0, inv_R0])
+    return np.array([ln_s0] + [p[k] for k in names(model)[1:]], dtype=float)
+
+
+def curve(model: str, fit, R) -> np.ndarray:
+    """μ(R) = exp(ln μ(R; θ)) of a fit (anything `theta_of` takes), in avalanche sizes [disks];
+    R in d_ave.  A power law or essential singularity is meaningful only below its R_c."""
+    return np.exp(log_mu(model, R, theta_of(model, fit)))
+
+
 def _bounds(model: str, R_max: float):
     inf = np.inf
     return {"power_law": [(-inf, inf), (R_max + 1e-6, R_max + RC_SPAN), (0.0, GAMMA_MAX)],
@@ -149,15 +179,19 @@ def start(model: str, R, mean, sem) -> np.ndarray:
 
 @dataclass
 class ModelFit:
+    """One model fitted one way.  params/errors in the models' terms (`_report`); extra["theta"] is
+    θ in the order of `names(model)`, and a weighted fit adds extra["covariance"], θ's covariance."""
     model: str
-    method: str
+    method: str              # "wls" or "mle"
     params: dict
     errors: dict
     log_likelihood: float
     aic: float
     bic: float
     n: int                   # data points: values of R (wls) or avalanches (mle)
-    chi2_dof: float          # of the per-R means against the fitted curve
+    chi2: float              # of the per-R means against the fitted curve, σ = their standard errors
+    dof: int                 # values of R less parameters (the χ²'s degrees of freedom)
+    chi2_dof: float          # chi2 / dof (NaN without a degree of freedom)
     at_bound: bool = False
     extra: dict = field(default_factory=dict)
 
@@ -185,30 +219,40 @@ def _at_bound(model, theta, R_max) -> bool:
     return any(np.isfinite(hi) and v > hi - 1e-3 * (hi - lo if np.isfinite(lo) else 1) for v, (lo, hi) in zip(theta, b))
 
 
-def _chi2_dof(model, theta, R, mean, sem) -> float:
+def _chi2(model, theta, R, mean, sem) -> tuple[float, int, float]:
+    """χ² of the means against μ(R; θ), its degrees of freedom (values of R less parameters) and χ²/dof."""
     dof = len(R) - N_PARAMS[model]
-    c2 = float(np.sum(((mean - np.exp(log_mu(model, R, theta))) / sem) ** 2))
-    return c2 / dof if dof > 0 else float("nan")
+    c2 = float(np.sum(((mean - curve(model, theta, R)) / sem) ** 2))
+    return c2, dof, c2 / dof if dof > 0 else float("nan")
+
+
+def usable(R, mean, sem) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The values of R with a finite positive mean and a finite positive standard error."""
+    R, mean, sem = (np.asarray(a, dtype=float) for a in (R, mean, sem))
+    ok = np.isfinite(R) & np.isfinite(mean) & np.isfinite(sem) & (sem > 0) & (mean > 0)
+    return R[ok], mean[ok], sem[ok]
 
 
 def fit_wls(model: str, R, mean, sem) -> ModelFit:
-    """The paper's fit: least squares of the means with σ = s.e."""
-    R, mean, sem = (np.asarray(a, dtype=float) for a in (R, mean, sem))
+    """The paper's fit: least squares of the means ⟨s⟩ [disks] at R [d_ave] with σ = their s.e.
+    (`scipy.optimize.curve_fit`, absolute_sigma), over the usable values of R; errors are the
+    square roots of the covariance's diagonal, and ln L is that of independent Gaussian means."""
+    R, mean, sem = usable(R, mean, sem)
     k = N_PARAMS[model]
     if len(R) < k:
-        raise ValueError(f"{model} has {k} parameters; {len(R)} values of R")
+        raise ValueError(f"the {model.replace('_', ' ')} has {k} parameters; {len(R)} usable values of R")
     bounds = _bounds(model, R.max())
     lo, hi = zip(*bounds)
     th0 = np.clip(start(model, R, mean, sem), np.array(lo) + 1e-9, np.array(hi) - 1e-9)
     # ln μ capped at 700 (μ ~ 1e304): a trial θ far out (γ → its bound) must not overflow to inf
     th, cov = optimize.curve_fit(lambda r, *t: np.exp(np.minimum(log_mu(model, r, t), 700.0)), R, mean, p0=th0, sigma=sem,
                                  absolute_sigma=True, bounds=(lo, hi), maxfev=20000)
-    c2 = float(np.sum(((mean - np.exp(log_mu(model, R, th))) / sem) ** 2))
+    c2, dof, c2_dof = _chi2(model, th, R, mean, sem)
     lnL = -0.5 * c2 - float(np.sum(np.log(sem * math.sqrt(2 * math.pi))))
     p, e = _report(model, th, cov)
-    return ModelFit(model, "wls", p, e, lnL, 2 * k - 2 * lnL, k * math.log(len(R)) - 2 * lnL, len(R),
-                    _chi2_dof(model, th, R, mean, sem), _at_bound(model, th, R.max()),
-                    {"theta": th.tolist(), "covariance": cov.tolist(), "chi2": c2})
+    return ModelFit(model=model, method="wls", params=p, errors=e, log_likelihood=lnL, aic=2 * k - 2 * lnL,
+                    bic=k * math.log(len(R)) - 2 * lnL, n=len(R), chi2=c2, dof=dof, chi2_dof=c2_dof,
+                    at_bound=_at_bound(model, th, R.max()), extra={"theta": th.tolist(), "covariance": cov.tolist()})
 
 
 def geometric_loglik(sizes, mu) -> float:
@@ -262,8 +306,10 @@ def fit_mle(model: str, R_each, sizes, per_R_stats=None, theta0=None, polish: bo
     lnL = -nll(th)
     n = int(len(sizes))
     p, e = _report(model, th, cov)
-    return ModelFit(model, "mle", p, e, lnL, 2 * k - 2 * lnL, k * math.log(n) - 2 * lnL, n,
-                    _chi2_dof(model, th, Rs, mean, sem), _at_bound(model, th, Rs.max()), {"theta": th.tolist()})
+    c2, dof, c2_dof = _chi2(model, th, Rs, mean, sem)
+    return ModelFit(model=model, method="mle", params=p, errors=e, log_likelihood=lnL, aic=2 * k - 2 * lnL,
+                    bic=k * math.log(n) - 2 * lnL, n=n, chi2=c2, dof=dof, chi2_dof=c2_dof,
+                    at_bound=_at_bound(model, th, Rs.max()), extra={"theta": th.tolist()})
 
 
 def geometric_below(x, mean):
@@ -322,48 +368,81 @@ def small_s_summary(per_R: dict) -> dict:
     return {"fraction": SMALL_S_FRACTION, "per_R": rows, "all": {"n": sum(e["n"] for e in live), **pooled}}
 
 
-def compare(table, per_R, n_boot: int = 0, n_lr: int = 0) -> dict:
-    """Every model by both methods, the ranking (MLE AIC) and the geometric test per R; with n_boot
-    block-bootstrap intervals of each model's parameters, with n_lr the probability that the best
-    model is wrong against each rival."""
-    nz = table[table["size"] > 0]
-    out = {"models": {}, "ranking": [], "geometric_gof": {}}
-    for m in MODELS:
-        entry = {}
-        try:
-            w = fit_wls(m, per_R["R"], per_R["mean"], per_R["sem"])
-            entry["wls"] = w.to_dict()
-            theta0 = w.extra["theta"]
-        except (ValueError, RuntimeError) as exc:
-            entry["wls"] = {"error": str(exc)}
-            theta0 = None
-        try:
-            entry["mle"] = fit_mle(m, nz["R"], nz["size"], theta0=theta0).to_dict()
-        except (ValueError, RuntimeError) as exc:
-            entry["mle"] = {"error": str(exc)}
-        best = entry["mle"] if "aic" in entry["mle"] else entry["wls"]
-        for key in ("params", "errors", "chi2_dof", "log_likelihood", "aic", "bic"):
-            if key in best:
-                entry[key] = best[key]
-        out["models"][m] = entry
-    ranked = sorted((m for m in MODELS if "aic" in out["models"][m]), key=lambda m: out["models"][m]["aic"])
-    if ranked:
-        a0 = out["models"][ranked[0]]["aic"]
-        out["ranking"] = [{"model": m, "aic": out["models"][m]["aic"], "delta_aic": out["models"][m]["aic"] - a0}
-                          for m in ranked]
-    small = {}
+RANK_METHOD = "mle"  # the fit whose AIC ranks the models: the one that uses every avalanche
+FIT_ERRORS = (ValueError, RuntimeError, OverflowError)
+
+
+def fit_both(model: str, nonnull, per_R) -> dict:
+    """{"wls": ..., "mle": ...} of one model, each a ModelFit dict or {"error": why}; the maximum
+    likelihood starts from the weighted fit's θ when there is one."""
+    entry, theta0 = {}, None
+    try:
+        w = fit_wls(model, per_R["R"], per_R["mean"], per_R["sem"])
+        entry["wls"], theta0 = w.to_dict(), w.extra["theta"]
+    except FIT_ERRORS as exc:
+        entry["wls"] = {"error": str(exc)}
+    try:
+        entry["mle"] = fit_mle(model, nonnull["R"], nonnull["size"], theta0=theta0).to_dict()
+    except FIT_ERRORS as exc:
+        entry["mle"] = {"error": str(exc)}
+    return entry
+
+
+def ranking(models: dict) -> list[dict]:
+    """The models with a RANK_METHOD fit, best (lowest AIC) first: [{model, aic, delta_aic}]."""
+    aic = {m: e[RANK_METHOD]["aic"] for m, e in models.items() if "aic" in e.get(RANK_METHOD, {})}
+    ranked = sorted(aic, key=aic.get)
+    return [{"model": m, "aic": aic[m], "delta_aic": aic[m] - aic[ranked[0]]} for m in ranked]
+
+
+def distribution_tests(table) -> tuple[dict, dict]:
+    """Per R (keys "3.40", ...): the geometric χ² test of the sizes, and the small-s summary."""
+    gof, small = {}, {}
     for R, grp in table.groupby("R"):
         sizes = grp["size"].to_numpy()
-        out["geometric_gof"][f"{R:.2f}"] = geometric_gof(sizes)
+        gof[f"{R:.2f}"] = geometric_gof(sizes)
         small[f"{R:.2f}"] = small_s(sizes)
-    out["small_s"] = small_s_summary(small)
-    mle = {m: out["models"][m]["mle"] for m in MODELS if "aic" in out["models"][m].get("mle", {})}
+    return gof, small_s_summary(small)
+
+
+def compare(table, per_R, n_boot: int = 0, n_lr: int = 0) -> dict:
+    """Every model by both methods (`models[m]["wls"]`, `models[m]["mle"]`), the ranking by the MLE's
+    AIC and the geometric tests per R; with n_boot block-bootstrap intervals of each model's MLE
+    parameters (`models[m]["bootstrap_intervals"]`), with n_lr the probability that the best model
+    is wrong against each rival (`p_wrong`)."""
+    nz = table[table["size"] > 0]
+    out = {"models": {m: fit_both(m, nz, per_R) for m in MODELS}}
+    out["ranking"] = ranking(out["models"])
+    out["geometric_gof"], out["small_s"] = distribution_tests(table)
+    mle = {m: e["mle"] for m, e in out["models"].items() if "aic" in e["mle"]}
     if n_boot and mle:
         for m, iv in bootstrap_intervals(table, mle, n_boot).items():
             out["models"][m]["bootstrap_intervals"] = iv
-    if n_lr and ranked and ranked[0] in mle:
-        out["p_wrong"] = {"best": ranked[0], "against": lr_bootstrap(table, mle, ranked[0], n_lr)}
+    best = out["ranking"][0]["model"] if out["ranking"] else None
+    if n_lr and best in mle:
+        out["p_wrong"] = {"best": best, "against": lr_bootstrap(table, mle, best, n_lr)}
     return out
+
+
+def paper_shape(R, mean, sem) -> dict:
+    """The paper's power law with its R_c and γ held and only s0 fitted to our means ⟨s⟩ [disks]
+    (weighted least squares, σ = s.e., which is linear in s0): s0 ± s0_err, χ² and χ²/dof (n − 1
+    degrees of freedom), and the p-value of that χ².  It asks whether our ⟨s⟩(R) has the paper's
+    shape, whatever its scale."""
+    R, mean, sem = (np.asarray(v, dtype=float) for v in (R, mean, sem))
+    ok = np.isfinite(mean) & np.isfinite(sem) & (sem > 0)
+    R, mean, sem = R[ok], mean[ok], sem[ok]
+    if len(R) == 0:
+        return {"error": "no R with a mean and a standard error"}
+    g = paper.power_law_shape(R)
+    w = 1.0 / sem**2
+    s0 = float(np.sum(w * mean * g) / np.sum(w * g * g))
+    chi2 = float(np.sum(w * (mean - s0 * g) ** 2))
+    dof = len(R) - 1
+    return {"R_c": paper.POWER_LAW["R_c"], "gamma": paper.POWER_LAW["gamma"], "s0": s0,
+            "s0_err": float(1.0 / np.sqrt(np.sum(w * g * g))), "chi2": chi2, "dof": dof,
+            "chi2_dof": chi2 / dof if dof else float("nan"),
+            "p_value": float(stats.chi2.sf(chi2, dof)) if dof else float("nan")}
 
 
 # ---------------------------------------------------------------- errors that respect the data
@@ -428,7 +507,7 @@ def simulate(model: str, theta, counts: dict, rng) -> pd.DataFrame:
     """Non-null geometric sizes with mean μ(R; θ), `counts[R]` of them at each R."""
     rows = []
     for R, n in counts.items():
-        mu = float(np.exp(log_mu(model, [R], theta))[0])
+        mu = float(curve(model, theta, [R])[0])
         if not 1.0 < mu < 1e12:
             raise ValueError(f"{model}: mean {mu:g} at R = {R} cannot be simulated")
         rows.append(pd.DataFrame({"R": R, "seed": 1, "index": np.arange(1, n + 1), "size": rng.geometric(1.0 / mu, n)}))

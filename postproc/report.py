@@ -14,6 +14,7 @@ from pathlib import Path
 from runfiles.atomic import write_text_atomic
 from .formatting import fmt
 from .figures import FIGURES
+from .models import RANK_METHOD
 
 
 def _f(v, digits=4):
@@ -31,23 +32,9 @@ def render(result: dict, preset: str, figures_rel: str, summary: str | None = No
     if summary:
         out += ["", "## Runs and cost (core-seconds of LIGGGHTS, from the ledger's records)", "", summary.strip()]
     out += ["", "## Fits of ⟨s⟩(R)", "", "| quantity | this sweep | paper |", "|---|---|---|"]
-    pl, ex, paper = result["fits"]["power_law"], result["fits"]["exponential"], result["paper"]
-    if "params" in pl:
-        out.append(f"| power law R_c | {_f(pl['params']['R_c'])} ± {_f(pl['errors']['R_c'], 2)} | {paper['power_law']['R_c']} ± {paper['power_law']['R_c_err']} |")
-        out.append(f"| power law γ | {_f(pl['params']['gamma'])} ± {_f(pl['errors']['gamma'], 2)} | {paper['power_law']['gamma']} ± {paper['power_law']['gamma_err']} |")
-        out.append(f"| power law χ²/dof | {_f(pl['chi2_dof'], 3)} | {paper['power_law']['chi2_dof']} |")
-        if pl.get("extra", {}).get("at_bound"):
-            out.append("| power law | at the bound of its search (γ or R_c): these data do not constrain a divergence | |")
-    else:
-        out.append(f"| power law | {pl.get('error')} | |")
-    if "params" in ex:
-        out.append(f"| exponential R_0, base 10: ⟨s⟩ = s0·10^(R/R_0) | {_f(ex['params']['R_0_10'])} ± {_f(ex['errors']['R_0_10'], 2)} "
-                   f"| {paper['exponential']['R_0_10']} |")
-        out.append(f"| exponential R_0, natural: ⟨s⟩ = s0·e^(R/R_0) | {_f(ex['params']['R_0'])} ± {_f(ex['errors']['R_0'], 2)} "
-                   f"| {_f(paper['exponential']['R_0'])} |")
-        out.append(f"| exponential χ²/dof | {_f(ex['chi2_dof'], 3)} | {paper['exponential']['chi2_dof']} |")
-    else:
-        out.append(f"| exponential | {ex.get('error')} | |")
+    models = result["models"]
+    out += power_law_rows(models["power_law"]["wls"], result["paper"]["power_law"])
+    out += exponential_rows(models["exponential"]["wls"], result["paper"]["exponential"])
     ps = result.get("paper_shape", {})
     if ps.get("dof"):
         out.append(f"| the paper's power law, only s0 fitted: χ²/dof ({ps['dof']} dof), p | "
@@ -59,17 +46,17 @@ def render(result: dict, preset: str, figures_rel: str, summary: str | None = No
                 "| model | ΔAIC | parameters (maximum likelihood) | χ²/dof of the means (weighted fit) |",
                 "|---|---|---|---|"]
         for r in result["ranking"]:
-            m = result["models"][r["model"]]
-            par = ", ".join(f"{k} = {_f(v)} ± {_f(m['errors'].get(k), 2)}" for k, v in m["params"].items()
+            m = models[r["model"]]
+            ranked = m[RANK_METHOD]
+            par = ", ".join(f"{k} = {_f(v)} ± {_f(ranked['errors'].get(k), 2)}" for k, v in ranked["params"].items()
                             if k not in ("ln_s0", "s0"))
-            wls = m.get("wls", {})
-            out.append(f"| {r['model']} | {r['delta_aic']:.2f} | {par} | {_f(wls.get('chi2_dof'), 3)} |")
+            out.append(f"| {r['model']} | {r['delta_aic']:.2f} | {par} | {_f(m['wls'].get('chi2_dof'), 3)} |")
         pw = result.get("p_wrong")
         if pw:
             out += ["", f"Probability that preferring `{pw['best']}` is wrong (parametric bootstrap of the likelihood "
                         "ratio: data made by the rival favour it as much as ours): " +
                     ", ".join(f"{m} {_f(v['p_wrong'], 3)} ({v['simulations']} simulations)" for m, v in pw["against"].items())]
-        iv = {m: e["bootstrap_intervals"] for m, e in result["models"].items() if "bootstrap_intervals" in e}
+        iv = {m: e["bootstrap_intervals"] for m, e in models.items() if "bootstrap_intervals" in e}
         if iv:
             out += ["", "95 % block-bootstrap intervals (runs, or blocks of 25 consecutive avalanches where an R has "
                         "fewer than 10 runs):", ""]
@@ -86,6 +73,29 @@ def render(result: dict, preset: str, figures_rel: str, summary: str | None = No
         out.append(f"![{name}]({figures_rel}/{name})")
         out.append("")
     return "\n".join(out)
+
+
+def power_law_rows(pl: dict, pp: dict) -> list[str]:
+    """Table rows of the weighted power-law fit (a ModelFit dict, or {"error": ...}) beside the paper's pp."""
+    if "params" not in pl:
+        return [f"| power law | {pl.get('error')} | |"]
+    p, e = pl["params"], pl["errors"]
+    rows = [f"| power law R_c | {_f(p['R_c'])} ± {_f(e['R_c'], 2)} | {pp['R_c']} ± {pp['R_c_err']} |",
+            f"| power law γ | {_f(p['gamma'])} ± {_f(e['gamma'], 2)} | {pp['gamma']} ± {pp['gamma_err']} |",
+            f"| power law χ²/dof | {_f(pl['chi2_dof'], 3)} | {pp['chi2_dof']} |"]
+    if pl["at_bound"]:
+        rows.append("| power law | at the bound of its search (γ or R_c): these data do not constrain a divergence | |")
+    return rows
+
+
+def exponential_rows(ex: dict, pe: dict) -> list[str]:
+    """Table rows of the weighted exponential fit (a ModelFit dict, or {"error": ...}) beside the paper's pe."""
+    if "params" not in ex:
+        return [f"| exponential | {ex.get('error')} | |"]
+    p, e = ex["params"], ex["errors"]
+    return [f"| exponential R_0, base 10: ⟨s⟩ = s0·10^(R/R_0) | {_f(p['R_0_10'])} ± {_f(e['R_0_10'], 2)} | {pe['R_0_10']} |",
+            f"| exponential R_0, natural: ⟨s⟩ = s0·e^(R/R_0) | {_f(p['R_0'])} ± {_f(e['R_0'], 2)} | {_f(pe['R_0'])} |",
+            f"| exponential χ²/dof | {_f(ex['chi2_dof'], 3)} | {pe['chi2_dof']} |"]
 
 
 def distribution_section(result: dict) -> list[str]:

@@ -6,7 +6,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from postproc.fit import FitError, fit_exponential, fit_power_law
+from postproc.models import MODELS, fit_wls, paper_shape
 from postproc.statistics import cumulative, histogram, per_R
 
 from conftest import REPO
@@ -22,7 +22,7 @@ def noisy(model, R, rel, seed):
 def test_power_law_parameters_are_recovered():
     R = np.arange(3.4, 4.55, 0.1)
     s, sigma = noisy(lambda r: 1e5 / (6.7 - r) ** 8.16, R, 0.03, 1)
-    fit = fit_power_law(R, s, sigma)
+    fit = fit_wls("power_law", R, s, sigma)
     assert abs(fit.params["R_c"] - 6.7) < 3 * fit.errors["R_c"]
     assert abs(fit.params["gamma"] - 8.16) < 3 * fit.errors["gamma"]
     assert fit.dof == len(R) - 3 and 0.2 < fit.chi2_dof < 3
@@ -31,7 +31,7 @@ def test_power_law_parameters_are_recovered():
 def test_exact_power_law_gives_zero_chi2():
     R = np.array([2.6, 2.8, 3.0, 3.2, 3.4])
     s = 40.0 / (4.0 - R) ** 2.0
-    fit = fit_power_law(R, s, 0.05 * s)
+    fit = fit_wls("power_law", R, s, 0.05 * s)
     assert fit.params["R_c"] == pytest.approx(4.0, rel=1e-4)
     assert fit.params["gamma"] == pytest.approx(2.0, rel=1e-3)
     assert fit.chi2 < 1e-6
@@ -40,7 +40,7 @@ def test_exact_power_law_gives_zero_chi2():
 def test_exponential_parameters_are_recovered():
     R = np.arange(3.4, 4.55, 0.1)
     s, sigma = noisy(lambda r: 2e-2 * 10 ** (r / 0.768), R, 0.03, 2)  # the paper's base-10 exponential
-    fit = fit_exponential(R, s, sigma)
+    fit = fit_wls("exponential", R, s, sigma)
     assert abs(fit.params["R_0_10"] - 0.768) < 3 * fit.errors["R_0_10"]
     assert fit.params["R_0"] == pytest.approx(fit.params["R_0_10"] / np.log(10))
     assert fit.errors["R_0_10"] < 0.05
@@ -49,15 +49,17 @@ def test_exponential_parameters_are_recovered():
 def test_exponential_data_drive_the_power_law_to_its_bound():
     R = np.array([2.6, 2.8, 3.0, 3.2, 3.4])
     s = 0.05 * np.exp(R / 0.33)
-    fit = fit_power_law(R, s, 0.05 * s)
-    assert fit.extra["at_bound"]
-    near = fit_power_law(R, 40.0 / (4.0 - R) ** 2.0, 0.05 * 40.0 / (4.0 - R) ** 2.0)
-    assert not near.extra["at_bound"]
+    fit = fit_wls("power_law", R, s, 0.05 * s)
+    assert fit.at_bound
+    near = fit_wls("power_law", R, 40.0 / (4.0 - R) ** 2.0, 0.05 * 40.0 / (4.0 - R) ** 2.0)
+    assert not near.at_bound
 
 
 def test_too_few_points():
-    with pytest.raises(FitError, match="3 parameters; 2 usable"):
-        fit_power_law([3.4, 3.5], [10.0, 12.0], [1.0, 1.0])
+    with pytest.raises(ValueError, match="3 parameters; 2 usable"):
+        fit_wls("power_law", [3.4, 3.5], [10.0, 12.0], [1.0, 1.0])
+    with pytest.raises(ValueError, match="3 parameters; 2 usable"):  # an R without a standard error is not usable
+        fit_wls("power_law", [3.4, 3.5, 3.6], [10.0, 12.0, 14.0], [1.0, 1.0, np.nan])
 
 
 def test_statistics_of_a_known_table():
@@ -79,24 +81,82 @@ def test_cumulative_and_histogram():
     assert list(edges) == [1, 5, 9] and list(counts) == [2, 1, 1]
 
 
-def test_fit_cli_json(tmp_path):
+def power_law_table(path):
+    """Geometric avalanches with ⟨s⟩ = 40/(4 − R)², 400 at each of five R, written to path."""
     rng = np.random.default_rng(3)
     rows = []
     for R in (2.6, 2.8, 3.0, 3.2, 3.4):
         mean = 40.0 / (4.0 - R) ** 2
         for i, s in enumerate(rng.geometric(1 / mean, 400)):
             rows.append((R, 1, i + 1, int(s), 0.0, 1.0, False))
-    path = tmp_path / "a.csv"
     pd.DataFrame(rows, columns=["R", "seed", "index", "size", "start", "end", "null"]).to_csv(path, index=False)
+    return path
+
+
+def test_fit_cli_json(tmp_path):
+    path = power_law_table(tmp_path / "a.csv")
     out = subprocess.run([sys.executable, "-m", "postproc.fit", str(path), "--json"], cwd=REPO,
                          capture_output=True, text=True, check=True)
     res = json.loads(out.stdout)
     assert {"R", "mean", "sem", "n", "null_prob"} <= set(res["per_R"][0])
-    pl = res["fits"]["power_law"]
+    pl = res["models"]["power_law"]["wls"]
     assert set(pl["params"]) == {"s0", "R_c", "gamma", "ln_s0"} == set(pl["errors"])
     assert abs(pl["params"]["R_c"] - 4.0) < 4 * pl["errors"]["R_c"]
-    assert "chi2_dof" in res["fits"]["exponential"]
+    ex = res["models"]["exponential"]["wls"]
+    assert set(ex["params"]) == {"s0", "ln_s0", "R_0", "R_0_10"} == set(ex["errors"])
     assert res["paper"]["power_law"]["R_c"] == 6.7
+
+
+def test_fits_json_has_one_entry_per_model_and_no_second_copy(tmp_path):
+    """--out-json: the models' results once (their wls and mle fits), no `fits` beside them; each
+    weighted fit carries what the reports and docs/results.md read; the bootstrap and P(wrong) when asked."""
+    path = power_law_table(tmp_path / "a.csv")
+    subprocess.run([sys.executable, "-m", "postproc.fit", str(path), "--out-json", str(tmp_path / "fits.json"),
+                    "--bootstrap", "3", "--lr-sims", "2"], cwd=REPO, capture_output=True, text=True, check=True)
+    res = json.loads((tmp_path / "fits.json").read_text())
+    assert set(res) == {"per_R", "paper", "paper_shape", "models", "ranking", "geometric_gof", "small_s", "p_wrong"}
+    assert list(res["models"]) == list(MODELS)
+    for m, entry in res["models"].items():
+        assert set(entry) == {"wls", "mle", "bootstrap_intervals"}, m
+        for method in ("wls", "mle"):
+            fit = entry[method]
+            assert fit["model"] == m and fit["method"] == method
+            assert {"params", "errors", "chi2", "dof", "chi2_dof", "n", "at_bound", "aic"} <= set(fit), (m, method)
+            assert fit["dof"] == 5 - len(fit["extra"]["theta"])
+            assert fit["chi2_dof"] == pytest.approx(fit["chi2"] / fit["dof"])
+        assert len(entry["wls"]["extra"]["covariance"]) == len(entry["wls"]["extra"]["theta"])
+    assert [set(r) for r in res["ranking"]] == [{"model", "aic", "delta_aic"}] * 4
+    assert {r["model"]: r["aic"] for r in res["ranking"]} == {m: e["mle"]["aic"] for m, e in res["models"].items()}
+    assert {"s0", "s0_err", "chi2", "dof", "chi2_dof", "p_value"} <= set(res["paper_shape"])
+
+
+def test_the_summary_report_and_figure_read_the_one_set_of_results(tmp_path):
+    """The text summary, the Markdown report and Fig. 4 show the models' weighted fits (the paper's
+    two) and the ranking's maximum-likelihood parameters."""
+    import matplotlib.pyplot as plt
+
+    from postproc.figures import plot_mean_vs_R
+    from postproc.fit import analyse, text_summary
+    from postproc.report import render
+
+    table = pd.read_csv(power_law_table(tmp_path / "a.csv"))
+    res = analyse(table)
+    pl, ex = res["models"]["power_law"]["wls"], res["models"]["exponential"]["wls"]
+    best = res["models"][res["ranking"][0]["model"]]["mle"]
+    summary, report = text_summary(res), render(res, "test", "figures")
+    r_c = f"{pl['params']['R_c']:.4g} ± {pl['errors']['R_c']:.2g}"
+    assert f"power law R_c  {r_c}" in summary and f"| power law R_c | {r_c} |" in report
+    assert f"{ex['params']['R_0_10']:.4g} ± {ex['errors']['R_0_10']:.2g}" in summary
+    assert f"| exponential χ²/dof | {ex['chi2_dof']:.3g} |" in report
+    key = next(k for k in best["params"] if k not in ("ln_s0", "s0"))
+    assert f"{key} = {best['params'][key]:.4g}" in summary and f"{key} = {best['params'][key]:.4g}" in report
+    fig, ax = plt.subplots()
+    plot_mean_vs_R(ax, per_R(table), res)
+    line = next(li for li in ax.lines if li.get_label().startswith("power law"))
+    x, y = line.get_data()
+    p = pl["params"]
+    assert np.allclose(y, p["s0"] / (p["R_c"] - x) ** p["gamma"], rtol=1e-9)
+    plt.close(fig)
 
 
 def test_fit_cli_refuses_a_foreign_table(tmp_path):
@@ -118,7 +178,7 @@ def test_the_papers_two_fits_agree_only_in_base_10():
     sizes = rng.geometric(1.0 / (2.0 * 10 ** ((R - 3.4) / 0.768)))
     table = pd.DataFrame({"R": R, "seed": 1, "index": np.arange(len(R)), "size": sizes})
     res = analyse(table)
-    assert res["fits"]["exponential"]["params"]["R_0_10"] == pytest.approx(0.768, rel=0.05)
+    assert res["models"]["exponential"]["wls"]["params"]["R_0_10"] == pytest.approx(0.768, rel=0.05)
     assert "R0 base10" in text_summary(res)
 
 
@@ -155,7 +215,6 @@ def test_the_fit_asks_only_for_the_columns_it_uses(tmp_path):
 def test_the_papers_shape_holds_for_its_own_law_and_fails_for_a_steeper_one():
     """The paper's power law with only s0 free: its own curve (any scale) passes with χ²/dof near 1 and
     s0 within its error; an exponential twice as steep as the paper's fails it by far."""
-    from postproc.fit import paper_shape
     R = np.arange(3.4, 4.55, 0.1)
     rng = np.random.default_rng(5)
     hits, chis = 0, []

@@ -59,13 +59,47 @@ def test_a_power_law_is_among_the_best_but_this_range_of_R_cannot_single_it_out(
 
 
 def test_the_interface_gives_every_model_its_numbers(results):
+    """Each model once, with its two fits and nothing else; the ranking is by the MLE's AIC."""
     res = results["exponential"]
     assert set(res["models"]) == set(M.MODELS)
     for m in M.MODELS:
-        for key in ("params", "errors", "chi2_dof", "log_likelihood", "aic", "bic"):
-            assert key in res["models"][m], (m, key)
+        assert set(res["models"][m]) == {"wls", "mle"}, m
+        for method in ("wls", "mle"):
+            for key in ("params", "errors", "chi2", "dof", "chi2_dof", "log_likelihood", "aic", "bic", "n", "at_bound"):
+                assert key in res["models"][m][method], (m, method, key)
     assert [r["delta_aic"] for r in res["ranking"]][0] == 0
     assert all(b["delta_aic"] >= a["delta_aic"] for a, b in zip(res["ranking"], res["ranking"][1:]))
+    assert [r["aic"] for r in res["ranking"]] == sorted(res["models"][m]["mle"]["aic"] for m in M.MODELS)
+
+
+def test_the_curve_is_the_closed_form_of_each_model():
+    """curve(model, fit, R) from θ, from reported parameters and from a fit: s0/(R_c − R)^γ and
+    s0·10^(R/R_0_10) = s0·e^(R/R_0) for the paper's two, and the two others from their formulas."""
+    R = np.linspace(3.0, 4.6, 17)
+    s0, Rc, gamma, R0_10 = 123.0, 6.7, 8.16, 0.768
+    power = s0 / (Rc - R) ** gamma
+    expo = s0 * 10 ** (R / R0_10)
+    assert np.allclose(M.curve("power_law", {"s0": s0, "R_c": Rc, "gamma": gamma}, R), power, rtol=1e-12)
+    assert np.allclose(M.curve("power_law", (np.log(s0), Rc, gamma), R), power, rtol=1e-12)
+    assert np.allclose(M.curve("exponential", {"s0": s0, "R_0_10": R0_10}, R), expo, rtol=1e-12)
+    assert np.allclose(M.curve("exponential", {"s0": s0, "R_0": R0_10 / np.log(10)}, R), expo, rtol=1e-12)
+    assert np.allclose(M.curve("exp_R2", (np.log(s0), 0.5), R), s0 * np.exp(0.5 * R**2), rtol=1e-12)
+    assert np.allclose(M.curve("essential", {"ln_s0": np.log(s0), "b": 7.0, "R_c": 6.0}, R),
+                       s0 * np.exp(7.0 / (6.0 - R)), rtol=1e-12)
+    fit = M.fit_wls("exponential", R, expo, 0.01 * expo)  # exact data: the fit is the closed form
+    for f in (fit, fit.to_dict(), {"params": fit.params}):
+        assert np.allclose(M.curve("exponential", f, R), expo, rtol=1e-6)
+
+
+def test_the_paper_shape_is_the_papers_law_through_the_means():
+    """On means exactly s0 times the paper's law, paper_shape gives that s0 and χ² = 0; its curve
+    is the paper's power law at that s0."""
+    R = M.paper.R_RANGE
+    mean = 42.0 / (6.7 - R) ** 8.16
+    ps = M.paper_shape(R, mean, 0.05 * mean)
+    assert ps["s0"] == pytest.approx(42.0, rel=1e-12) and ps["chi2"] == pytest.approx(0.0, abs=1e-18)
+    assert np.allclose(M.curve("power_law", ps, R), mean, rtol=1e-12)
+    assert ps["dof"] == len(R) - 1 and ps["p_value"] == pytest.approx(1.0)
 
 
 def test_the_geometric_test_accepts_geometric_sizes_and_rejects_others():

@@ -35,7 +35,7 @@ def test_sweep_leaves_figures_tables_and_fits(sweep):
     fits = json.loads((out / "fits.json").read_text())
     assert [r["R"] for r in fits["per_R"]] == [2.6, 2.8, 3.0]
     assert all(r["n"] == 4 for r in fits["per_R"])
-    assert "params" in fits["fits"]["exponential"]
+    assert "params" in fits["models"]["exponential"]["wls"] and "fits" not in fits
     table = (out / "avalanches.csv").read_text().splitlines()
     assert table[0] == "R,seed,index,size,start,end,null" and len(table) == 1 + 3 * 4
     report = (out / "report.md").read_text()
@@ -154,3 +154,26 @@ def test_a_changed_template_re_renders_and_an_unchanged_one_does_not(sweep, tmp_
     inject = work / "templates" / "inject.in.j2"
     inject.write_text(inject.read_text() + "# an edit\n")
     assert {"render", "simulate"} <= plan()
+
+
+def test_a_target_is_made_with_its_own_presets_physics(tmp_path):
+    """Under the default preset (quick: N = 300), results/paper/... renders the paper's N = 2000 disks,
+    and a target whose preset config.yaml does not define is refused with that preset's name."""
+    shutil.copy(REPO / "config.yaml", tmp_path / "config.yaml")
+    assert yaml.safe_load((tmp_path / "config.yaml").read_text())["preset"] == "quick"
+    snakemake(tmp_path, "results/paper/decks/R3.60/seed1")
+    params = json.loads((tmp_path / "results/paper/decks/R3.60/seed1/params.json").read_text())
+    assert params["n"] == 2000 and params["width"] == 15.0
+    out = snakemake(tmp_path, "-n", "results/nosuch/decks/R3.60/seed1", check=False)
+    assert out.returncode != 0 and "preset 'nosuch'" in out.stdout + out.stderr
+    assert not (tmp_path / "results" / "nosuch").exists()
+
+
+def test_a_ledger_analysed_under_another_default_takes_its_own_presets_settings(tmp_path):
+    """The ledger's analysis reads the bootstrap of the preset its dataset.json records."""
+    cfg = yaml.safe_load((REPO / "config.yaml").read_text())
+    cfg["presets"]["fast14"].setdefault("analysis", {})["bootstrap"] = 7
+    (tmp_path / "config.yaml").write_text(yaml.safe_dump(cfg))
+    shutil.copytree(REPO / "data" / "fast14", tmp_path / "data" / "fast14")
+    out = snakemake(tmp_path, "-n", "-p", "results/ledger/fast14/fits.json")
+    assert "--bootstrap 7 " in out.stdout

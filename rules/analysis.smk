@@ -1,0 +1,63 @@
+# One analysis for a sweep and for a ledger, over an input prefix: results/<preset>/ (the sweep's
+# avalanches.csv) or results/ledger/<dataset>/ (the ledger's).  Its settings come from the prefix's
+# preset (rules/common.smk: analysis_settings).
+
+
+localrules:
+    figures,
+    report,
+
+
+rule fit:
+    input:
+        "results/{prefix}/avalanches.csv",
+    output:
+        fits="results/{prefix}/fits.json",
+        stats="results/{prefix}/stats.csv",
+    log:
+        "logs/fit/{prefix}.log",
+    conda:
+        "../envs/silo.yaml"
+    params:
+        bootstrap=lambda wildcards: analysis_settings(wildcards.prefix)["bootstrap"],
+        lr_sims=lambda wildcards: analysis_settings(wildcards.prefix)["lr_sims"],
+    shell:
+        "python -m postproc.fit {input} --out-json {output.fits} --out-csv {output.stats}"
+        " --bootstrap {params.bootstrap} --lr-sims {params.lr_sims} > {log} 2>&1"
+
+
+rule figures:
+    input:
+        table="results/{prefix}/avalanches.csv",
+        fits="results/{prefix}/fits.json",
+    output:
+        report(multiext("results/{prefix}/figures/", *ANALYSIS_FIGURES), category="figures"),
+    log:
+        "logs/figures/{prefix}.log",
+    conda:
+        "../envs/silo.yaml"
+    params:
+        bin=lambda wildcards: analysis_settings(wildcards.prefix)["histogram_bin"],
+        figure_R=lambda wildcards: analysis_settings(wildcards.prefix)["figure_R"],
+    shell:
+        "python -m postproc.figures --tables {input.table} --fits {input.fits}"
+        " --bin {params.bin} --figure-R {params.figure_R} --outdir results/{wildcards.prefix}/figures > {log} 2>&1"
+
+
+rule report:
+    input:
+        fits="results/{prefix}/fits.json",
+        summary=report_summary,
+        figures=report_figures,
+    output:
+        "results/{prefix}/report.md",
+    log:
+        "logs/report/{prefix}.log",
+    conda:
+        "../envs/silo.yaml"
+    params:
+        name=report_name,
+        summary=summary_flag,
+    shell:
+        "python -m postproc.report --fits {input.fits} --preset {params.name} {params.summary}"
+        " --figures results/{wildcards.prefix}/figures --out {output} > {log} 2>&1"

@@ -1,0 +1,51 @@
+# The checks of the engine and the cost: LIGGGHTS against the reference DEM, and cost against error.
+
+
+rule crosscheck:
+    """LIGGGHTS against the reference DEM on the cross-check scenes (paper parameters):
+    `snakemake --cores 2 crosscheck`."""
+    input:
+        "config.yaml",
+    output:
+        multiext(
+            "results/crosscheck/",
+            "table.md",
+            "table.csv",
+            "convergence.csv",
+            "crosscheck.png",
+            "meta.json",
+        ),
+    log:
+        "logs/crosscheck/crosscheck.log",
+    benchmark:
+        "benchmarks/crosscheck/crosscheck.tsv"
+    conda:
+        "../envs/silo.yaml"
+    shell:
+        "python -m decks.refdem --config {input} --preset paper crosscheck --out results/crosscheck > {log} 2>&1"
+
+
+rule benchmark:
+    """Cost against error of every speed knob (paper preset, R = 3.6), measured side by side:
+    `snakemake --cores 2 benchmark`."""
+    input:
+        "config.yaml",
+    output:
+        multiext(
+            "results/benchmark/",
+            "table.md",
+            "table.csv",
+            "cost_error.png",
+            "meta.json",
+        ),
+    log:
+        "logs/benchmark/benchmark.log",
+    benchmark:
+        "benchmarks/benchmark/benchmark.tsv"
+    conda:
+        "../envs/silo.yaml"
+    threads: 2
+    shell:
+        "python -m decks.benchmark --config {input} --base paper --R 3.6 --avalanches 8 --jobs {threads} --reuse"
+        " --out results/benchmark"
+        " > {log} 2>&1"

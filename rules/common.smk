@@ -1,0 +1,186 @@
+# What every workflow needs: each preset's resolved parameters, the committed ledgers, and where a
+# target's analysis settings come from.  A target's wildcards decide its parameters: results/<preset>/
+# takes presets.<preset>, results/ledger/<dataset>/ the preset its data/<dataset>/dataset.json names.
+import functools
+import json
+from pathlib import Path
+
+from settings.config import ConfigError, resolve
+from decks.params import derive, format_R, segment_plan
+from decks.provenance import deck_code_version
+from postproc.statistics import nearest
+
+DECK_CODE = deck_code_version()
+# the committed ledgers (./run campaign): data/<dataset>/dataset.json
+LEDGERS = sorted(p.parent.name for p in Path("data").glob("*/dataset.json"))
+DECK_SECTIONS = ("disks", "contact", "silo", "time", "protocol", "output")
+
+
+@functools.cache
+def preset_config(preset):
+    """The merged parameters of the preset a target names, or a refusal that names it."""
+    try:
+        return resolve(config, preset)
+    except ConfigError as exc:
+        raise ValueError(f"preset {preset!r} (a results/{preset}/ target or --config preset=): {exc}") from None
+
+
+def check_physics(preset):
+    """Every (R, seed) of a preset's sweep derives (geometry, time step, calibration), or an error."""
+    cfg = preset_config(preset)
+    for R in cfg["sweep"]["R"]:
+        for seed in cfg["sweep"]["seeds"]:
+            derive(cfg, R, seed)
+
+
+def sweep_R(preset):
+    return [format_R(r) for r in preset_config(preset)["sweep"]["R"]]
+
+
+def sweep_seeds(preset):
+    return [str(s) for s in preset_config(preset)["sweep"]["seeds"]]
+
+
+def sweep_outputs(preset):
+    return [f"results/{preset}/{name}" for name in ("report.md", "fits.json", "stats.csv", "avalanches.csv")]
+
+
+def deck_config(wildcards):
+    """The parameters a deck depends on, as JSON (a change re-renders and reruns the runs)."""
+    cfg = preset_config(wildcards.preset)
+    out = {k: cfg[k] for k in DECK_SECTIONS}
+    out["sweep"] = {k: cfg["sweep"][k] for k in ("avalanches", "segment_avalanches")}
+    out["preset"] = wildcards.preset
+    return json.dumps(out, sort_keys=True)
+
+
+@functools.cache
+def dataset_preset(dataset):
+    """The preset data/<dataset>/dataset.json records; it must be in config.yaml."""
+    path = Path("data") / dataset / "dataset.json"
+    try:
+        with open(path, encoding="utf-8") as fh:
+            preset = json.load(fh)["preset"]
+    except (OSError, ValueError, KeyError) as exc:
+        raise ValueError(f"{path}: cannot read the ledger's preset ({exc})") from None
+    if preset not in (config.get("presets") or {}):
+        raise ValueError(f"{path} names preset {preset!r}, which config.yaml does not define: its analysis "
+                         f"settings (bootstrap, bins, figure R) would be a guess")
+    return preset
+
+
+def analysis_settings(prefix):
+    """The `analysis` section for results/<prefix>/: a sweep's preset, or a ledger's recorded one."""
+    kind, _, name = prefix.rpartition("/")
+    return preset_config(dataset_preset(name) if kind == "ledger" else prefix)["analysis"]
+
+
+def files_of_ledger(dataset):
+    """Every table and record of a ledger: a run added to it makes what is made from it again."""
+    root = Path("data") / dataset
+    return [str(root / "dataset.json")] + sorted(str(p) for p in root.glob("R*/seed*.*"))
+
+
+# ---- sweep.smk
+
+def segments(preset):
+    return [f"{k:03d}" for k in range(segment_plan(preset_config(preset)["sweep"])[1])]
+
+
+def previous_segment(wildcards):
+    k = int(wildcards.seg)
+    if k == 0:
+        return []
+    return f"results/{wildcards.preset}/runs/R{wildcards.R}/seed{wildcards.seed}/seg{k - 1:03d}"
+
+
+def previous_flag(wildcards, input):
+    return f"--previous {input.previous}" if input.previous else ""
+
+
+def segment_chain(wildcards):
+    return expand(
+        "results/{preset}/runs/R{R}/seed{seed}/seg{seg}",
+        preset=wildcards.preset,
+        R=wildcards.R,
+        seed=wildcards.seed,
+        seg=segments(wildcards.preset),
+    )
+
+
+def run_tables(wildcards):
+    return expand(
+        "results/{preset}/avalanches/R{R}/seed{seed}.csv",
+        preset=wildcards.preset,
+        R=sweep_R(wildcards.preset),
+        seed=sweep_seeds(wildcards.preset),
+    )
+
+
+def figure_run(wildcards):
+    """The first segment of the first seed at the preset's figure R (the nearest swept R)."""
+    R = nearest(sweep_R(wildcards.preset), preset_config(wildcards.preset)["analysis"]["figure_R"])
+    return f"results/{wildcards.preset}/runs/R{R}/seed{sweep_seeds(wildcards.preset)[0]}/seg000"
+
+
+# ---- analysis.smk
+
+ANALYSIS_FIGURES = ("histogram.png", "cumulative.png", "collapse.png", "mean_vs_R.png", "models.png")
+
+
+def is_ledger(wildcards):
+    return wildcards.prefix.startswith("ledger/")
+
+
+def report_figures(wildcards):
+    """The figures a report shows: the analysis' five, and a sweep's jammed configuration."""
+    out = [f"results/{wildcards.prefix}/figures/{f}" for f in ANALYSIS_FIGURES]
+    if not is_ledger(wildcards):
+        out.append(f"results/{wildcards.prefix}/figures/jammed.png")
+    return out
+
+
+def report_summary(wildcards):
+    """A ledger's report shows its runs and their cost; a sweep's has no such table."""
+    return [f"results/{wildcards.prefix}/summary.md"] if is_ledger(wildcards) else []
+
+
+def summary_flag(wildcards, input):
+    return f"--summary {input.summary}" if input.summary else ""
+
+
+def report_name(wildcards):
+    return wildcards.prefix.rpartition("/")[2]
+
+
+# ---- ledger.smk
+
+def ledger_files(wildcards):
+    return files_of_ledger(wildcards.dataset)
+
+
+# ---- variants.smk
+
+def variant_ledgers() -> dict:
+    """base dataset -> the committed ledgers of presets built on it."""
+    out = {}
+    for d in LEDGERS:
+        base = (config.get("presets", {}).get(d) or {}).get("base")
+        if base in LEDGERS:
+            out.setdefault(base, []).append(d)
+    return out
+
+
+VARIANTS = variant_ledgers()
+
+
+def variant_files(wildcards):
+    return [f for d in [wildcards.base] + VARIANTS[wildcards.base] for f in files_of_ledger(d)]
+
+
+def variant_args(wildcards):
+    return " ".join(f"data/{d}" for d in VARIANTS[wildcards.base])
+
+
+def variants_R(wildcards):
+    return analysis_settings(f"ledger/{wildcards.base}")["variants_R"]

@@ -1,0 +1,52 @@
+# The committed ledger data/<dataset>/ (./run campaign): one avalanche table and the cost summary
+# per data set, then the analysis of rules/analysis.smk under results/ledger/<dataset>/, and the
+# results page docs/results.md with the README's results table, generated from the ledger alone.
+
+
+localrules:
+    ledger,
+    ledger_table,
+    docs,
+
+
+rule ledger:
+    """Stats, fits, the paper's figures and the report of every committed ledger data/<dataset>/,
+    from the ledger alone (LIGGGHTS does not run): `snakemake --cores 2 ledger`."""
+    input:
+        expand("results/ledger/{dataset}/report.md", dataset=LEDGERS),
+
+
+rule ledger_table:
+    """One avalanche table and the per-R cost table of a ledger; refuses mixed physics."""
+    input:
+        ledger_files,
+    output:
+        table="results/ledger/{dataset}/avalanches.csv",
+        summary="results/ledger/{dataset}/summary.md",
+    log:
+        "logs/ledger/{dataset}_table.log",
+    conda:
+        "../envs/silo.yaml"
+    shell:
+        "(python -m postproc.ledger table data/{wildcards.dataset} --out {output.table}"
+        " && python -m postproc.ledger summary data/{wildcards.dataset} --out {output.summary}) > {log} 2>&1"
+
+
+rule docs:
+    """docs/results.md, the README's results table and the paper's figures from fast14 (docs/fig1-4_fast14.png),
+    from the committed ledger alone: `snakemake --cores 2 docs`.  A test fails when the committed page or
+    table is not what the ledger gives."""
+    input:
+        ledgers=[f for d in LEDGERS for f in files_of_ledger(d)],
+        config="config.yaml",
+        figures=expand("results/ledger/fast14/figures/{name}.png", name=("histogram", "cumulative", "collapse", "mean_vs_R")),
+    output:
+        page="docs/results.md",
+        figures=expand("docs/fig{k}_fast14.png", k=(1, 2, 3, 4)),
+    log:
+        "logs/docs/results.log",
+    conda:
+        "../envs/silo.yaml"
+    shell:
+        "python -m postproc.results --data data --config {input.config} --out {output.page} --readme README.md"
+        " --figures results/ledger/fast14/figures > {log} 2>&1"
