@@ -1,0 +1,78 @@
+"""docs/results.md and the README's results table are what the committed ledger generates, and every
+relative link of the documentation resolves."""
+
+import math
+import re
+from pathlib import Path
+
+import pytest
+
+from postproc import paper
+from postproc import results as res
+from postproc.compare import null_probability
+from settings.config import read_raw
+
+REPO = Path(__file__).resolve().parent.parent
+DOCS = [REPO / "README.md"] + sorted((REPO / "docs").glob("*.md"))
+
+
+@pytest.fixture(scope="module")
+def generated():
+    return res.build(REPO / "data", read_raw(REPO / "config.yaml"))
+
+
+def test_the_committed_results_page_is_what_the_ledger_generates(generated):
+    page, _ = generated
+    committed = (REPO / "docs" / "results.md").read_text(encoding="utf-8")
+    assert committed == page + "\n", "docs/results.md is stale: run `snakemake --cores 2 docs` and commit it"
+
+
+def test_the_readmes_results_table_is_what_the_ledger_generates(generated):
+    _, block = generated
+    readme = (REPO / "README.md").read_text(encoding="utf-8")
+    assert res.replace_block(readme, block) == readme, "README's results block is stale: run `snakemake --cores 2 docs`"
+
+
+def test_a_readme_without_its_markers_is_refused():
+    with pytest.raises(ValueError, match="results markers|needs one"):
+        res.replace_block("# no markers here\n", "x")
+    with pytest.raises(ValueError):
+        res.replace_block(f"{res.END}\n{res.BEGIN}\n", "x")
+
+
+def test_a_point_at_the_papers_numbers_is_within_its_errors_and_one_far_from_them_is_not():
+    """Synthetic points of known truth: exactly the paper's nulls and growth deviate by 0σ; 0 nulls of
+    350 at R = 4.4 (0.019 expected, about 7) deviates by more than 2σ but not infinitely."""
+    g = paper.growth_target()
+    exact = {"nulls": {3.4: null_probability(60, 300, 0.0), 4.4: null_probability(19, 1000, 0.0)},
+             "growth": {"value": g["value"], "err_ln": 0.05}}
+    t = res.targets_of(exact)
+    assert abs(t["null_3.4"]["z"]) < 1e-9 and abs(t["null_4.4"]["z"]) < 1e-9 and abs(t["growth"]["z"]) < 1e-9
+    none = res.targets_of({"nulls": {4.4: null_probability(0, 350, 0.0)}})["null_4.4"]
+    assert -4.0 < none["z"] < -2.0
+    low = res.targets_of({"nulls": {}, "growth": {"value": g["value"] / 2, "err_ln": 0.05}})["growth"]
+    assert low["z"] < -5 and math.isclose(low["value"], g["value"] / 2)
+
+
+def test_the_papers_targets_follow_from_its_counts():
+    assert math.isclose(paper.null_target(3.4)["err"], math.sqrt(0.2 * 0.8 / 1000))
+    assert math.isclose(paper.growth_target(3.4, 4.5)["value"], (3.3 / 2.2) ** 8.16)
+    wide = paper.growth_from_fit_errors()
+    assert wide["low"] < paper.growth_target()["value"] < wide["high"]
+    with pytest.raises(ValueError, match="no null probability at R = 3.9"):
+        paper.null_target(3.9)
+
+
+LINK = re.compile(r"\[[^\]]*\]\(([^)\s]+)\)")
+
+
+@pytest.mark.parametrize("doc", DOCS, ids=[str(d.relative_to(REPO)) for d in DOCS])
+def test_every_relative_link_resolves(doc):
+    broken = []
+    for target in LINK.findall(doc.read_text(encoding="utf-8")):
+        if re.match(r"^[a-z]+:", target) or target.startswith("#"):
+            continue
+        path = target.split("#", 1)[0]
+        if not (doc.parent / path).exists():
+            broken.append(target)
+    assert not broken, f"{doc.relative_to(REPO)} links to missing files: {broken}"
