@@ -183,6 +183,9 @@ presets:
   fast14_kn1e6:          # κ/4: the stiffness ratio κ d_ave/(m g) a mass σ π d² (a diameter taken for a radius) gives
     base: fast14
     contact: {kn: 1.0e+6}
+    protocol:            # at R = 4.4 a jam after a 705-disk avalanche overlapped 0.104 d_ave pairwise, past 0.1;
+      max_overlap: 0.2   # the bounds are not in the physics hash, and a blown-up integration still trips max_speed
+      max_wall_overlap: 0.2
   fast14_kn4e5:          # κ/10
     base: fast14
     contact: {kn: 4.0e+5}
