@@ -478,7 +478,7 @@ def _check_table(run: Run) -> list[str]:
         out.append(f"{path}: avalanche indices are not 1, 2, ..., {len(table)}")
     if _sha256(path) != rec.get("table_sha256"):
         out.append(f"{path}: its checksum is not the one in {run.record_path.name} (edited by hand?)")
-    arch_form = list(pd.read_csv(path, nrows=0).columns) == TABLE_COLUMNS
+    arch_form = has_arch_columns(path)
     if arch_form != ("arches" in rec):
         out.append(f"{path}: {'has' if arch_form else 'lacks'} the arch columns but its record "
                    f"{run.record_path.name} {'does not say how they were found' if arch_form else 'says it has them'}")
@@ -528,6 +528,24 @@ def load(ledgers) -> tuple[pd.DataFrame, list[dict]]:
         raise LedgerError(f"no runs in {', '.join(map(str, ledgers))}")
     table = read_tables([r.table_path for r in runs], COLUMNS)
     return table[COLUMNS], [r.record for r in runs]
+
+
+def load_arches(ledgers) -> tuple[pd.DataFrame, int]:
+    """The avalanches with their arch columns (TABLE_COLUMNS) of the runs harvested with them, and how
+    many runs of the folders are older, without them (left out)."""
+    problems = check(ledgers)
+    if problems:
+        raise LedgerError("the ledger does not check:\n  " + "\n  ".join(problems))
+    runs = [r for ledger in map(Path, ledgers) for r in _runs(ledger)[0]]
+    new = [r for r in runs if has_arch_columns(r.table_path)]
+    if not new:
+        return pd.DataFrame(columns=TABLE_COLUMNS), len(runs)
+    return pd.concat([pd.read_csv(r.table_path) for r in new], ignore_index=True)[TABLE_COLUMNS], len(runs) - len(new)
+
+
+def has_arch_columns(path: Path) -> bool:
+    """Was the table harvested with its arches (TABLE_COLUMNS)?"""
+    return list(pd.read_csv(path, nrows=0).columns) == TABLE_COLUMNS
 
 
 def has_runs(ledger) -> bool:

@@ -1,0 +1,48 @@
+"""postproc.archstats on synthetic arch columns of known truth, and on the committed (older) ledger."""
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from postproc import archstats as A
+from postproc.ledger import TABLE_COLUMNS
+
+REPO = __import__("pathlib").Path(__file__).resolve().parent.parent
+
+
+def synthetic(n=6000, seed=3) -> pd.DataFrame:
+    """Arches whose tap fails with P = 0.30 when convex, 0.10 at 180-200°, 0.02 beyond 200°; sizes 4-10."""
+    rng = np.random.default_rng(seed)
+    R = rng.choice([3.4, 3.9], n)
+    size = rng.integers(4, 11, n)
+    angle = rng.uniform(120, 260, n)
+    p_fail = np.where(angle <= 180, 0.30, np.where(angle <= 200, 0.10, 0.02))
+    failed = rng.random(n) < p_fail
+    rows = pd.DataFrame({"R": R, "seed": 1, "index": np.arange(1, n + 1), "size": 10, "start": 0.0, "end": 1.0,
+                         "null": False, "arch_n": size, "arch_max_angle": angle, "arch_convex": angle <= 180,
+                         "arch_span": 1.8, "tap_broke": ~failed})
+    return rows[TABLE_COLUMNS]
+
+
+def test_the_tap_failure_against_the_largest_angle_is_recovered():
+    res = A.analyse(synthetic(), older_runs=0)
+    bins = {(b["low"], b["high"]): b for b in res["tap_failed_vs_max_angle"]}
+    for (lo, hi), truth in (((0.0, 180.0), 0.30), ((180.0, 200.0), 0.10), ((200.0, 220.0), 0.02), ((220.0, 360.0), 0.02)):
+        b = bins[(lo, hi)]
+        assert abs(b["p"] - truth) < 3 * b["err"], (lo, hi, b)
+    conv = [r["not_convex"]["p"] for r in res["per_R"]]
+    assert all(abs(c - 80 / 140) < 0.03 for c in conv)  # angles uniform in 120-260°: 80/140 above 180°
+    assert all(abs(r["mean_n"] - 7.0) < 4 * r["mean_n_err"] for r in res["per_R"])
+
+
+def test_unmeasured_arches_and_the_last_tap_are_left_out():
+    t = synthetic(n=100)
+    t.loc[:9, "arch_n"] = np.nan
+    t["tap_broke"] = t["tap_broke"].astype(object)
+    t.loc[99, "tap_broke"] = np.nan
+    assert A.analyse(t, older_runs=2)["avalanches"] == 89
+
+
+def test_a_ledger_without_arch_columns_is_refused_by_name(capsys):
+    assert A.main([str(REPO / "data" / "fast")]) == 1
+    assert "harvested with its arches" in capsys.readouterr().err
