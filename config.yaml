@@ -108,6 +108,7 @@ campaign:                # ./run campaign [--hours H] [--preset P] [--jobs J]: n
     # issue 21: the search for the paper's numbers, one data set per point (fast14's dt and damping)
     fast14_kn1e6: {R: [3.4, 3.9, 4.4], target: [300, 150, 300], run_avalanches: 150}
     fast14_kn4e5: {R: [3.4, 3.9, 4.4], target: [300, 150, 300], run_avalanches: 150}
+    fast14_kn2e6: {R: [3.4, 3.9, 4.4], target: [300, 150, 200], run_avalanches: 100}
     quick:
       R: [2.6, 3.0, 3.4]
       target: 60
@@ -185,6 +186,12 @@ presets:
     contact: {kn: 1.0e+6}
     protocol:            # at R = 4.4 a jam after a 705-disk avalanche overlapped 0.104 d_ave pairwise, past 0.1;
       max_overlap: 0.2   # the bounds are not in the physics hash, and a blown-up integration still trips max_speed
+      max_wall_overlap: 0.2
+  fast14_kn2e6:          # κ/2: between fast14's growth of ⟨s⟩ over 3.4-4.4 (below the paper's) and κ/4's (above it);
+    base: fast14         # the stiffness ratio of a contact made of the two disks' springs of κ in series
+    contact: {kn: 2.0e+6}
+    protocol:
+      max_overlap: 0.2
       max_wall_overlap: 0.2
   fast14_kn4e5:          # κ/10
     base: fast14
