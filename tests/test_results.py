@@ -24,6 +24,8 @@ def generated():
 def test_the_committed_results_page_is_what_the_ledger_generates(generated):
     page, _ = generated
     committed = (REPO / "docs" / "results.md").read_text(encoding="utf-8")
+    if res.data_commit(REPO / "data") == "unknown":  # a checkout without git history: the digest still binds
+        committed = re.sub(r"last data commit [^)]*\)", "last data commit unknown)", committed)
     assert committed == page + "\n", "docs/results.md is stale: run `snakemake --cores 2 docs` and commit it"
 
 
