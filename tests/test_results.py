@@ -24,9 +24,10 @@ def generated():
 def test_the_committed_results_page_is_what_the_ledger_generates(generated):
     page, _ = generated
     committed = (REPO / "docs" / "results.md").read_text(encoding="utf-8")
-    if res.data_commit(REPO / "data") == "unknown":  # a checkout without git history: the digest still binds
-        committed = re.sub(r"last data commit [^)]*\)", "last data commit unknown)", committed)
-    assert committed == page + "\n", "docs/results.md is stale: run `snakemake --cores 2 docs` and commit it"
+    # the ledger digest binds the page to the data; the commit that last changed data/ is left out of the
+    # comparison, since a checkout without history, or a landing that rewrites commits, names another
+    unhashed = lambda text: re.sub(r"last data commit [^)]*\)", "last data commit …)", text)  # noqa: E731
+    assert unhashed(committed) == unhashed(page + "\n"), "docs/results.md is stale: run `snakemake --cores 2 docs` and commit it"
 
 
 def test_the_readmes_results_table_is_what_the_ledger_generates(generated):
