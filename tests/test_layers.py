@@ -60,6 +60,8 @@ def test_the_deck_code_is_every_project_module_the_renderer_loads():
     loaded = subprocess.run([sys.executable, "-c", probe], cwd=REPO, capture_output=True, text=True,
                             check=True).stdout.split()
     code = set(deck_code())
-    missing = [f for f in loaded if f not in code and not f.endswith("__init__.py")]
+    project = [f for f in loaded if f.split("/", 1)[0] in PACKAGES]  # not the libraries of a .venv inside it
+    assert "decks/render.py" in project and "settings/config.py" in project
+    missing = [f for f in project if f not in code and not f.endswith("__init__.py")]
     assert not missing, f"the renderer loads {missing}, which deck_code() does not hash"
     assert "decks/hysteresis.py" in code  # contact.j2 writes numbers decks/hysteresis.py computes
