@@ -93,7 +93,7 @@ def point(name: str, data: Path, raw: dict) -> dict:
     cfg = resolve(raw, name)
     out = {"name": name, "n": int(stats["n"].sum()), "runs": len(records),
            "core_hours": sum(r["core_seconds"] for r in records) / 3600.0,
-           "R": [float(r) for r in stats["R"]], "per_R": stats, "table": table,
+           "R": [float(r) for r in stats["R"]], "per_R": stats, "table": table, "records": records,
            "kn": cfg["contact"]["kn"], "nulls": {}, "means": {}}
     for R in stats["R"]:
         sub = table[np.isclose(table["R"], R)]
@@ -253,13 +253,13 @@ def ledger_table(points: list[dict]) -> list[str]:
     return out
 
 
-def variants_table(data: Path, raw: dict, names: list[str]) -> list[str]:
+def variants_table(points: dict, raw: dict, names: list[str]) -> list[str]:
+    """Each variant's point against its base's, from the tables the points were built from."""
     R = resolve(raw, VARIANTS_BASE)["analysis"]["variants_R"]
-    base_table, base_records = load([Path(data) / VARIANTS_BASE])
-    rows = [V.base_row(VARIANTS_BASE, base_table, base_records, R)]
+    base = points[VARIANTS_BASE]
+    rows = [V.base_row(VARIANTS_BASE, base["table"], base["records"], R)]
     for name in names:
-        table, records = load([Path(data) / name])
-        rows.append(V.row(name, table, records, base_table, R))
+        rows.append(V.row(name, points[name]["table"], points[name]["records"], base["table"], R))
     return [f"At R = {R:.2f}, each against `{VARIANTS_BASE}` (postproc.variants: ratio errors the larger of the "
             "independent and block-bootstrap ones; ** beyond 2σ):", "", V.markdown(rows)]
 
@@ -286,6 +286,7 @@ def build(data: Path, raw: dict) -> tuple[str, str]:
               f"{ledger_digest(data, names)}, last data commit {data_commit(data)}); do not edit: a test compares "
               "this page with what the ledger generates.")
     shown = [points[STATED]] + [points[n] for n in search]
+    targets = targets_table(shown, kn_paper)
     near = nearest_point([points[n] for n in search])
     near_text = (f"Of the search's points, `{near[0]}` comes nearest: its largest deviation from a target is "
                  f"{near[1]:.1f}σ." if near else "No search point has measured three targets yet.")
@@ -296,7 +297,7 @@ def build(data: Path, raw: dict) -> tuple[str, str]:
             f"the other columns are the points of the search, each `{STATED}` with one knob moved "
             "(config.yaml's presets say which). Each cell: our value ± its error, its deviation from the paper's "
             "target in σ (the paper's error and ours combined), and the counts.", "",
-            *targets_table(shown, kn_paper), "",
+            *targets, "",
             near_text, "",
             "The paper's errors are those its \"at least 1000 avalanches\" per R imply (postproc/paper.py): "
             "binomial for the nulls (a lower bound, since its nulls come in clusters), ⟨s⟩/√1000 per R for the "
@@ -314,10 +315,10 @@ def build(data: Path, raw: dict) -> tuple[str, str]:
         page += [f"The paper's power law with only s0 fitted to `{STATED}`: χ²/dof = {ps['chi2_dof']:.2f} over "
                  f"{ps['dof']} dof (p = {ps['p_value']:.2g}).", "", small_s_line(points[STATED]), ""]
     if variants and VARIANTS_BASE in names:
-        page += ["## What the modelling choices do", "", *variants_table(data, raw, variants), ""]
+        page += ["## What the modelling choices do", "", *variants_table(points, raw, variants), ""]
     page += [f"## The paper's figures from `{STATED}`", ""]
     page += [f"![{shown[:-4]}]({shown})" for shown in figure_names().values()] + [""]
-    block = [BEGIN, *targets_table(shown, kn_paper), "", near_text, END]
+    block = [BEGIN, *targets, "", near_text, END]
     return "\n".join(page), "\n".join(block)
 
 
