@@ -105,7 +105,7 @@ campaign:                # ./run campaign [--hours H] [--preset P] [--jobs J]: n
     fast_wmu0.25: {R: [3.6], target: 300}
     fast_wmu0: {R: [3.6], target: 300}
     fast_hyst: {R: [3.6], target: 300}
-    # issue 21: the search for the paper's numbers, one data set per point (fast14's dt and damping)
+    # the search for the paper's numbers, one data set per point (fast14's dt and damping)
     fast14_kn1e6: {R: [3.4, 3.9, 4.4], target: [300, 150, 300], run_avalanches: 150}
     fast14_kn4e5: {R: [3.4, 3.9, 4.4], target: [300, 150, 300], run_avalanches: 150}
     fast14_kn2e6: {R: [3.4, 3.9, 4.4], target: [300, 150, 200], run_avalanches: 100}
@@ -179,7 +179,7 @@ presets:
     base: fast           # Walton-Braun); it sets k_t = k_n, so k_t/κ = 1 and dt 0.08 t_coll as in fast_kt1,
     contact: {normal_model: hysteresis, kt_over_kn: 1.0}  # and γ_t = 0 (no dashpot to follow)
     time: {dt_over_tcoll: 0.08}
-  # issue 21: the search for the paper's numbers.  Each point is fast14 (its dt/t_coll and calibrated
+  # The search for the paper's numbers.  Each point is fast14 (its dt/t_coll and calibrated
   # damping) with one knob moved; κ first, since softer disks raise both ⟨s⟩ and the nulls (at R = 3.6).
   fast14_kn1e6:          # κ/4: the stiffness ratio κ d_ave/(m g) a mass σ π d² (a diameter taken for a radius) gives
     base: fast14

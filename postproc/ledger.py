@@ -19,7 +19,7 @@ that does not match its record (avalanche or null count, R, seed, checksum), a t
 record or a record without a table, and a seed that appears twice at one R.
 
 A table's columns are those of runfiles.avalanches (R, seed, index, size, start, end, null) and,
-for runs harvested since the arches were measured (issue 23), the arch that ended each avalanche
+for runs harvested with their arches, the arch that ended each avalanche
 (`arch_columns`; the record's `arches` says how many rows have one and why the others do not):
 
     arch_n          disks in the blocking arch of the jam that ended the avalanche (0: that frame has
