@@ -41,6 +41,12 @@ protocol:
   jam_c: 8.0             # jam when v_max < v_0/c and no exit for c t_0 (t_0 = sqrt(d_ave/g), v_0 = g t_0)
   tap_amplitude: 0.6     # tap: silo displaced by A sin(2πνt) for half a period; A [cm]
   tap_frequency: 8.0     # ν [Hz]
+  tap_moves: silo        # what the tap displaces: the silo's walls (silo), or every disk rigidly, walls fixed (disks)
+  unjam: tap             # how a jam is broken: the tap, or `local`: an upward kick to the disks over the opening
+  local_speed: 1.0       # local: the kick added to vy [v_0]
+  local_margin: 2.5      # local: the block reaches this many d_ave beyond each edge of the opening, and from
+  local_height: 4.5      # d_ave/2 below the bottom to this many d_ave above it (postproc.archregion: it holds
+                         # every disk of 1104 of 1105 arches over R = 3.4-4.4 at κ/4 and κ/10)
   reinject_below: 1.3    # a disk is re-injected once its centre is this many d_ave below the bottom
   reinject_above: 5.5    # ... at this many d_ave above the surface of the packing
   relax_speed: 0.05      # the initial relaxation ends when v_max < relax_speed v_0
@@ -109,6 +115,8 @@ campaign:                # ./run campaign [--hours H] [--preset P] [--jobs J]: n
     fast14_kn1e6: {R: [3.4, 3.9, 4.4], target: [300, 150, 300], run_avalanches: 150}
     fast14_kn4e5: {R: [3.4, 3.9, 4.4], target: [300, 150, 300], run_avalanches: 150}
     fast14_kn2e6: {R: [3.4, 3.9, 4.4], target: [300, 150, 200], run_avalanches: 100}
+    fast14_kn2e6_tapdisks: {R: [3.4], target: 300, run_avalanches: 100}
+    fast14_local: {R: [3.6, 4.2], target: 300, run_avalanches: 100}
     quick:
       R: [2.6, 3.0, 3.4]
       target: 60
@@ -193,6 +201,12 @@ presets:
     protocol:
       max_overlap: 0.2
       max_wall_overlap: 0.2
+  fast14_kn2e6_tapdisks: # κ/2 with the tap displacing every disk rigidly, the walls fixed: the reading of "the tap
+    base: fast14_kn2e6   # moves the whole material in parallel" in which the tap itself rearranges nothing
+    protocol: {tap_moves: disks}
+  fast14_local:          # the stated physics, its jams broken by an upward kick of v_0 to the disks over the
+    base: fast14         # opening instead of the tap: does the protocol make the nulls and the small-s dip?
+    protocol: {unjam: local}
   fast14_kn4e5:          # κ/10
     base: fast14
     contact: {kn: 4.0e+5}

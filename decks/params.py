@@ -139,8 +139,12 @@ class RunParams:
     tap_amplitude: float
     tap_frequency: float   # ν used: 1/tap_period (within one time step of the half period of the config's ν)
     tap_frequency_nominal: float  # ν of the config [Hz]
-    tap_period: float      # 2 (tap_steps + 1) dt exactly: the wiggle then returns the silo to its place
+    tap_period: float      # the wiggle's period: after tap_steps steps it returns what it moved to its place
     tap_steps: int
+    tap_moves: str         # "silo" (fix move/mesh on the walls) or "disks" (fix move on every disk)
+    unjam: str             # "tap" or "local" (an upward kick to the disks over the opening)
+    local_speed: float     # [cm/s] local: the kick, added to vy
+    local_region: tuple    # local: (xlo, xhi, ylo, yhi) [cm] of the block whose disks are kicked
     check_steps: int
     max_relax_steps: int
     relax_chunks: int      # relaxation checks before giving up
@@ -386,13 +390,26 @@ def _protocol(pr: dict, d_ave: float, g: float, dt: float) -> dict:
     # sum_{i=1..M} cos(i ω dt) = 0 exactly when (M + 1) ω dt = π.  So M = round(1/(2ν dt)) - 1 and the
     # period is set to 2 (M + 1) dt (written to the deck in full precision): the silo comes back to
     # its place to round-off, with ν changed by at most half a time step of the half period.
+    # fix move wiggle on the disks sets y = y_0 + A sin(ω i dt) itself, which is y_0 again after
+    # M steps when M ω dt = π: the period is 2 M dt.
     tap_steps = max(1, int(round(0.5 / (pr["tap_frequency"] * dt))) - 1)
-    tap_period = 2.0 * (tap_steps + 1) * dt
+    tap_period = 2.0 * (tap_steps + (1 if pr["tap_moves"] == "silo" else 0)) * dt
     max_relax_steps = int(math.ceil(pr["max_relax_time"] / dt))
     relax_chunks = int(math.ceil(max_relax_steps / check_steps))
     return {"t0": t0, "v0": v0, "check_steps": check_steps, "tap_steps": tap_steps, "tap_period": tap_period,
             "max_relax_steps": max_relax_steps, "relax_chunks": relax_chunks,
             "relax_time_limit": relax_chunks * check_steps * dt, "tap_first_chunk": min(check_steps, tap_steps)}
+
+
+def _unjam(pr: dict, hole: float, d_ave: float, v0: float) -> dict:
+    """How a jam is broken: the tap (what it moves), or the local kick and its region over the opening."""
+    if pr["unjam"] == "local" and pr["tap_moves"] != "silo":
+        raise ConfigError(f"protocol.tap_moves = {pr['tap_moves']} has no effect with protocol.unjam = local "
+                          "(the local kick does not tap): leave tap_moves at silo or set unjam: tap")
+    half = 0.5 * hole + pr["local_margin"] * d_ave
+    # the bottom is y = 0; the block reaches d_ave/2 below it for the disks that sag into the opening
+    return {"tap_moves": pr["tap_moves"], "unjam": pr["unjam"], "local_speed": pr["local_speed"] * v0,
+            "local_region": (-half, half, -0.5 * d_ave, pr["local_height"] * d_ave)}
 
 
 def _walls_and_grid(dk: dict, pr: dict, width: float, d_max: float, g: float, v0: float, t_fall: float) -> dict:
@@ -480,6 +497,7 @@ def derive(cfg: dict, R: float, seed: int) -> RunParams:
         jam_c=c, v_jam=v0 / c, jam_quiet_time=c * proto["t0"], v_relax=pr["relax_speed"] * v0, v_slow=v0,
         tap_amplitude=pr["tap_amplitude"], tap_frequency=1.0 / proto["tap_period"],
         tap_frequency_nominal=pr["tap_frequency"], **proto,
+        **_unjam(pr, hole, d_ave, proto["v0"]),
         skin=tm["neighbor_skin"] * d_ave, thermo_every=THERMO_CHECKS * proto["check_steps"],
         max_time=pr["max_time"], max_overlap=pr["max_overlap"] * d_ave,
         max_wall_overlap=pr["max_wall_overlap"] * d_ave, v_blowup=min(pr["max_speed"] * v0, v_tunnel),

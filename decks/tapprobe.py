@@ -45,6 +45,9 @@ def probe_files(p: RunParams, taps: int) -> dict[str, str]:
 
 def drift(p: RunParams, taps: int) -> float:
     """Net vertical displacement [cm] of the silo mesh after `taps` taps, measured by LIGGGHTS."""
+    if p.unjam != "tap" or p.tap_moves != "silo":
+        raise ValueError(f"the tap probe measures the drift of the silo mesh, which only protocol.unjam = tap with "
+                         f"tap_moves = silo moves (this config: unjam = {p.unjam}, tap_moves = {p.tap_moves})")
     with tempfile.TemporaryDirectory(prefix="tapprobe-") as work:
         for name, text in probe_files(p, taps).items():
             (Path(work) / name).write_text(text, encoding="utf-8")
@@ -72,7 +75,11 @@ def main(argv=None) -> int:
     p = derive(load_config(args.config, args.preset), args.R, 1)
     if args.period:
         p = dataclasses.replace(p, tap_period=args.period)
-    d = drift(p, args.taps)
+    try:
+        d = drift(p, args.taps)
+    except ValueError as exc:
+        print(f"tapprobe: {exc}", file=sys.stderr)
+        return 2
     print(json.dumps({"taps": args.taps, "tap_steps": p.tap_steps, "tap_period": p.tap_period, "drift_cm": d}))
     return 0
 

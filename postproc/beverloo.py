@@ -100,7 +100,7 @@ class Protocol:
     quiet_time: float    # c t0: the jam test's quiet time after the last exit
     dt: float
     tap_steps: int
-    tap_time: float      # tap_steps dt: the duration of the tap
+    tap_time: float      # tap_steps dt: the duration of the tap (0 for unjam local: the kick is instantaneous)
     check_time: float    # Δ = check_steps dt: the interval between checks
     quiet_checks: int    # the first check after the last exit at which tnow − t_quiet0 > c t0
     quiet_window: float  # quiet_checks Δ: c t0 rounded up to whole checks, as the deck waits it
@@ -116,7 +116,7 @@ class Protocol:
         check_time = p.check_steps * p.dt
         quiet_checks = int(math.floor(c * t0 / check_time)) + 1  # the test is strict: tnow − t_quiet0 > c t0
         return cls(d_ave=d, gravity=g, jam_c=c, t0=t0, quiet_time=c * t0, dt=p.dt, tap_steps=p.tap_steps,
-                   tap_time=p.tap_steps * p.dt, check_time=check_time, quiet_checks=quiet_checks,
+                   tap_time=0.0 if p.unjam == "local" else p.tap_steps * p.dt, check_time=check_time, quiet_checks=quiet_checks,
                    quiet_window=quiet_checks * check_time, density=float(cfg["disks"]["density"]))
 
     @property

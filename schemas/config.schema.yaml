@@ -53,6 +53,11 @@ properties:
       jam_c: {type: number, exclusiveMinimum: 0, default: 8.0, description: "c of the jam criterion v_max < v_0/c and no exit for c t_0."}
       tap_amplitude: {type: number, exclusiveMinimum: 0, default: 0.6, description: "Tap amplitude A [cm]."}
       tap_frequency: {type: number, exclusiveMinimum: 0, default: 8.0, description: "Tap frequency ν [Hz]; the tap lasts half a period."}
+      tap_moves: {enum: [silo, disks], default: silo, description: "What the tap displaces by A sin(2πνt): the silo's walls, which the disks ride on (fix move/mesh), or every disk rigidly with the walls fixed (fix move; the disks end it at their places moving at -2πνA)."}
+      unjam: {enum: [tap, local], default: tap, description: "How a jam is broken: the tap, or `local`, an upward kick of local_speed added to every disk in a block over the opening."}
+      local_speed: {type: number, exclusiveMinimum: 0, default: 1.0, description: "unjam local: the kick added to each disk's vy, in v_0."}
+      local_margin: {type: number, minimum: 0, default: 2.5, description: "unjam local: the block reaches this many d_ave beyond each edge of the opening."}
+      local_height: {type: number, exclusiveMinimum: 0, default: 4.5, description: "unjam local: the block reaches this many d_ave above the bottom."}
       reinject_below: {type: number, exclusiveMinimum: 0, default: 1.3, description: "Re-injection depth below the bottom, in d_ave."}
       reinject_above: {type: number, exclusiveMinimum: 0, default: 5.5, description: "Re-injection height above the packing surface, in d_ave."}
       relax_speed: {type: number, exclusiveMinimum: 0, default: 0.05, description: "Initial relaxation ends when v_max < relax_speed v_0."}

@@ -1,0 +1,112 @@
+"""Does the block of `protocol.unjam: local` hold the blocking arch?  The fraction of jams whose every
+arch disk has its centre inside the block over the opening, per R.
+
+    python -m postproc.archregion RUN_OR_DUMP ... [--margin M] [--height H] [--json]
+
+Each argument is a jams.dump or a folder searched for jams.dump files, each with its run's
+params.json beside it (postproc.arches finds the arches and checks the frames).  The block is the
+deck's (decks/params.py: _unjam): |x| <= d_h/2 + M d_ave and -d_ave/2 <= y <= H d_ave, the bottom at
+y = 0; M and H default to the config's protocol.local_margin and local_height.  A jam without an
+arch across the opening is not counted.  Each fraction comes with its binomial error and count.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from postproc.arches import Silo, check_frame, find_arch, frame_arrays, load_params
+from runfiles.parsers import ParseError, iter_dump_frames
+from settings.config import load_config
+
+
+def arch_extents(dump, params: dict) -> list[tuple[float, float, float]]:
+    """Per frame with an arch: how far [d_ave] the arch's centres reach beyond an edge of the opening
+    (|x| - d_h/2, largest), above the bottom (largest y) and below it (smallest y)."""
+    silo = Silo.from_params(params, Path(dump).parent)
+    out = []
+    for k, f in enumerate(iter_dump_frames(dump)):
+        xy, r, v, ids = frame_arrays(f, dump, k)
+        check_frame(xy, r, v, ids, silo, dump, k, f.timestep)
+        arch = find_arch(xy, r, ids, silo)
+        if not arch.n_disks:
+            continue
+        c = np.asarray(xy)[np.isin(np.asarray(ids), arch.ids)]
+        d = silo.d_ave
+        out.append((float((np.abs(c[:, 0]).max() - 0.5 * silo.hole) / d), float(c[:, 1].max() / d),
+                    float(c[:, 1].min() / d)))
+    return out
+
+
+def held(extents, margin: float, height: float) -> tuple[int, int]:
+    """(jams whose arch lies inside the block, jams with an arch)."""
+    k = sum(1 for beyond, top, low in extents if beyond <= margin and top <= height and low >= -0.5)
+    return k, len(extents)
+
+
+def dumps_of(paths) -> list[Path]:
+    out = []
+    for p in map(Path, paths):
+        if p.is_dir():
+            out += sorted(p.rglob("jams.dump"))
+        elif p.is_file():
+            out.append(p)
+        else:
+            raise ParseError(p, None, "no such file or folder")
+    if not out:
+        raise ParseError(Path(paths[0]) if paths else Path("."), None, "no jams.dump found")
+    return out
+
+
+def coverage(paths, margin: float, height: float) -> list[dict]:
+    """One row per R: the block's hold on the arches of every dump under `paths`."""
+    by_R: dict[float, list] = {}
+    for dump in dumps_of(paths):
+        params = load_params(dump.parent)
+        by_R.setdefault(float(params["R"]), []).extend(arch_extents(dump, params))
+    rows = []
+    for R in sorted(by_R):
+        ext = by_R[R]
+        k, n = held(ext, margin, height)
+        p = k / n if n else float("nan")
+        a = np.array(ext) if ext else np.zeros((0, 3))
+        rows.append({"R": R, "held": k, "arches": n, "fraction": p,
+                     "err": math.sqrt(max(p * (1 - p), 1.0 / n) / n) if n else float("nan"),
+                     "beyond_edge_max": float(a[:, 0].max()) if n else float("nan"),
+                     "top_max": float(a[:, 1].max()) if n else float("nan")})
+    return rows
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m postproc.archregion", description=__doc__.split("\n\n")[0])
+    ap.add_argument("paths", nargs="+", help="jams.dump files, or folders searched for them")
+    ap.add_argument("--margin", type=float, help="block half-width beyond each edge [d_ave] (default: the config's)")
+    ap.add_argument("--height", type=float, help="block height above the bottom [d_ave] (default: the config's)")
+    ap.add_argument("--json", action="store_true")
+    args = ap.parse_args(argv)
+    proto = load_config()["protocol"]
+    margin = proto["local_margin"] if args.margin is None else args.margin
+    height = proto["local_height"] if args.height is None else args.height
+    try:
+        rows = coverage(args.paths, margin, height)
+    except ParseError as exc:
+        print(f"archregion: {exc}", file=sys.stderr)
+        return 2
+    if args.json:
+        print(json.dumps({"margin": margin, "height": height, "rows": rows}, indent=1))
+        return 0
+    print(f"block |x| <= d_h/2 + {margin:g} d_ave, -0.5 <= y/d_ave <= {height:g}")
+    print("R      held / arches   fraction          reach beyond edge, top [d_ave]")
+    for r in rows:
+        print(f"{r['R']:<6.2f} {r['held']:>5d} / {r['arches']:<6d}  {r['fraction']:.3f} ± {r['err']:.3f}    "
+              f"{r['beyond_edge_max']:.2f}, {r['top_max']:.2f}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,118 @@
+"""The ways of breaking a jam (protocol.tap_moves, protocol.unjam), run by the real LIGGGHTS: what each
+does to free disks (templates/unjamprobe.in.j2), and whole runs of the tiny silo with each."""
+
+import math
+import subprocess
+
+import numpy as np
+import pytest
+
+from settings.config import ConfigError, deep_merge, load_config
+from decks import geometry
+from decks.params import derive
+from decks.proc import liggghts_exe
+from decks.render import contact_tables, environment, render_data, render_files
+from runfiles.avalanches import chain_events, run_table
+from runfiles.parsers import iter_dump_frames, read_events
+
+from conftest import TINY_CONFIG
+from test_liggghts_smoke import run_chain, segments
+
+
+def tiny(**protocol):
+    return derive(deep_merge(load_config(TINY_CONFIG), {"protocol": protocol}), 3.0, 3)
+
+
+def probe_atoms(p):
+    """Disks at rest, apart from each other and from the walls: three inside the local block, three above it."""
+    xlo, xhi, ylo, yhi = p.local_region
+    ys = [0.5 * (max(ylo, 0.0) + yhi)] * 3 + [yhi + 2.0 * p.d_max] * 3
+    xs = [xlo + 0.5 * p.d_max, 0.0, xhi - 0.5 * p.d_max] * 2
+    return [{"id": k + 1, "type": 1, "diameter": p.d_min, "x": x, "y": y, "vx": 0.0, "vy": 0.0, "omegaz": 0.0}
+            for k, (x, y) in enumerate(zip(xs, ys))]
+
+
+def run_probe(p, tmp_path):
+    env = environment()
+    files = {"in.probe": env.get_template("unjamprobe.in.j2").render(p=p, ct=contact_tables(p)),
+             "data.probe": render_data(env, "unjam probe", p.n_types, p.box, p.density, probe_atoms(p)),
+             "silo.stl": env.get_template("mesh.stl.j2").render(
+                 name="silo", triangles=geometry.segments_to_triangles(geometry.silo_segments(p), p.d_ave))}
+    for name, text in files.items():
+        (tmp_path / name).write_text(text)
+    out = subprocess.run([liggghts_exe(), "-in", "in.probe", "-log", "none", "-echo", "none"], cwd=tmp_path,
+                         capture_output=True, text=True, errors="replace")
+    assert out.returncode == 0 and "ERROR" not in out.stdout, out.stdout[-2000:]
+    frames = {}
+    for name in ("before", "middle", "after"):
+        f = next(iter_dump_frames(tmp_path / f"{name}.dump"))
+        order = np.argsort(f["id"])
+        frames[name] = {k: np.asarray(f[k])[order] for k in ("x", "y", "vx", "vy")}
+    return frames
+
+
+def test_the_disks_tap_displaces_every_disk_by_a_sine_and_returns_them(tmp_path):
+    p = tiny(tap_moves="disks")
+    f = run_probe(p, tmp_path)
+    b, m, a = f["before"], f["middle"], f["after"]
+    omega = 2 * math.pi / p.tap_period
+    half = p.tap_steps // 2
+    # half-way: every disk up by A sin(ω t), the walls' contacts untouched (they touch nothing)
+    assert m["y"] - b["y"] == pytest.approx(np.full(6, p.tap_amplitude * math.sin(omega * half * p.dt)), abs=1e-5)
+    assert np.abs(m["x"] - b["x"]).max() < 1e-9
+    # after the half period: back in place, all moving down at 2πA/period (the dump's 6 digits)
+    assert np.abs(a["y"] - b["y"]).max() < 1e-5
+    assert a["vy"] == pytest.approx(np.full(6, -p.tap_amplitude * omega), rel=1e-5)
+    assert np.abs(a["vx"]).max() < 1e-9
+    assert p.tap_period == pytest.approx(2 * p.tap_steps * p.dt, rel=1e-15)
+
+
+def test_the_silo_tap_moves_the_walls_not_the_free_disks(tmp_path):
+    f = run_probe(tiny(), tmp_path)
+    for name in ("middle", "after"):
+        assert np.abs(f[name]["y"] - f["before"]["y"]).max() < 1e-9 and np.abs(f[name]["vy"]).max() < 1e-9
+
+
+def test_the_local_kick_reaches_the_disks_in_the_block_only(tmp_path):
+    p = tiny(unjam="local", local_speed=0.5)
+    assert p.local_speed == pytest.approx(0.5 * math.sqrt(p.gravity * p.d_ave))
+    assert p.local_region == pytest.approx((-(p.hole / 2 + 2.5 * p.d_ave), p.hole / 2 + 2.5 * p.d_ave,
+                                            -0.5 * p.d_ave, 4.5 * p.d_ave))
+    a = run_probe(p, tmp_path)["after"]
+    assert a["vy"][:3] == pytest.approx(np.full(3, p.local_speed), rel=1e-5)
+    assert np.abs(a["vy"][3:]).max() < 1e-9 and np.abs(a["vx"]).max() < 1e-9
+
+
+def test_local_with_a_disks_tap_is_refused():
+    with pytest.raises(ConfigError, match="tap_moves = disks has no effect with protocol.unjam = local"):
+        tiny(unjam="local", tap_moves="disks")
+
+
+def test_the_tap_probe_refuses_a_protocol_that_does_not_move_the_silo():
+    from decks.tapprobe import drift
+    for p in (tiny(tap_moves="disks"), tiny(unjam="local")):
+        with pytest.raises(ValueError, match="only protocol.unjam = tap with tap_moves = silo moves"):
+            drift(p, 1)
+
+
+def test_the_default_deck_taps_the_silo():
+    deck = render_files(tiny())["in.silo"]
+    assert "fix             tap all move/mesh mesh silo wiggle" in deck
+    assert "unfix           integrate" not in deck and "velocity" not in deck
+
+
+@pytest.mark.parametrize("protocol", [{"tap_moves": "disks"}, {"unjam": "local"}], ids=["disks", "local"])
+def test_a_run_breaks_its_jams_and_resumes_across_segments(tmp_path, protocol):
+    p = tiny(**protocol)
+    assert p.n_segments == 2
+    with open(tmp_path / "log.txt", "w") as log:
+        run = run_chain(p, tmp_path, log)
+    ev = chain_events(segments(run))
+    assert (ev.kind == "error").sum() == 0 and ev.kind.iloc[-1] == "end" and ev.reason.iloc[-1] == "done"
+    assert len(run_table(run)) == p.avalanches
+    taps, ends = ev[ev.kind == "tap"].time.to_numpy(), ev[ev.kind == "tapend"].time.to_numpy()
+    assert len(taps) == len(ends) == p.avalanches
+    expected = 0.0 if protocol.get("unjam") == "local" else p.tap_steps * p.dt  # the kick takes no time
+    assert ends - taps == pytest.approx(np.full(len(taps), expected), abs=1e-6)
+    second = read_events(segments(run)[1] / "events.txt")
+    assert second.kind.iloc[0] == "resume" and (second.kind == "tap").sum() >= 1  # the resumed segment breaks its jam
