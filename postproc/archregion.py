@@ -7,19 +7,19 @@ Each argument is a jams.dump or a folder searched for jams.dump files, each with
 params.json beside it (postproc.arches finds the arches and checks the frames).  The block is the
 deck's (decks/params.py: _unjam): |x| <= d_h/2 + M d_ave and -d_ave/2 <= y <= H d_ave, the bottom at
 y = 0; M and H default to the config's protocol.local_margin and local_height.  A jam without an
-arch across the opening is not counted.  Each fraction comes with its binomial error and count.
+arch across the opening is not counted.  Each fraction comes with its binomial error (or, at 0 or all, its 68 % bound) and count.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
-import math
 import sys
 from pathlib import Path
 
 import numpy as np
 
+from postproc.archstats import binomial, cell
 from postproc.arches import Silo, check_frame, find_arch, frame_arrays, load_params
 from runfiles.parsers import ParseError, iter_dump_frames
 from settings.config import load_config
@@ -73,10 +73,9 @@ def coverage(paths, margin: float, height: float) -> list[dict]:
     for R in sorted(by_R):
         ext = by_R[R]
         k, n = held(ext, margin, height)
-        p = k / n if n else float("nan")
+        b = binomial(k, n)
         a = np.array(ext) if ext else np.zeros((0, 3))
-        rows.append({"R": R, "held": k, "arches": n, "fraction": p,
-                     "err": math.sqrt(max(p * (1 - p), 1.0 / n) / n) if n else float("nan"),
+        rows.append({"R": R, "held": k, "arches": n, "fraction": b["p"], "fraction_text": cell(b),
                      "beyond_edge_max": float(a[:, 0].max()) if n else float("nan"),
                      "top_max": float(a[:, 1].max()) if n else float("nan")})
     return rows
@@ -103,7 +102,7 @@ def main(argv=None) -> int:
     print(f"block |x| <= d_h/2 + {margin:g} d_ave, -0.5 <= y/d_ave <= {height:g}")
     print("R      held / arches   fraction          reach beyond edge, top [d_ave]")
     for r in rows:
-        print(f"{r['R']:<6.2f} {r['held']:>5d} / {r['arches']:<6d}  {r['fraction']:.3f} ± {r['err']:.3f}    "
+        print(f"{r['R']:<6.2f} {r['held']:>5d} / {r['arches']:<6d}  {r['fraction_text']:<15s}  "
               f"{r['beyond_edge_max']:.2f}, {r['top_max']:.2f}")
     return 0
 

@@ -34,9 +34,27 @@ def usable(table: pd.DataFrame) -> pd.DataFrame:
     return t
 
 
-def _p(k: int, n: int) -> dict:
+ONE_SIGMA_TAIL = 0.3173  # P(|z| > 1): 0 of n bounds p below 1 - 0.3173^(1/n) at 68 %
+
+
+def binomial(k: int, n: int) -> dict:
+    """k of n: p, its binomial error, and where k is 0 or n (error 0) the 68 % bound on p instead."""
     p = k / n if n else float("nan")
-    return {"p": p, "err": math.sqrt(p * (1 - p) / n) if n else float("nan"), "k": int(k), "n": int(n)}
+    out = {"p": p, "err": math.sqrt(p * (1 - p) / n) if n else float("nan"), "k": int(k), "n": int(n)}
+    if n and k == 0:
+        out["upper68"] = 1.0 - ONE_SIGMA_TAIL ** (1.0 / n)
+    elif n and k == n:
+        out["lower68"] = ONE_SIGMA_TAIL ** (1.0 / n)
+    return out
+
+
+def cell(b: dict) -> str:
+    """'p ± err', or the 68 % bound where the count is 0 or all."""
+    if "upper68" in b:
+        return f"< {b['upper68']:.3f}"
+    if "lower68" in b:
+        return f"> {b['lower68']:.3f}"
+    return f"{b['p']:.3f} ± {b['err']:.3f}"
 
 
 def per_R(t: pd.DataFrame) -> list[dict]:
@@ -50,9 +68,9 @@ def per_R(t: pd.DataFrame) -> list[dict]:
                      "mean_n_err": float(n.std(ddof=1) / math.sqrt(len(n))) if len(n) > 1 else float("nan"),
                      "n_counts": {int(k): int(v) for k, v in zip(*np.unique(n, return_counts=True))},
                      "mean_max_angle": float(ang.mean()) if len(ang) else float("nan"),
-                     "not_convex": _p(int((~a["arch_convex"].astype(bool)).sum()), len(a)),
+                     "not_convex": binomial(int((~a["arch_convex"].astype(bool)).sum()), len(a)),
                      "mean_span": float(a["arch_span"].astype(float).mean()) if len(a) else float("nan"),
-                     "tap_failed": _p(int(g["tap_failed"].sum()), len(g))})
+                     "tap_failed": binomial(int(g["tap_failed"].sum()), len(g))})
     return rows
 
 
@@ -63,7 +81,7 @@ def against(t: pd.DataFrame, column: str, bins) -> list[dict]:
     out = []
     for lo, hi in zip(bins[:-1], bins[1:]):
         g = a[(x > lo) & (x <= hi)]
-        out.append({"low": lo, "high": hi, **_p(int(g["tap_failed"].sum()), len(g))})
+        out.append({"low": lo, "high": hi, **binomial(int(g["tap_failed"].sum()), len(g))})
     return out
 
 
@@ -81,13 +99,12 @@ def markdown(res: dict) -> str:
     for r in res["per_R"]:
         nc, tf = r["not_convex"], r["tap_failed"]
         out.append(f"| {r['R']:.2f} | {r['avalanches']} | {r['without_arch']} | {r['mean_n']:.2f} ± {r['mean_n_err']:.2f} | "
-                   f"{r['mean_max_angle']:.1f} | {nc['p']:.3f} ± {nc['err']:.3f} | {r['mean_span']:.2f} | "
-                   f"{tf['p']:.3f} ± {tf['err']:.3f} ({tf['k']} of {tf['n']}) |")
+                   f"{r['mean_max_angle']:.1f} | {cell(nc)} | {r['mean_span']:.2f} | {cell(tf)} ({tf['k']} of {tf['n']}) |")
     for key, label in (("tap_failed_vs_max_angle", "largest angle [°]"), ("tap_failed_vs_size", "disks in the arch")):
         out += ["", f"| {label} | arches | P(tap fails) |", "|---|---|---|"]
         for b in res[key]:
-            cell = "" if not b["n"] else f"{b['p']:.3f} ± {b['err']:.3f} ({b['k']})"
-            out.append(f"| ({b['low']:g}, {b['high']:g}] | {b['n']} | {cell} |")
+            text = "" if not b["n"] else f"{cell(b)} ({b['k']})"
+            out.append(f"| ({b['low']:g}, {b['high']:g}] | {b['n']} | {text} |")
     return "\n".join(out)
 
 

@@ -11,8 +11,10 @@ printed.  tests/test_results.py fails when the committed page or block is not wh
 
 Which data sets go where, from config.yaml's presets:
 - the stated physics is `fast14`, the campaign's preset;
-- the search for the paper's numbers is every data set whose preset is built on `fast14`
-  (`base: fast14`), and `published`, the best point found, when it exists;
+- the search for the paper's numbers is every data set whose preset is built on `fast14` (`fast14` in
+  its chain of `base`s) that measures one of the targets, and `published`, the best point found;
+- the unjamming protocols: each data set with `protocol.unjam: local` against its base at the R both
+  hold; the arches: every data set whose runs were harvested with them (postproc.archstats);
 - the variants are the data sets whose preset is built on `fast`, set against it at analysis.variants_R.
 """
 
@@ -30,12 +32,13 @@ import numpy as np
 from runfiles.atomic import replace_with, write_text_atomic
 from settings.config import read_raw, resolve
 
-from . import paper
+from . import archstats, paper
 from . import variants as V
 from .compare import block_mean_error, block_null_error, null_probability
-from .ledger import LedgerError, load
+from .compare import compare as compare_sets
+from .ledger import LedgerError, load, load_arches
 from .models import compare as fit_models
-from .models import paper_shape
+from .models import paper_shape, small_s
 from .statistics import per_R
 
 STATED = "fast14"        # the paper's stated physics at the campaign's time step
@@ -79,6 +82,23 @@ def base_of(raw: dict, preset: str) -> str | None:
     return ((raw.get("presets") or {}).get(preset) or {}).get("base")
 
 
+def built_on(raw: dict, preset: str, base: str) -> bool:
+    """Is `base` in the base chain of `preset` (its base, its base's base, ...)?"""
+    seen, at = set(), base_of(raw, preset)
+    while at is not None and at not in seen:
+        if at == base:
+            return True
+        seen.add(at)
+        at = base_of(raw, at)
+    return False
+
+
+def unjamming(cfg: dict) -> str:
+    """How a data set's jams are broken, as the targets table names it."""
+    pr = cfg["protocol"]
+    return "local kick" if pr["unjam"] == "local" else f"tap ({pr['tap_moves']})"
+
+
 # ---------------------------------------------------------------- one data set's numbers
 
 def _fnum(v) -> float:
@@ -94,7 +114,7 @@ def point(name: str, data: Path, raw: dict) -> dict:
     out = {"name": name, "n": int(stats["n"].sum()), "runs": len(records),
            "core_hours": sum(r["core_seconds"] for r in records) / 3600.0,
            "R": [float(r) for r in stats["R"]], "per_R": stats, "table": table, "records": records,
-           "kn": cfg["contact"]["kn"], "nulls": {}, "means": {}}
+           "kn": cfg["contact"]["kn"], "unjamming": unjamming(cfg), "nulls": {}, "means": {}}
     for R in stats["R"]:
         sub = table[np.isclose(table["R"], R)]
         row = stats[np.isclose(stats["R"], R)].iloc[0]
@@ -198,6 +218,7 @@ def targets_table(points: list[dict], kn_paper: float) -> list[str]:
         out.append(f"| {label} | {paper_cell(key)} | " + " | ".join(our_cell(key, t) for t in tgs) + " |")
     out.append("| κ d_ave/(m g), as a factor on the paper's | 1 | "
                + " | ".join(f"{p['kn'] / kn_paper:.3g}" for p in points) + " |")
+    out.append("| jams broken by | tap (silo) | " + " | ".join(p["unjamming"] for p in points) + " |")
     out.append("| avalanches (runs), core-hours | ≥ 1000 per R | "
                + " | ".join(f"{p['n']} ({p['runs']}), {p['core_hours']:.2f}" for p in points) + " |")
     return out
@@ -264,6 +285,51 @@ def variants_table(points: dict, raw: dict, names: list[str]) -> list[str]:
             "independent and block-bootstrap ones; ** beyond 2σ):", "", V.markdown(rows)]
 
 
+def dip(sizes) -> str:
+    """Non-null avalanches with s <= 0.1 <s> over the geometric law's count at one R, with its error."""
+    d = small_s(sizes)
+    if not d["n"] or not d["expected"] > 0:
+        return "–"
+    return f"{d['observed'] / d['expected']:.2f} ± {math.sqrt(d['variance']) / d['expected']:.2f}"
+
+
+def protocols_table(points: dict, raw: dict, names: list[str]) -> list[str]:
+    """Each data set broken by the local kick against its base (broken by the tap), at every R both hold."""
+    rows = []
+    for n in names:
+        base = base_of(raw, n)
+        if resolve(raw, n)["protocol"]["unjam"] != "local" or base not in points:
+            continue
+        for R in sorted(set(points[n]["R"]) & set(points[base]["R"])):
+            c = compare_sets(points[n]["table"], points[base]["table"], R)
+            sizes = [points[k]["table"]["size"][np.isclose(points[k]["table"]["R"], R)] for k in (n, base)]
+            na, nb = c["null_a"], c["null_b"]
+            rows.append(f"| {R:.2f} | `{n}` / `{base}` | {c['n_a']} / {c['n_b']} | {c['ratio']:.3f} ± {c['ratio_err']:.3f} "
+                        f"({c['ratio_sigmas']:+.1f}σ) | ±{100 * c['detectable_ratio_change_80pct']:.0f} % | "
+                        f"{na['p']:.3f} ± {na['err']:.3f} / {nb['p']:.3f} ± {nb['err']:.3f} ({c['null_diff_sigmas']:+.1f}σ) | "
+                        f"{c['anderson_darling_p']:.3f} | {dip(sizes[0])} / {dip(sizes[1])} |")
+    if not rows:
+        return []
+    return ["Each data set whose jams are broken by the local kick (`protocol.unjam: local`) against its base, broken "
+            "by the tap, at the R both hold (postproc.compare: errors the larger of the independent and block-bootstrap "
+            "ones; the power is the change of the ratio detected with 80 % probability at 2σ; the small-s count is "
+            "the non-null avalanches with s ≤ 0.1 ⟨s⟩ over the geometric law's):", "",
+            "| R | kick / tap | avalanches | ⟨s⟩ ratio | 80 % power | null probability, kick / tap | "
+            "Anderson–Darling p | small-s count / geometric, kick / tap |",
+            "|---|---|---|---|---|---|---|---|", *rows]
+
+
+def arches_sections(data: Path, names: list[str]) -> list[str]:
+    """postproc.archstats of every data set that has runs harvested with their arches."""
+    out = []
+    for n in names:
+        table, older = load_arches([Path(data) / n])
+        if not len(archstats.usable(table)):
+            continue
+        out += [f"### The arches of `{n}`", "", archstats.markdown(archstats.analyse(table, older)), ""]
+    return out
+
+
 def small_s_line(p: dict) -> str:
     s = p["fits"]["small_s"]["all"]
     return (f"Avalanches with s ≤ {p['fits']['small_s']['fraction']:g} ⟨s⟩ against the exponential (geometric) law's "
@@ -278,9 +344,9 @@ def build(data: Path, raw: dict) -> tuple[str, str]:
     names = datasets(data)
     if STATED not in names:
         raise LedgerError(f"{data}/{STATED} is missing: the results page is built around the stated physics")
-    search = [n for n in names if base_of(raw, n) == STATED or n == BEST]
     variants = [n for n in names if base_of(raw, n) == VARIANTS_BASE]
     points = {n: point(n, data, raw) for n in names}
+    search = [n for n in names if (built_on(raw, n, STATED) or n == BEST) and targets_of(points[n])]
     kn_paper = resolve(raw, "paper")["contact"]["kn"]
     header = (f"Generated by `snakemake --cores 2 docs` from the committed ledger `data/` (ledger digest "
               f"{ledger_digest(data, names)}, last data commit {data_commit(data)}); do not edit: a test compares "
@@ -294,7 +360,7 @@ def build(data: Path, raw: dict) -> tuple[str, str]:
     page = ["# Results of the committed ledger", "", header, "",
             "## Reproducing the paper's numbers", "",
             f"`{STATED}` is the physics the paper states (at the campaign's time step, validated against `paper`); "
-            f"the other columns are the points of the search, each `{STATED}` with one knob moved "
+            f"the other columns are the points of the search, each `{STATED}` with knobs moved "
             "(config.yaml's presets say which). Each cell: our value ± its error, its deviation from the paper's "
             "target in σ (the paper's error and ours combined), and the counts.", "",
             *targets, "",
@@ -316,6 +382,13 @@ def build(data: Path, raw: dict) -> tuple[str, str]:
                  f"{ps['dof']} dof (p = {ps['p_value']:.2g}).", "", small_s_line(points[STATED]), ""]
     if variants and VARIANTS_BASE in names:
         page += ["## What the modelling choices do", "", *variants_table(points, raw, variants), ""]
+    protocols, arches = protocols_table(points, raw, names), arches_sections(data, names)
+    if protocols or arches:
+        page += ["## What ends an avalanche and what restarts it", "",
+                 "The blocking arch of each jam (postproc.arches: the lowest contact chain across the opening; its "
+                 "largest angle is measured below the arch, above 180° a convexity defect) and whether the next tap "
+                 "broke it, for the runs harvested with them; and the second way of breaking a jam.", ""]
+        page += protocols + ([""] if protocols else []) + arches
     page += [f"## The paper's figures from `{STATED}`", ""]
     page += [f"![{shown[:-4]}]({shown})" for shown in figure_names().values()] + [""]
     block = [BEGIN, *targets, "", near_text, END]

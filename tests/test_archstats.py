@@ -46,3 +46,11 @@ def test_unmeasured_arches_and_the_last_tap_are_left_out():
 def test_a_ledger_without_arch_columns_is_refused_by_name(capsys):
     assert A.main([str(REPO / "data" / "fast")]) == 1
     assert "harvested with its arches" in capsys.readouterr().err
+
+
+def test_a_count_of_none_or_all_gets_its_68_percent_bound_not_a_zero_error():
+    from postproc.archstats import binomial, cell
+    none, all_, some = binomial(0, 11), binomial(11, 11), binomial(3, 12)
+    assert none["err"] == 0 and none["upper68"] == pytest.approx(1 - 0.3173 ** (1 / 11)) and cell(none) == "< 0.099"
+    assert all_["lower68"] == pytest.approx(0.3173 ** (1 / 11)) and cell(all_) == "> 0.901"
+    assert "upper68" not in some and cell(some) == "0.250 ± 0.125"

@@ -79,3 +79,38 @@ def test_every_relative_link_resolves(doc):
         if not (doc.parent / path).exists():
             broken.append(target)
     assert not broken, f"{doc.relative_to(REPO)} links to missing files: {broken}"
+
+
+def test_the_search_follows_the_base_chain_and_the_unjamming_is_named():
+    raw = {"presets": {"fast14": {}, "a": {"base": "fast14"}, "b": {"base": "a"}, "c": {"base": "fast"},
+                       "loop1": {"base": "loop2"}, "loop2": {"base": "loop1"}}}
+    assert res.built_on(raw, "b", "fast14") and res.built_on(raw, "a", "fast14")
+    assert not res.built_on(raw, "c", "fast14") and not res.built_on(raw, "fast14", "fast14")
+    assert not res.built_on(raw, "loop1", "fast14")  # a cycle ends the walk
+    assert res.unjamming({"protocol": {"unjam": "tap", "tap_moves": "disks"}}) == "tap (disks)"
+    assert res.unjamming({"protocol": {"unjam": "local", "tap_moves": "silo"}}) == "local kick"
+
+
+def synthetic(mean: float, n: int, nulls: int, R: float, seed0: int, rng) -> "pd.DataFrame":
+    import numpy as np
+    import pandas as pd
+    sizes = rng.geometric(1.0 / mean, n)
+    sizes[rng.choice(n, nulls, replace=False)] = 0
+    return pd.DataFrame({"R": R, "seed": seed0 + np.arange(n) // 100, "index": np.arange(n) % 100, "size": sizes})
+
+
+def test_the_protocols_table_sets_the_kick_against_the_tap_where_both_were_run():
+    import numpy as np
+    import pandas as pd
+    rng = np.random.default_rng(5)
+    kick = pd.concat([synthetic(60.0, 400, 0, 3.6, 1, rng), synthetic(60.0, 300, 0, 4.2, 9, rng)])
+    tap = pd.concat([synthetic(30.0, 800, 40, 3.6, 1, rng), synthetic(30.0, 300, 30, 3.4, 20, rng)])
+    raw = read_raw()
+    raw["presets"]["kick"] = {"base": "fast14", "protocol": {"unjam": "local"}}
+    points = {"kick": {"R": [3.6, 4.2], "table": kick}, "fast14": {"R": [3.4, 3.6], "table": tap}}
+    rows = [r for r in res.protocols_table(points, raw, ["fast14", "kick"]) if r.startswith("| 3") or r.startswith("| 4")]
+    assert len(rows) == 1 and rows[0].startswith("| 3.60 | `kick` / `fast14` | 400 / 800 |")
+    ratio = float(rows[0].split("|")[4].split("±")[0])
+    assert ratio == pytest.approx(2.0, rel=0.15)  # the means' truth is 60 / 30
+    assert "0.000 ± 0.000 / 0.050" in rows[0]  # no nulls against 40 of 800
+    assert res.protocols_table({"fast14": points["fast14"]}, raw, ["fast14"]) == []
