@@ -1,7 +1,8 @@
 # silo-jamming: render decks -> run LIGGGHTS -> avalanches -> fits -> figures -> report, and the same
 # analysis of the committed ledger data/.  `snakemake --cores 2` runs the preset named in config.yaml;
-# `--config preset=paper` another.  Every results/<preset>/... target is made with that preset's own
-# parameters (rules/common.smk), whatever the default preset is.
+# `--config preset=paper` another, `--config engine=lammps` the same preset in LAMMPS (results/<preset>@lammps/).
+# Every results/<preset>/... target is made with that preset's own parameters (rules/common.smk), whatever
+# the default preset is.
 import sys
 
 from snakemake.utils import min_version, validate
@@ -22,8 +23,8 @@ validate(config, schema="schemas/config.schema.yaml")
 
 
 wildcard_constraints:
-    preset=r"[A-Za-z0-9_.-]+",
-    prefix=r"(ledger/)?[A-Za-z0-9_.-]+",
+    preset=r"[A-Za-z0-9_.-]+(@lammps|@liggghts)?",
+    prefix=r"(ledger/)?[A-Za-z0-9_.-]+(@lammps|@liggghts)?",
     R=r"\d+\.\d{2}",
     seed=r"\d+",
     seg=r"\d{3}",
@@ -35,8 +36,8 @@ wildcard_constraints:
 include: "rules/common.smk"
 
 
-PRESET = preset_config(config["preset"])["preset"]
-for _note in shadowed(config, PRESET):
+PRESET = default_target(preset_config(config["preset"])["preset"])
+for _note in shadowed(config, PRESET.partition("@")[0]):
     print(_note, file=sys.stderr)
 check_physics(PRESET)  # every physical check of the default sweep before anything runs, `-n` included
 

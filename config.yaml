@@ -5,6 +5,7 @@
 # the paper's parameters.  Every key is checked against schemas/config.schema.yaml.
 
 preset: quick            # name of an entry of `presets` (paper | quick | ...)
+engine: liggghts         # the DEM program: liggghts (LIGGGHTS 3.8) or lammps (LAMMPS' lmp, GRANULAR package)
 
 disks:
   n: 2000                # number of disks N
@@ -117,6 +118,7 @@ campaign:                # ./run campaign [--hours H] [--preset P] [--jobs J]: n
     fast14_kn2e6: {R: [3.4, 3.9, 4.4], target: [300, 150, 200], run_avalanches: 100}
     fast14_kn2e6_tapdisks: {R: [3.4], target: 300, run_avalanches: 100}
     fast14_local: {R: [3.6, 4.2], target: 300, run_avalanches: 100}
+    fast14_lammps: {R: [3.6, 4.2], target: [1000, 300], run_avalanches: 200}
     quick:
       R: [2.6, 3.0, 3.4]
       target: 60
@@ -207,6 +209,9 @@ presets:
   fast14_local:          # the stated physics, its jams broken by an upward kick of v_0 to the disks over the
     base: fast14         # opening instead of the tap: does the protocol make the nulls and the small-s dip?
     protocol: {unjam: local}
+  fast14_lammps:         # the stated physics run by LAMMPS (templates/lammps.j2): are the avalanches the physics
+    base: fast14         # or the engine?  Set against fast14 at R = 3.6 and 4.2
+    engine: lammps
   fast14_kn4e5:          # κ/10
     base: fast14
     contact: {kn: 4.0e+5}

@@ -37,7 +37,7 @@ import yaml
 
 from settings.config import REPO, ConfigError
 from decks.proc import die_with_parent, signal_tree
-from decks.provenance import HASHED_FILES, hash_config, liggghts_version, machine, normalise, physics_hash, project_commit
+from decks.provenance import HASHED_FILES, engine_version, hash_config, machine, normalise, physics_hash, project_commit
 from decks.params import derive
 from decks.render import render_files
 from postproc import ledger as L
@@ -92,14 +92,14 @@ class Campaign:
         self.waiting: list[Slot] = []  # runs of the journal to continue before new ones start
         self.tag = ""  # "<dataset>: " before each line, when a queue's campaigns run side by side
         self.exhausted = False  # in a queue: nothing running and nothing more to offer (run_queue)
-        version = liggghts_version()
+        version = engine_version(self.cfg.get("engine", "liggghts"))  # recorded as liggghts_version, the ledger's key
         self.meta = {
             "dataset": self.plan.dataset, "preset": self.plan.preset,
             "physics_hash": physics_hash(self.cfg, version), "liggghts_version": version,
             "commit": project_commit(self.workdir), **machine(),
             "run_avalanches": self.plan.run_avalanches, "segment_avalanches": self.plan.segment_avalanches,
         }
-        physics = {k: v for k, v in hash_config(self.cfg).items() if k in ("disks", "contact", "silo", "time", "protocol")}
+        physics = {k: v for k, v in hash_config(self.cfg).items() if k in ("engine", "disks", "contact", "silo", "time", "protocol")}
         L.open_dataset(self.ledger, {k: self.meta[k] for k in ("dataset", "preset", "physics_hash", "liggghts_version")}
                        | {"physics": physics})
         self.state.mkdir(parents=True, exist_ok=True)

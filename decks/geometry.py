@@ -84,6 +84,21 @@ def count_plane_segments(p: RunParams):
     return split_panel(-0.5 * p.width, p.y_count, 0.5 * p.width, p.y_count, p.mesh_segment)
 
 
+WALL_BLOCK_D = 2.0  # thickness of LAMMPS' wall blocks, in d_max: more than any overlap a guard allows
+
+
+def wall_blocks(p: RunParams) -> dict[str, tuple[float, float, float, float]]:
+    """The silo as LAMMPS region blocks (xlo, xhi, ylo, yhi) [cm] whose outer faces are the panels:
+    the bottom on either side of the opening (its inner corners are the opening's edges), the side
+    walls, and the lid over the opening.  The blocks meet inside the walls, so a disk can touch only
+    the faces and corners that the panels have (silo_panels)."""
+    t = WALL_BLOCK_D * p.d_max
+    half, h = 0.5 * p.width, 0.5 * p.hole
+    return {"bottom_left": (-half - t, -h, -t, 0.0), "bottom_right": (h, half + t, -t, 0.0),
+            "side_left": (-half - t, -half, -t, p.wall_height), "side_right": (half, half + t, -t, p.wall_height),
+            "lid": (-h, h, -t, 0.0)}
+
+
 def sample_diameters(p: RunParams, rng, n: int) -> np.ndarray:
     """n diameters d = d_ave + x Δd, x uniform in [-1, 1] (the paper's polydispersity) [cm]."""
     return p.d_ave + p.delta_d * rng.uniform(-1.0, 1.0, n)

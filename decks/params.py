@@ -76,6 +76,7 @@ def disk_mass(d, density):
 class RunParams:
     """Parameters of one (R, seed) run, all cgs."""
 
+    engine: str            # "liggghts" or "lammps": the program the deck is written for
     R: float
     seed: int
     preset: str
@@ -382,7 +383,7 @@ def _no_dashpot(dk: dict, d_min: float, d_max: float, restitution_range: list) -
             "damping_calibrated": False, "restitution_discrete": {}, "restitution_spread": list(restitution_range)}
 
 
-def _protocol(pr: dict, d_ave: float, g: float, dt: float) -> dict:
+def _protocol(pr: dict, d_ave: float, g: float, dt: float, engine: str) -> dict:
     """Scales t_0, v_0 and the protocol's step counts: checks, the tap, the relaxation's limit."""
     t0, v0 = _scales(d_ave, g)
     check_steps = max(1, int(round(pr["check_every"] * t0 / dt)))
@@ -392,8 +393,10 @@ def _protocol(pr: dict, d_ave: float, g: float, dt: float) -> dict:
     # its place to round-off, with ν changed by at most half a time step of the half period.
     # fix move wiggle on the disks sets y = y_0 + A sin(ω i dt) itself, which is y_0 again after
     # M steps when M ω dt = π: the period is 2 M dt.
+    # LAMMPS moves the silo's regions by y = A sin(ω i dt) itself too (region move with a variable).
     tap_steps = max(1, int(round(0.5 / (pr["tap_frequency"] * dt))) - 1)
-    tap_period = 2.0 * (tap_steps + (1 if pr["tap_moves"] == "silo" else 0)) * dt
+    mesh_wiggle = pr["tap_moves"] == "silo" and engine == "liggghts"
+    tap_period = 2.0 * (tap_steps + (1 if mesh_wiggle else 0)) * dt
     max_relax_steps = int(math.ceil(pr["max_relax_time"] / dt))
     relax_chunks = int(math.ceil(max_relax_steps / check_steps))
     return {"t0": t0, "v0": v0, "check_steps": check_steps, "tap_steps": tap_steps, "tap_period": tap_period,
@@ -461,6 +464,10 @@ def derive(cfg: dict, R: float, seed: int) -> RunParams:
     kn, eps = ct["kn"], ct["restitution"]
     kt = ct["kt_over_kn"] * kn
     v0 = _scales(d_ave, g)[1]
+    engine = cfg.get("engine", "liggghts")
+    if engine == "lammps" and ct["normal_model"] == "hysteresis":
+        raise ConfigError("contact.normal_model = hysteresis is LIGGGHTS' hooke/hysteresis, which LAMMPS does not have: "
+                          "use engine: liggghts, or normal_model: dashpot")
     if ct["normal_model"] == "hysteresis":
         if tm["calibrate_damping"]:
             raise ConfigError("time.calibrate_damping calibrates the dashpot, and contact.normal_model = hysteresis "
@@ -480,7 +487,7 @@ def derive(cfg: dict, R: float, seed: int) -> RunParams:
         v_tunnel = TUNNEL_MARGIN * 0.5 * d_min / SpringDashpot.with_restitution(kn, m_min, eps).max_overlap(1.0)
         contact_time = SpringDashpot.with_restitution(kn, m_ave / 2.0, eps).contact_time
     dt = ts["dt"]
-    proto = _protocol(pr, d_ave, g, dt)
+    proto = _protocol(pr, d_ave, g, dt, engine)
     # a disk leaving during a tap falls for half its period and two checks before it is re-injected
     t_fall = 0.5 * proto["tap_period"] + 2.0 * proto["check_steps"] * dt
     walls = _walls_and_grid(dk, pr, width, d_max, g, v0, t_fall)
@@ -488,7 +495,7 @@ def derive(cfg: dict, R: float, seed: int) -> RunParams:
     c = pr["jam_c"]
     per, n_segments = segment_plan(sw)
     return RunParams(
-        R=float(R), seed=int(seed), preset=cfg.get("preset", ""),
+        engine=engine, R=float(R), seed=int(seed), preset=cfg.get("preset", ""),
         n=dk["n"], d_ave=d_ave, delta_d=delta_d, d_min=d_min, d_max=d_max, density=sigma, m_ave=m_ave,
         kn=kn, kt=kt, friction=ct["friction"], restitution=eps,
         wall_friction=ct["friction"] if ct["wall_friction"] is None else ct["wall_friction"],

@@ -61,3 +61,14 @@ def signal_tree(pid: int, sig: int = signal.SIGTERM, passes: int = 3) -> None:
 def liggghts_exe() -> str:
     """The LIGGGHTS binary every part of the project runs: $SILO_LIGGGHTS, or `liggghts` on the PATH."""
     return os.environ.get("SILO_LIGGGHTS", "liggghts")
+
+
+ENGINE_EXE = {"liggghts": ("SILO_LIGGGHTS", "liggghts"), "lammps": ("SILO_LAMMPS", "lmp")}
+
+
+def engine_exe(engine: str) -> str:
+    """The binary of an engine (config `engine`): $SILO_LIGGGHTS or `liggghts`, $SILO_LAMMPS or `lmp`."""
+    if engine not in ENGINE_EXE:
+        raise ValueError(f"unknown engine {engine!r} (have: {', '.join(ENGINE_EXE)})")
+    var, default = ENGINE_EXE[engine]
+    return os.environ.get(var, default)

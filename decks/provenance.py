@@ -30,7 +30,7 @@ from pathlib import Path
 
 from settings.config import REPO, deep_merge
 from .params import derive
-from .proc import liggghts_exe
+from .proc import engine_exe, liggghts_exe
 from .render import render_files
 
 REFERENCE_R = 3.6
@@ -78,6 +78,29 @@ def liggghts_version(exe: str | None = None) -> str:
     raise RuntimeError(f"{exe} -h printed no 'LIGGGHTS (Version ...' line")
 
 
+LAMMPS_BANNER = "Large-scale Atomic/Molecular Massively Parallel Simulator - "
+
+
+@functools.lru_cache(maxsize=None)
+def lammps_version(exe: str | None = None) -> str:
+    """LAMMPS' version as its help prints it, e.g. 'LAMMPS (29 Sep 2021 - Update 2)'."""
+    exe = exe or engine_exe("lammps")
+    try:
+        with tempfile.TemporaryDirectory() as scratch:
+            out = subprocess.run([exe, "-h"], capture_output=True, text=True, timeout=60, cwd=scratch)
+    except (OSError, subprocess.TimeoutExpired) as exc:
+        raise RuntimeError(f"cannot run LAMMPS ({exe}) to read its version: {exc}") from exc
+    for line in out.stdout.splitlines():
+        if line.startswith(LAMMPS_BANNER):
+            return f"LAMMPS ({line[len(LAMMPS_BANNER):].strip()})"
+    raise RuntimeError(f"{exe} -h printed no '{LAMMPS_BANNER}...' line")
+
+
+def engine_version(engine: str) -> str:
+    """The version line of the config's engine, which the physics hash and the ledger record."""
+    return liggghts_version() if engine == "liggghts" else lammps_version()
+
+
 def hash_config(cfg: dict) -> dict:
     """The config whose reference deck is hashed: `cfg` with the bookkeeping keys fixed."""
     out = deep_merge(copy.deepcopy(cfg), BOOKKEEPING)
@@ -86,13 +109,15 @@ def hash_config(cfg: dict) -> dict:
 
 
 def physics_hash(cfg: dict, version: str | None = None) -> str:
-    """SHA-256 (hex) of the normalised reference deck of a resolved config, plus LIGGGHTS' version."""
+    """SHA-256 (hex) of the normalised reference deck of a resolved config, plus its engine and the engine's
+    version line (`version`, or the installed engine's)."""
     files = render_files(derive(hash_config(cfg), REFERENCE_R, REFERENCE_SEED))
     h = hashlib.sha256()
     for name in HASHED_FILES:
         h.update(f"== {name}\n".encode())
         h.update(normalise(files[name]).encode())
-    h.update(f"== liggghts\n{version or liggghts_version()}\n".encode())
+    engine = cfg.get("engine", "liggghts")
+    h.update(f"== {engine}\n{version or engine_version(engine)}\n".encode())
     return h.hexdigest()
 
 

@@ -72,8 +72,11 @@ def contact_tables(p: RunParams, keep=None) -> dict:
         note = "deck type k is config type " + ", ".join(f"{i + 1}->{t}" for i, t in enumerate(keep))
     wall = p.wall_type - 1
     friction = [[p.wall_friction if wall in (a, b) else p.friction for b in range(p.n_types)] for a in range(p.n_types)]
+    # LAMMPS' linear_history damps the tangential motion with a multiple of the normal damping
+    xgammat = [[gt / gn if gn else 0.0 for gn, gt in zip(rn, rt)] for rn, rt in zip(p.gamman, p.gammat)]
     out = {"n": len(keep), "law": p.normal_model, "kn": sub(const(p.kn)), "kt": sub(const(p.kt)),
-           "gamman": sub(p.gamman), "gammat": sub(p.gammat), "friction": sub(friction), "note": note}
+           "gamman": sub(p.gamman), "gammat": sub(p.gammat), "xgammat": sub(xgammat), "friction": sub(friction),
+           "note": note}
     if p.normal_model == "hysteresis":
         hy = p.hysteresis
         out.update(youngs=[hy["youngs_wall"] if k == p.wall_type else hy["youngs_disk"] for k in keep],
@@ -102,7 +105,7 @@ def render_files(p: RunParams) -> dict[str, str]:
     packing = geometry.initial_packing(p)
     mesh = env.get_template("mesh.stl.j2")
     return {
-        "in.silo": env.get_template("in.silo.j2").render(p=p, ct=contact_tables(p)),
+        "in.silo": env.get_template("in.silo.j2").render(p=p, ct=contact_tables(p), blocks=geometry.wall_blocks(p)),
         "inject.in": env.get_template("inject.in.j2").render(p=p),
         "data.silo": render_data(env, f"R = {fmt_number(p.R)}, seed = {p.seed}, {p.n} disks on a grid", p.n_types,
                                  p.box, p.density, packing_atoms(packing)),

@@ -45,7 +45,7 @@ import numpy as np
 
 from decks.geometry import wall_overlaps
 from runfiles.silo import silo_panels
-from decks.proc import die_with_parent, liggghts_exe
+from decks.proc import die_with_parent, engine_exe
 from runfiles.names import TIMING
 
 DECK_FILES = ("in.silo", "inject.in", "data.silo", "silo.stl", "lid.stl", "count.stl", "params.json")
@@ -61,8 +61,9 @@ class RunError(RuntimeError):
         self.reason = reason or message
 
 
-def liggghts_command(np_: int = 1, segment: int = 0) -> list[str]:
-    exe = liggghts_exe()
+def liggghts_command(np_: int = 1, segment: int = 0, engine: str = "liggghts") -> list[str]:
+    """The command line of a segment; LIGGGHTS and LAMMPS take the same options."""
+    exe = engine_exe(engine)
     cmd = [exe, "-in", "in.silo", "-echo", "none", "-log", "none", "-var", "segment", str(segment)]
     if shutil.which("stdbuf"):
         cmd = ["stdbuf", "-oL"] + cmd
@@ -239,7 +240,7 @@ def _run_locked(deck: Path, out: Path, log, np_: int, segment: int, previous, pa
 
     tail: collections.deque[str] = collections.deque(maxlen=TAIL_LINES)
     errors: list[str] = []
-    proc = subprocess.Popen(liggghts_command(np_, segment), cwd=partial, env=liggghts_environment(), stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+    proc = subprocess.Popen(liggghts_command(np_, segment, params.get("engine", "liggghts")), cwd=partial, env=liggghts_environment(), stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                             text=True, errors="replace", preexec_fn=die_with_parent(signal.SIGKILL))
     assert proc.stdout is not None
     start = time.monotonic()

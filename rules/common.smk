@@ -1,6 +1,7 @@
 # What every workflow needs: each preset's resolved parameters, the committed ledgers, and where a
 # target's analysis settings come from.  A target's wildcards decide its parameters: results/<preset>/
-# takes presets.<preset>, results/ledger/<dataset>/ the preset its data/<dataset>/dataset.json names.
+# takes presets.<preset> (results/<preset>@lammps/ the same run by LAMMPS), results/ledger/<dataset>/
+# the preset its data/<dataset>/dataset.json names.
 import functools
 import json
 from pathlib import Path
@@ -13,16 +14,30 @@ from postproc.statistics import nearest
 DECK_CODE = deck_code_version()
 # the committed ledgers (./run campaign): data/<dataset>/dataset.json
 LEDGERS = sorted(p.parent.name for p in Path("data").glob("*/dataset.json"))
-DECK_SECTIONS = ("disks", "contact", "silo", "time", "protocol", "output")
+DECK_SECTIONS = ("engine", "disks", "contact", "silo", "time", "protocol", "output")
 
 
 @functools.cache
 def preset_config(preset):
-    """The merged parameters of the preset a target names, or a refusal that names it."""
+    """The merged parameters of the preset a target names, or a refusal that names it.  `P@ENGINE`
+    (results/quick@lammps/) is preset P run by that engine; a plain P runs on the engine its preset
+    names, or LIGGGHTS: the top-level `engine` only chooses the default target (default_target)."""
+    name, at, engine = preset.partition("@")
     try:
-        return resolve(config, preset)
+        cfg = resolve(dict(config, engine="liggghts"), name)
+        if at:
+            cfg = resolve(dict(config, engine="liggghts", presets={**config["presets"], name: {
+                **(config["presets"].get(name) or {}), "engine": engine}}), name)
     except ConfigError as exc:
         raise ValueError(f"preset {preset!r} (a results/{preset}/ target or --config preset=): {exc}") from None
+    return cfg
+
+
+def default_target(preset):
+    """results/<this>/ of the sweep `snakemake` runs: the preset, and @ENGINE when the config's top-level
+    `engine` (or --config engine=) asks for another engine than the preset's own."""
+    wanted = resolve(config, preset)["engine"]
+    return preset if wanted == preset_config(preset)["engine"] else f"{preset}@{wanted}"
 
 
 def check_physics(preset):

@@ -12,6 +12,10 @@ properties:
     type: string
     description: Name of the entry of `presets` the sweep runs.
     default: quick
+  engine:
+    enum: [liggghts, lammps]
+    default: liggghts
+    description: "The DEM program that runs the decks: LIGGGHTS 3.8 (`liggghts`) or LAMMPS with its GRANULAR package (`lmp`), both from Debian."
   disks:
     type: object
     additionalProperties: false
@@ -144,6 +148,7 @@ properties:
       additionalProperties: false
       properties:
         base: {type: string, description: "A preset whose overrides this one starts from (a variant of it)."}
+        engine: {enum: [liggghts, lammps]}
         disks: {type: object}
         contact: {type: object}
         silo: {type: object}

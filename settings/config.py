@@ -19,7 +19,7 @@ import yaml
 
 REPO = Path(__file__).resolve().parent.parent
 SCHEMA_PATH = REPO / "schemas" / "config.schema.yaml"
-SECTIONS = ("disks", "contact", "silo", "time", "protocol", "sweep", "output", "analysis")
+SECTIONS = ("engine", "disks", "contact", "silo", "time", "protocol", "sweep", "output", "analysis")
 
 
 class ConfigError(ValueError):

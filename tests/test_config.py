@@ -28,6 +28,9 @@ def test_shipped_presets_are_valid(preset, raw):
     sections = [k for k in raw if k not in ("preset", "presets", "campaign")]
     assert sorted(cfg) == sorted(sections + ["preset"]) and cfg["preset"] == preset
     for sec in sections:
+        if "properties" not in schema["properties"][sec]:  # a scalar at the top level (engine)
+            assert cfg[sec] == over.get(sec, raw[sec]), sec
+            continue
         want = {}
         for key, sub in schema["properties"][sec]["properties"].items():
             if key in over.get(sec, {}):

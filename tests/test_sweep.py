@@ -177,3 +177,26 @@ def test_a_ledger_analysed_under_another_default_takes_its_own_presets_settings(
     shutil.copytree(REPO / "data" / "fast14", tmp_path / "data" / "fast14")
     out = snakemake(tmp_path, "-n", "-p", "results/ledger/fast14/fits.json")
     assert "--bootstrap 7 " in out.stdout
+
+
+def test_another_engine_sweeps_into_its_own_results(tmp_path):
+    """--config engine=lammps runs the same preset in LAMMPS under results/<preset>@lammps/, beside (never
+    over) LIGGGHTS' results/<preset>/; each deck's params say its engine."""
+    shutil.copy(TINY_CONFIG, tmp_path / "config.yaml")
+    lammps = snakemake(tmp_path, "-n", "--config", "engine=lammps")
+    assert "results/tiny@lammps/report.md" in lammps.stdout and "results/tiny/" not in lammps.stdout
+    liggghts = snakemake(tmp_path, "-n")
+    assert "results/tiny/report.md" in liggghts.stdout and "@lammps" not in liggghts.stdout
+    out = snakemake(tmp_path, "results/tiny@lammps/decks/R2.60/seed1")
+    params = json.loads((tmp_path / "results/tiny@lammps/decks/R2.60/seed1/params.json").read_text())
+    assert params["engine"] == "lammps" and "nve/sphere disc" in (tmp_path / "results/tiny@lammps/decks/R2.60/seed1/in.silo").read_text()
+    assert out.returncode == 0
+
+
+def test_the_install_step_asks_for_lammps_only_when_a_config_does():
+    from settings.engines import requested
+    assert requested("sweep", []) == {"liggghts"}
+    assert requested("sweep", ["--config", "engine=lammps", "-n"]) == {"lammps"}
+    assert requested("sweep", ["--config", "preset=fast14_lammps"]) == {"lammps"}
+    assert requested("campaign", ["--hours", "1", "--preset", "fast14", "fast14_lammps"]) == {"liggghts", "lammps"}
+    assert requested("campaign", ["--hours", "1"]) == {"liggghts"}  # the campaign's own preset, fast14

@@ -1,0 +1,65 @@
+"""Real LAMMPS runs of the tiny silo (engine: lammps) through the same templates, runner and parsers as
+LIGGGHTS' (tests/test_liggghts_smoke.py): postproc does not know which engine ran."""
+
+import numpy as np
+import pytest
+
+from settings.config import ConfigError, deep_merge, load_config
+from decks.params import derive
+from decks.provenance import engine_version, physics_hash
+from decks.render import render_files
+from runfiles.avalanches import chain_events, run_table
+from runfiles.parsers import iter_dump_frames, read_exit_files, read_reinjections
+
+from conftest import TINY_CONFIG
+from test_liggghts_smoke import run_chain, segments
+
+
+def lammps_config(**over):
+    return deep_merge(load_config(TINY_CONFIG), {"engine": "lammps", **over})
+
+
+@pytest.fixture(scope="module")
+def lammps_run(tmp_path_factory):
+    base = tmp_path_factory.mktemp("lammps")
+    p = derive(lammps_config(), 3.0, 3)
+    with open(base / "log.txt", "w") as log:
+        run = run_chain(p, base, log)
+    return p, run
+
+
+def test_a_lammps_run_ends_after_its_avalanches_across_segments(lammps_run):
+    p, run = lammps_run
+    ev = chain_events(segments(run))
+    assert (ev.kind == "error").sum() == 0 and ev.kind.iloc[-1] == "end" and ev.reason.iloc[-1] == "done"
+    assert (ev.kind == "jam").sum() == p.avalanches + 1 and len(run_table(run)) == p.avalanches
+    taps, ends = ev[ev.kind == "tap"].time.to_numpy(), ev[ev.kind == "tapend"].time.to_numpy()
+    assert ends - taps == pytest.approx(np.full(len(taps), p.tap_steps * p.dt), abs=1e-6)
+
+
+def test_lammps_jams_are_jammed_keep_every_disk_and_carry_the_disks_masses(lammps_run):
+    p, run = lammps_run
+    for f in (f for s in segments(run) for f in iter_dump_frames(s / "jams.dump")):
+        assert sorted(f["id"]) == list(range(1, p.n + 1))
+        assert np.hypot(f["vx"], f["vy"]).max() < p.v_jam
+        on_floor = np.abs(f["x"]) > p.hole / 2 + f["radius"]
+        assert (f["y"][on_floor] - f["radius"][on_floor] > -p.max_wall_overlap).all()  # the guard the runner applies
+    re = read_reinjections(segments(run)[0] / "reinjected.txt")
+    d = 2.0 * np.sqrt(re["mass"].to_numpy() / (np.pi * p.density))  # σ π r², not a sphere's mass
+    assert ((d >= p.d_min - 1e-9) & (d <= p.d_max + 1e-9)).all()
+    exits = read_exit_files(segments(run)[1])
+    assert len(exits) > 0 and (exits["y"] < p.y_reinject).all()
+
+
+def test_the_engine_enters_the_physics_hash_and_the_deck():
+    lig, lmp = load_config(TINY_CONFIG), lammps_config()
+    assert physics_hash(lig, "v") != physics_hash(lmp, "v")
+    assert engine_version("lammps").startswith("LAMMPS (")
+    deck = render_files(derive(lmp, 3.0, 3))["in.silo"]
+    assert "wall/gran/region granular hooke" in deck and "nve/sphere disc" in deck and "mesh/surface" not in deck
+    assert "density/disc" in deck
+
+
+def test_lammps_refuses_liggghts_only_physics():
+    with pytest.raises(ConfigError, match="LAMMPS does not have"):
+        derive(lammps_config(contact={"normal_model": "hysteresis", "kt_over_kn": 1.0}), 3.0, 3)
