@@ -42,7 +42,8 @@ protocol:
   jam_c: 8.0             # jam when v_max < v_0/c and no exit for c t_0 (t_0 = sqrt(d_ave/g), v_0 = g t_0)
   tap_amplitude: 0.6     # tap: silo displaced by A sin(2πνt) for half a period; A [cm]
   tap_frequency: 8.0     # ν [Hz]
-  tap_moves: silo        # what the tap displaces: the silo's walls (silo), or every disk rigidly, walls fixed (disks)
+  tap_moves: silo        # what the tap moves: the silo's walls (silo), every disk rigidly with the walls fixed (disks),
+                         # or every disk given the tap's initial velocity 2πνA, the walls fixed (velocity)
   unjam: tap             # how a jam is broken: the tap, or `local`: an upward kick to the disks over the opening
   local_speed: 1.0       # local: the kick added to vy [v_0]
   local_margin: 2.5      # local: the block reaches this many d_ave beyond each edge of the opening, and from
@@ -117,6 +118,7 @@ campaign:                # ./run campaign [--hours H] [--preset P] [--jobs J]: n
     fast14_kn4e5: {R: [3.4, 3.9, 4.4], target: [300, 150, 300], run_avalanches: 150}
     fast14_kn2e6: {R: [3.4, 3.9, 4.4], target: [300, 150, 200], run_avalanches: 100}
     fast14_kn2e6_tapdisks: {R: [3.4], target: 300, run_avalanches: 100}
+    fast14_kn2e6_tapvelocity: {R: [3.4], target: 300, run_avalanches: 100}
     fast14_local: {R: [3.6, 4.2], target: 300, run_avalanches: 100}
     fast14_lammps: {R: [3.6, 4.2], target: [1000, 300], run_avalanches: 200}
     quick:
@@ -206,6 +208,9 @@ presets:
   fast14_kn2e6_tapdisks: # κ/2 with the tap displacing every disk rigidly, the walls fixed: the reading of "the tap
     base: fast14_kn2e6   # moves the whole material in parallel" in which the tap itself rearranges nothing
     protocol: {tap_moves: disks}
+  fast14_kn2e6_tapvelocity:  # κ/2 with the tap read as a velocity: every disk given the tap's initial 2πνA
+    base: fast14_kn2e6       # upwards, the walls fixed, so that the material leaves the floor in parallel
+    protocol: {tap_moves: velocity}
   fast14_local:          # the stated physics, its jams broken by an upward kick of v_0 to the disks over the
     base: fast14         # opening instead of the tap: does the protocol make the nulls and the small-s dip?
     protocol: {unjam: local}

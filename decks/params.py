@@ -142,7 +142,8 @@ class RunParams:
     tap_frequency_nominal: float  # ν of the config [Hz]
     tap_period: float      # the wiggle's period: after tap_steps steps it returns what it moved to its place
     tap_steps: int
-    tap_moves: str         # "silo" (fix move/mesh on the walls) or "disks" (fix move on every disk)
+    tap_moves: str         # "silo" (the walls wiggle), "disks" (fix move on every disk), "velocity" (a kick to all)
+    tap_speed: float       # [cm/s] 2π A / tap_period: the tap's initial velocity (what tap_moves velocity gives)
     unjam: str             # "tap" or "local" (an upward kick to the disks over the opening)
     local_speed: float     # [cm/s] local: the kick, added to vy
     local_region: tuple    # local: (xlo, xhi, ylo, yhi) [cm] of the block whose disks are kicked
@@ -404,14 +405,15 @@ def _protocol(pr: dict, d_ave: float, g: float, dt: float, engine: str) -> dict:
             "relax_time_limit": relax_chunks * check_steps * dt, "tap_first_chunk": min(check_steps, tap_steps)}
 
 
-def _unjam(pr: dict, hole: float, d_ave: float, v0: float) -> dict:
+def _unjam(pr: dict, hole: float, d_ave: float, v0: float, tap_period: float) -> dict:
     """How a jam is broken: the tap (what it moves), or the local kick and its region over the opening."""
     if pr["unjam"] == "local" and pr["tap_moves"] != "silo":
         raise ConfigError(f"protocol.tap_moves = {pr['tap_moves']} has no effect with protocol.unjam = local "
                           "(the local kick does not tap): leave tap_moves at silo or set unjam: tap")
     half = 0.5 * hole + pr["local_margin"] * d_ave
     # the bottom is y = 0; the block reaches d_ave/2 below it for the disks that sag into the opening
-    return {"tap_moves": pr["tap_moves"], "unjam": pr["unjam"], "local_speed": pr["local_speed"] * v0,
+    return {"tap_moves": pr["tap_moves"], "tap_speed": 2.0 * math.pi * pr["tap_amplitude"] / tap_period,
+            "unjam": pr["unjam"], "local_speed": pr["local_speed"] * v0,
             "local_region": (-half, half, -0.5 * d_ave, pr["local_height"] * d_ave)}
 
 
@@ -504,7 +506,7 @@ def derive(cfg: dict, R: float, seed: int) -> RunParams:
         jam_c=c, v_jam=v0 / c, jam_quiet_time=c * proto["t0"], v_relax=pr["relax_speed"] * v0, v_slow=v0,
         tap_amplitude=pr["tap_amplitude"], tap_frequency=1.0 / proto["tap_period"],
         tap_frequency_nominal=pr["tap_frequency"], **proto,
-        **_unjam(pr, hole, d_ave, proto["v0"]),
+        **_unjam(pr, hole, d_ave, proto["v0"], proto["tap_period"]),
         skin=tm["neighbor_skin"] * d_ave, thermo_every=THERMO_CHECKS * proto["check_steps"],
         max_time=pr["max_time"], max_overlap=pr["max_overlap"] * d_ave,
         max_wall_overlap=pr["max_wall_overlap"] * d_ave, v_blowup=min(pr["max_speed"] * v0, v_tunnel),

@@ -57,7 +57,7 @@ properties:
       jam_c: {type: number, exclusiveMinimum: 0, default: 8.0, description: "c of the jam criterion v_max < v_0/c and no exit for c t_0."}
       tap_amplitude: {type: number, exclusiveMinimum: 0, default: 0.6, description: "Tap amplitude A [cm]."}
       tap_frequency: {type: number, exclusiveMinimum: 0, default: 8.0, description: "Tap frequency ν [Hz]; the tap lasts half a period."}
-      tap_moves: {enum: [silo, disks], default: silo, description: "What the tap displaces by A sin(2πνt): the silo's walls, which the disks ride on (fix move/mesh), or every disk rigidly with the walls fixed (fix move; the disks end it at their places moving at -2πνA)."}
+      tap_moves: {enum: [silo, disks, velocity], default: silo, description: "What the tap moves: the silo's walls by A sin(2πνt), which the disks ride on; every disk rigidly by A sin(2πνt) with the walls fixed (the disks end it at their places moving at -2πνA); or every disk given the tap's initial velocity 2πνA upwards at its start, the walls fixed, then half a period free."}
       unjam: {enum: [tap, local], default: tap, description: "How a jam is broken: the tap, or `local`, an upward kick of local_speed added to every disk in a block over the opening."}
       local_speed: {type: number, exclusiveMinimum: 0, default: 1.0, description: "unjam local: the kick added to each disk's vy, in v_0."}
       local_margin: {type: number, minimum: 0, default: 2.5, description: "unjam local: the block reaches this many d_ave beyond each edge of the opening."}

@@ -67,6 +67,15 @@ def test_the_disks_tap_displaces_every_disk_by_a_sine_and_returns_them(tmp_path)
     assert p.tap_period == pytest.approx(2 * p.tap_steps * p.dt, rel=1e-15)
 
 
+def test_the_velocity_tap_gives_every_disk_the_taps_initial_velocity(tmp_path):
+    p = tiny(tap_moves="velocity")
+    f = run_probe(p, tmp_path)
+    b, a = f["before"], f["after"]
+    assert p.tap_speed == pytest.approx(2 * math.pi * p.tap_amplitude / p.tap_period)
+    assert a["vy"] == pytest.approx(np.full(6, p.tap_speed), rel=1e-5)  # no gravity in the probe
+    assert a["y"] - b["y"] == pytest.approx(np.full(6, p.tap_speed * p.tap_steps * p.dt), rel=1e-4)
+
+
 def test_the_silo_tap_moves_the_walls_not_the_free_disks(tmp_path):
     f = run_probe(tiny(), tmp_path)
     for name in ("middle", "after"):
@@ -101,7 +110,8 @@ def test_the_default_deck_taps_the_silo():
     assert "unfix           integrate" not in deck and "velocity" not in deck
 
 
-@pytest.mark.parametrize("protocol", [{"tap_moves": "disks"}, {"unjam": "local"}], ids=["disks", "local"])
+@pytest.mark.parametrize("protocol", [{"tap_moves": "disks"}, {"tap_moves": "velocity"}, {"unjam": "local"}],
+                         ids=["disks", "velocity", "local"])
 def test_a_run_breaks_its_jams_and_resumes_across_segments(tmp_path, protocol):
     p = tiny(**protocol)
     assert p.n_segments == 2
