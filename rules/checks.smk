@@ -1,4 +1,4 @@
-# The checks of the engine and the cost: LIGGGHTS against the reference DEM, and cost against error.
+# The checks of the engines and the cost: LIGGGHTS (and LAMMPS' walls) against the reference DEM, and cost against error.
 
 
 rule crosscheck:
@@ -23,6 +23,23 @@ rule crosscheck:
         "../envs/silo.yaml"
     shell:
         "python -m decks.refdem --config {input} --preset paper crosscheck --out results/crosscheck > {log} 2>&1"
+
+
+rule wallcheck:
+    """The silo's wall contacts (floor, side wall, the opening's edge) in LIGGGHTS, LAMMPS and the reference
+    DEM, at the campaign's physics: `snakemake --cores 2 wallcheck`."""
+    input:
+        "config.yaml",
+    output:
+        multiext("results/wallcheck/", "table.md", "table.csv"),
+    log:
+        "logs/wallcheck/wallcheck.log",
+    benchmark:
+        "benchmarks/wallcheck/wallcheck.tsv"
+    conda:
+        "../envs/silo.yaml"
+    shell:
+        "python -m decks.refdem --config {input} --preset fast14 wallcheck --out results/wallcheck > {log} 2>&1"
 
 
 rule benchmark:

@@ -2,6 +2,8 @@
 
     python -m decks.refdem collide --vn 10 --angle 30 [--wall] [--engine reference|liggghts] --json
         one collision at speed vn·v0 and `angle` degrees from the normal, as JSON
+    python -m decks.refdem wallcheck --out results/wallcheck
+        the walls (floor, side wall, the opening's edge) in LIGGGHTS, LAMMPS and the reference: table.md, table.csv
     python -m decks.refdem crosscheck --out results/crosscheck [--quick]
         every cross-check scene in both engines: table.md, table.csv, convergence.csv, crosscheck.png
         (with a preset of contact.normal_model = hysteresis, e.g. --preset fast_hyst: that law's scenes,
@@ -54,6 +56,8 @@ def main(argv=None) -> int:
     x.add_argument("--out", default="results/crosscheck")
     x.add_argument("--quick", action="store_true",
                    help="a subset of the speeds and angles, and of the time steps (calibration: the largest only)")
+    w = sub.add_parser("wallcheck", help="the wall contacts in LIGGGHTS, LAMMPS and the reference")
+    w.add_argument("--out", default="results/wallcheck")
     args = ap.parse_args(argv)
     try:
         cfg = _config(args)
@@ -78,6 +82,18 @@ def main(argv=None) -> int:
             for k, v in out.items():
                 print(f"{k:14s} {v}")
         return 0
+    if args.cmd == "wallcheck":
+        from pathlib import Path
+
+        from .wallcheck import markdown, wallcheck
+
+        table = wallcheck(p)
+        out = Path(args.out)
+        out.mkdir(parents=True, exist_ok=True)
+        table.to_csv(out / "table.csv", index=False)
+        (out / "table.md").write_text(f"Wall contacts at preset {args.preset} (dt = {p.dt:.6g} s, κ = {p.kn:g} dyn/cm):\n\n"
+                                      + markdown(table) + "\n", encoding="utf-8")
+        return _verdict(table, args.out)
     from .crosscheck import CALIBRATED_DT, CONVERGENCE_DT, analytic_summary, calibration_rows, convergence, crosscheck
     from .report import write_hysteresis_outputs, write_outputs
 

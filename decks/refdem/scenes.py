@@ -20,7 +20,7 @@ import numpy as np
 from .. import geometry
 from ..params import RunParams, disk_mass
 from ..render import contact_tables, environment, packing_atoms, render_data
-from ..proc import liggghts_exe
+from ..proc import engine_exe, liggghts_exe
 from .. import hysteresis as H
 from ..springdashpot import SpringDashpot
 from .contact import ContactParams
@@ -149,6 +149,78 @@ def run_liggghts(scene: Scene, p: RunParams, keep: Path | None = None) -> Trajec
         return traj
     finally:
         shutil.rmtree(work, ignore_errors=True)
+
+
+def panel_blocks(scene: Scene, p: RunParams) -> dict[str, tuple]:
+    """LAMMPS region blocks (xlo, xhi, ylo, yhi) whose outer faces are the scene's axis-aligned panels,
+    each on the side away from the disks (as the silo's, decks/geometry.py: wall_blocks)."""
+    t = geometry.WALL_BLOCK_D * p.d_max
+    c = scene.state.x.mean(axis=0)
+    out = {}
+    for k, (x0, y0, x1, y1) in enumerate(scene.panels):
+        if y0 == y1:
+            lo, hi = sorted((x0, x1))
+            out[f"panel{k}"] = (lo, hi, y0 - t, y0) if c[1] > y0 else (lo, hi, y0, y0 + t)
+        elif x0 == x1:
+            lo, hi = sorted((y0, y1))
+            out[f"panel{k}"] = (x0 - t, x0, lo, hi) if c[0] > x0 else (x0, x0 + t, lo, hi)
+        else:
+            raise ValueError(f"scene {scene.name}: panel {k} is not axis-aligned, which LAMMPS' blocks need")
+    return out
+
+
+def lammps_files(scene: Scene, p: RunParams) -> dict[str, str]:
+    env = environment()
+    keep = deck_types(scene, p)
+    s = _renumbered(scene, keep)
+    atoms = packing_atoms(geometry.Packing(
+        ids=np.arange(1, s.n + 1), types=s.types, diameters=2 * s.radius, x=s.x[:, 0], y=s.x[:, 1],
+        vx=s.v[:, 0], vy=s.v[:, 1]))
+    for a, w in zip(atoms, s.omega):
+        a["omegaz"] = float(w)
+    n_disk_types = len(keep) - (1 if scene.panels else 0)
+    return {
+        "in.scene": env.get_template("lammps_scene.in.j2").render(
+            p=p, scene=scene, ct=contact_tables(p, keep), wall_type=len(keep), blocks=panel_blocks(scene, p),
+            disk_types=list(range(1, n_disk_types + 1)) if scene.panels else []),
+        "data.scene": render_data(env, f"scene {scene.name}", len(keep), scene_box(scene, p), p.density, atoms),
+    }
+
+
+def run_lammps(scene: Scene, p: RunParams, keep: Path | None = None) -> Trajectory:
+    """The scene run by LAMMPS, with the silo deck's LAMMPS contact law and block walls."""
+    work = Path(tempfile.mkdtemp(prefix=f"scene-lammps-{scene.name}-"))
+    try:
+        for name, text in lammps_files(scene, p).items():
+            (work / name).write_text(text, encoding="utf-8")
+        out = subprocess.run([engine_exe("lammps"), "-in", "in.scene", "-log", "none", "-echo", "none"], cwd=work,
+                             capture_output=True, text=True, errors="replace")
+        if out.returncode != 0 or "ERROR" in out.stdout:
+            tail = "\n".join(out.stdout.splitlines()[-15:])
+            raise RuntimeError(f"LAMMPS failed on scene {scene.name} (status {out.returncode}):\n{tail}")
+        traj = read_traj_dump(work / TRAJ_DUMP, scene.state.n, scene.dt)
+        if keep is not None:
+            if Path(keep).exists():
+                shutil.rmtree(keep)
+            shutil.copytree(work, keep)
+        return traj
+    finally:
+        shutil.rmtree(work, ignore_errors=True)
+
+
+def disk_side_wall(p: RunParams, speed: float, angle_deg: float, dt: float | None = None) -> Scene:
+    """A disk hits the side wall x = 0 from the right with `speed` at `angle_deg` from the normal
+    (upwards along the wall), without gravity: friction on a vertical panel."""
+    dt = p.dt if dt is None else dt
+    d, t = centre_class(p)
+    th = math.radians(angle_deg)
+    v0 = np.array([-speed * math.cos(th), speed * math.sin(th)])
+    half = 4.0 * d
+    touch = np.array([0.5 * d, -0.5 * half])
+    x0 = _start(touch, v0, dt, None)
+    st = make_state([x0], [v0], [0.0], [d], p.density, [t])
+    return Scene(f"disk-side-wall v={speed:g} angle={angle_deg:g}", st, ((0.0, -half, 0.0, half),), 0.0, dt,
+                 collision_steps(p, dt, float(st.mass[0])))
 
 
 # ---------------------------------------------------------------- scenes
@@ -306,7 +378,7 @@ def _crossing(t, y, k):
 def collision_observables(traj: Trajectory, scene: Scene) -> dict:
     """Restitutions, contact time, maximum overlap, final velocities and spin of one collision.
 
-    Normal n = the contact normal at impact (x for disk-disk, y for the floor); tangential
+    Normal n = the contact normal at impact (x for disk-disk, y for the floor, ±x for a side wall); tangential
     restitution β = −u_t'/u_t with u_t the tangential velocity of the contact point."""
     s = scene.state
     t = traj.t
@@ -315,9 +387,15 @@ def collision_observables(traj: Trajectory, scene: Scene) -> dict:
         n, tang = np.array([-1.0, 0.0]), np.array([0.0, 1.0])  # from disk 1 to disk 0
         vrel = traj.v[:, 0] - traj.v[:, 1]
         spin = s.radius[0] * traj.omega[:, 0] + s.radius[1] * traj.omega[:, 1]
-    else:
-        gap = traj.x[:, 0, 1] - s.radius[0]
-        n, tang = np.array([0.0, 1.0]), np.array([1.0, 0.0])
+    else:  # one disk on the scene's one panel: the floor (n = y) or a side wall (n = ±x)
+        x0, y0, x1, y1 = scene.panels[0]
+        if x0 == x1:
+            n = np.array([1.0 if s.x[0, 0] > x0 else -1.0, 0.0])
+            gap = (traj.x[:, 0, 0] - x0) * n[0] - s.radius[0]
+        else:
+            n = np.array([0.0, 1.0])
+            gap = traj.x[:, 0, 1] - y0 - s.radius[0]
+        tang = np.array([n[1], -n[0]])
         vrel = traj.v[:, 0]
         spin = s.radius[0] * traj.omega[:, 0]
     overlap = -gap
