@@ -38,7 +38,7 @@ from .compare import block_mean_error, block_null_error, null_probability
 from .compare import compare as compare_sets
 from .ledger import LedgerError, load, load_arches
 from .models import compare as fit_models
-from .models import paper_shape, small_s
+from .models import crossing_of_power_law, paper_shape, small_s
 from .statistics import per_R
 
 STATED = "fast14"        # the paper's stated physics at the campaign's time step
@@ -224,6 +224,56 @@ def targets_table(points: list[dict], kn_paper: float) -> list[str]:
     return out
 
 
+GUARDS = {("protocol", "max_overlap"), ("protocol", "max_wall_overlap")}  # bounds that check a run, not physics
+# conventions of the paper's code that would scale the stiffness ratio κ d_ave/(m g) (docs: hypotheses)
+CONVENTIONS = ((0.25, "a mass σ π d², a diameter taken for a radius"),
+               (0.5, "a contact of the two disks' springs κ in series"),
+               (3.0, "a 3-D sphere's mass σ π d³/6 at d_ave = 0.5 cm"))
+
+
+def kappa_only(raw: dict, name: str) -> bool:
+    """Is the data set's physics `fast14`'s with only κ (and the overlap guards) changed?"""
+    a, b = resolve(raw, name), resolve(raw, STATED)
+    for sec in ("engine", "disks", "contact", "silo", "time", "protocol"):
+        va, vb = a[sec], b[sec]
+        if not isinstance(va, dict):
+            if va != vb:
+                return False
+            continue
+        for key in set(va) | set(vb):
+            if (sec, key) in GUARDS or (sec, key) == ("contact", "kn"):
+                continue
+            if va.get(key) != vb.get(key):
+                return False
+    return True
+
+
+def kappa_scan(points: list[dict], raw: dict, kn_paper: float) -> dict | None:
+    """The growth target met by κ alone: ln growth against ln(κ/κ_paper) over the points that change only κ,
+    and the factor on the stiffness ratio where it crosses the paper's growth (postproc.models)."""
+    use = [p for p in points if "growth" in p and kappa_only(raw, p["name"])]
+    if len({p["kn"] for p in use}) < 2:
+        return None
+    t = paper.growth_target()
+    out = crossing_of_power_law([p["kn"] / kn_paper for p in use], [p["growth"]["value"] for p in use],
+                                [p["growth"]["err_ln"] for p in use], t["value"], t["err_ln"])
+    out["names"] = [p["name"] for p in use]
+    return out
+
+
+def kappa_text(k: dict | None) -> str:
+    if k is None:
+        return "κ alone: fewer than two points that change only κ have measured the growth."
+    f, e = k["x"], k["x"] * k["err_ln"]
+    near = "; ".join(f"×{c:g}, {what}" for c, what in CONVENTIONS)
+    fit = f"χ²/dof {k['chi2_dof']:.2f}" if k["points"] > 2 else "two points, no dof"
+    return (f"κ alone meets the growth target at κ d_ave/(m g) = {f:.2f} ± {e:.2f} times the paper's ratio: ln growth "
+            f"against ln κ over {', '.join(f'`{n}`' for n in k['names'])} has slope {k['slope']:.2f} ± "
+            f"{k['slope_err']:.2f} ({fit}), and its crossing of the paper's {paper.growth_target()['value']:.1f} "
+            f"carries both errors. Conventions of a code that would scale the ratio by a constant factor, as "
+            f"hypotheses: {near}.")
+
+
 def nearest_point(points: list[dict]) -> tuple[str, float] | None:
     """The search point whose largest |deviation| over the targets it measured is smallest."""
     best = None
@@ -354,6 +404,7 @@ def build(data: Path, raw: dict) -> tuple[str, str]:
     shown = [points[STATED]] + [points[n] for n in search]
     targets = targets_table(shown, kn_paper)
     near = nearest_point([points[n] for n in search])
+    kappa = kappa_text(kappa_scan(shown, raw, kn_paper))
     near_text = (f"Of the search's points, `{near[0]}` comes nearest: its largest deviation from a target is "
                  f"{near[1]:.1f}σ." if near else "No search point has measured three targets yet.")
     g_wide = paper.growth_from_fit_errors()
@@ -364,7 +415,7 @@ def build(data: Path, raw: dict) -> tuple[str, str]:
             "(config.yaml's presets say which). Each cell: our value ± its error, its deviation from the paper's "
             "target in σ (the paper's error and ours combined), and the counts.", "",
             *targets, "",
-            near_text, "",
+            near_text, "", kappa, "",
             "The paper's errors are those its \"at least 1000 avalanches\" per R imply (postproc/paper.py): "
             "binomial for the nulls (a lower bound, since its nulls come in clusters), ⟨s⟩/√1000 per R for the "
             f"growth, the slope error of log10⟨s⟩ over its 12 R for R_0. Its R_c and γ errors, taken as "
@@ -391,7 +442,7 @@ def build(data: Path, raw: dict) -> tuple[str, str]:
         page += protocols + ([""] if protocols else []) + arches
     page += [f"## The paper's figures from `{STATED}`", ""]
     page += [f"![{shown[:-4]}]({shown})" for shown in figure_names().values()] + [""]
-    block = [BEGIN, *targets, "", near_text, END]
+    block = [BEGIN, *targets, "", near_text, "", kappa, END]
     return "\n".join(page), "\n".join(block)
 
 

@@ -1,6 +1,7 @@
 """The four models of ⟨s⟩(R), fitted by weighted means and by maximum likelihood, on synthetic
 avalanches of known truth (geometric sizes)."""
 
+import math
 import numpy as np
 import pandas as pd
 import pytest
@@ -179,3 +180,23 @@ def test_the_bootstrap_band_of_each_curve_brackets_its_fit_and_the_figure_draws_
     assert len(axes[0].collections) >= 4 and len(axes[1].lines) >= 4  # four bands, four residual series
     fig.savefig(tmp_path / "models.png")
     plt.close(fig)
+
+
+def test_the_crossing_of_a_power_law_is_found_with_its_error():
+    from postproc.models import crossing_of_power_law
+    x = np.array([0.25, 0.5, 1.0])
+    y = 13.0 * x ** -0.6                        # exact: y = 19 at x = (19/13)^(-1/0.6)
+    out = crossing_of_power_law(x, y, [0.05, 0.05, 0.05], 19.0, 0.0)
+    assert out["x"] == pytest.approx((19.0 / 13.0) ** (-1 / 0.6), rel=1e-12) and out["slope"] == pytest.approx(-0.6)
+    assert out["chi2_dof"] == pytest.approx(0.0, abs=1e-20)
+    # the target's own error alone: ln x* moves by err/|b|
+    alone = crossing_of_power_law(x, y, [1e-9] * 3, 19.0, 0.06)
+    assert alone["err_ln"] == pytest.approx(0.06 / 0.6, rel=1e-6)
+    # scatter of known size: the error covers the truth about as often as it should
+    rng = np.random.default_rng(3)
+    pulls = []
+    for _ in range(400):
+        noisy = y * np.exp(rng.normal(0, 0.07, 3))
+        o = crossing_of_power_law(x, noisy, [0.07] * 3, 19.0, 0.0)
+        pulls.append((math.log(o["x"]) - math.log((19.0 / 13.0) ** (-1 / 0.6))) / o["err_ln"])
+    assert 0.85 < np.std(pulls) < 1.2

@@ -114,3 +114,17 @@ def test_the_protocols_table_sets_the_kick_against_the_tap_where_both_were_run()
     assert ratio == pytest.approx(2.0, rel=0.15)  # the means' truth is 60 / 30
     assert "0.000 ± 0.000 / 0.050" in rows[0]  # no nulls against 40 of 800
     assert res.protocols_table({"fast14": points["fast14"]}, raw, ["fast14"]) == []
+
+
+def test_the_kappa_scan_takes_only_points_that_change_kappa_and_finds_the_crossing():
+    raw = read_raw()
+    raw["presets"]["soft_tapped"] = {"base": "fast14_kn2e6", "protocol": {"tap_moves": "disks"}}
+    assert res.kappa_only(raw, "fast14_kn2e6") and res.kappa_only(raw, "fast14_kn1e6")  # guards may differ
+    assert not res.kappa_only(raw, "soft_tapped") and not res.kappa_only(raw, "fast14_local")
+    t = paper.growth_target()["value"]
+    pts = [{"name": n, "kn": kn, "growth": {"value": t * (kn / 2e6) ** -0.6, "err_ln": 0.05}}
+           for n, kn in (("fast14", 4e6), ("fast14_kn1e6", 1e6), ("fast14_kn2e6", 2e6))]
+    pts.append({"name": "soft_tapped", "kn": 2e6, "growth": {"value": 99.0, "err_ln": 0.05}})  # not κ alone: left out
+    k = res.kappa_scan(pts, raw, 4e6)
+    assert k["names"] == ["fast14", "fast14_kn1e6", "fast14_kn2e6"] and k["x"] == pytest.approx(0.5, rel=1e-9)
+    assert "0.50 ± " in res.kappa_text(k) and res.kappa_scan(pts[:1], raw, 4e6) is None
