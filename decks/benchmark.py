@@ -1,6 +1,7 @@
 """Speed against error: every knob that trades one for the other, measured side by side.
 
     python -m decks.benchmark [--base paper] [--R 3.6] [--avalanches 6] [--jobs 2] --out results/benchmark
+    python -m decks.benchmark --engines [--R 3.6] [--avalanches 6] --out results/benchmark_engines
 
 Each setting is the base preset with one change (time step, stiffness, neighbour skin, check
 interval, jam constant c, jam dumps, and κ with dt together). All settings run the
@@ -19,6 +20,11 @@ under the same load in one invocation. For each setting:
   its statistical error (a difference within the combined error says so);
 - the workflow's overhead: disk-steps per second of a silo segment against a bare LIGGGHTS
   run (contacts, walls, gravity, integration only) from the same restart file.
+
+With --engines the settings are instead LIGGGHTS and LAMMPS at `paper` and at `fast14`, and the deck
+a user of LAMMPS would write straightforwardly from the paper (STRAIGHTFORWARD: one damping for all
+pairs, the paper's dt, no calibration); the reference is LIGGGHTS at `paper`, and each setting's cost
+is also given as a ratio to the straightforward deck's.
 
 Writes table.csv, table.md and cost_error.png (cost against error, Pareto front marked).
 """
@@ -70,6 +76,16 @@ SETTINGS = [
     ("no jam dumps", {"output": {"jam_dump_every": 100000}}),
     ("c = 4", {"protocol": {"jam_c": 4.0}}),
     ("κ = 4e5 and dt = 0.05 t_coll", {"contact": {"kn": 4e5}, "time": {"dt_over_tcoll": 0.05}, "protocol": SOFT}),
+]
+# --engines: both engines at the paper's and the campaign's settings, and the deck a LAMMPS user would write
+# straightforwardly from the paper (one damping for all pairs: one size class; the paper's dt; no calibration)
+STRAIGHTFORWARD = "LAMMPS paper, one damping for all pairs"
+ENGINE_SETTINGS = [
+    ("LIGGGHTS paper", "paper", {}),
+    ("LAMMPS paper", "paper", {"engine": "lammps"}),
+    (STRAIGHTFORWARD, "paper", {"engine": "lammps", "disks": {"size_classes": 1}}),
+    ("LIGGGHTS fast14", "fast14", {}),
+    ("LAMMPS fast14", "fast14", {"engine": "lammps"}),
 ]
 OVERHEAD_REPEATS = 3
 BAND_D = (2.0, 12.0)  # packing fraction measured in this band above the bottom, in d_ave
@@ -167,12 +183,12 @@ def measure(res: dict) -> dict:
         band = (f["y"] > lo) & (f["y"] < hi)
         phis.append(float(np.sum(np.pi * r[band] ** 2)) / (p.width * (hi - lo)))
     sc = S.disk_disk(p, p.v0)
-    col = S.collision_observables(S.run_liggghts(sc, p), sc)
+    col = S.collision_observables(scene_engine(p)(sc, p), sc)
     phase_mean = _phase_mean(p)
     flow_core = core_seconds(timing, wall_relaxed, wall_end)
     flow_sim = t_end - t_open
     return {
-        "setting": res["name"], "kn": p.kn, "dt": p.dt, "dt_over_tcoll": p.dt / p.t_coll, "skin_d": p.skin / p.d_ave,
+        "setting": res["name"], "engine": p.engine, "kn": p.kn, "dt": p.dt, "dt_over_tcoll": p.dt / p.t_coll, "skin_d": p.skin / p.d_ave,
         "check_every_t0": p.check_steps * p.dt / p.t0, "jam_c": p.jam_c,
         "core_s_per_sim_s": flow_core / flow_sim,
         "disk_steps_per_s": p.n * flow_sim / p.dt / flow_core,
@@ -194,12 +210,17 @@ def measure(res: dict) -> dict:
 _PHASE_MEANS: dict = {}
 
 
+def scene_engine(p):
+    """The cross-check scenes in the setting's own engine."""
+    return S.run_lammps if p.engine == "lammps" else S.run_liggghts
+
+
 def _phase_mean(p) -> float:
     """The phase-averaged head-on restitution (LIGGGHTS), once per contact law and time step: the
     settings that change only the protocol share the reference's collisions."""
-    key = (p.kn, p.dt, json.dumps(p.gamman), json.dumps(p.gammat))
+    key = (p.engine, p.kn, p.dt, json.dumps(p.gamman), json.dumps(p.gammat))
     if key not in _PHASE_MEANS:
-        _PHASE_MEANS[key] = phase_mean_restitution(p, False, S.run_liggghts)
+        _PHASE_MEANS[key] = phase_mean_restitution(p, False, scene_engine(p))
     return _PHASE_MEANS[key]
 
 
@@ -307,6 +328,13 @@ def markdown(tab: pd.DataFrame, ov: dict, meta: dict) -> str:
             "", "Pareto front (*): cost per simulated second against the largest of the restitution (16 phases), "
             "mean-overlap and packing-fraction errors. ⟨s⟩ of a few avalanches resolves only gross changes; whether "
             "a preset keeps ⟨s⟩ within 10 % is the campaign's validation (`python -m postproc.compare`)."]
+    if STRAIGHTFORWARD in set(tab.setting):
+        base = tab[tab.setting == STRAIGHTFORWARD].iloc[0]
+        for _, r in tab[(tab.failed == "") & (tab.setting != STRAIGHTFORWARD)].iterrows():
+            out.append(f"{r.setting} against the straightforward LAMMPS deck: {base.core_s_per_avalanche / r.core_s_per_avalanche:.2f}x "
+                       f"fewer core-seconds per avalanche, {base.core_s_per_sim_s / r.core_s_per_sim_s:.2f}x per simulated second.")
+    if ov is None:
+        return "\n".join(out)
     out += ["", f"Workflow overhead: the silo deck relaxed its packing at {ov['silo_disk_steps_per_s']:.4g} disk-steps/s, "
             f"a bare LIGGGHTS run of the same packing and steps ({ov['steps']}) at {ov['bare_disk_steps_per_s']:.4g}: "
             f"throughput ratio {ov['ratio']:.3f}, fastest of {OVERHEAD_REPEATS} interleaved runs each in CPU seconds (silo "
@@ -369,12 +397,20 @@ def main(argv=None) -> int:
     ap.add_argument("--only", nargs="*", default=None, help="names of settings to run (default: all)")
     ap.add_argument("--out", default="results/benchmark")
     ap.add_argument("--reuse", action="store_true", help="keep finished runs of an earlier invocation with the same parameters")
+    ap.add_argument("--engines", action="store_true",
+                    help="LIGGGHTS and LAMMPS at paper and fast14, and the straightforward LAMMPS deck (not --base's knobs)")
+    ap.add_argument("--engine-bases", nargs=2, default=("paper", "fast14"), metavar=("PAPER", "CAMPAIGN"),
+                    help="with --engines: the presets that stand for the paper's settings and the campaign's")
     args = ap.parse_args(argv)
-    base = load_config(args.config, args.base)
+    base = None if args.engines else load_config(args.config, args.base)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    settings = [(n, o) for n, o in SETTINGS if args.only is None or n in args.only or n == "reference"]
-    cfgs = [(n, setting_config(base, o, args.avalanches)) for n, o in settings]
+    if args.engines:
+        bases = dict(zip(("paper", "fast14"), args.engine_bases))
+        cfgs = [(n, setting_config(load_config(args.config, bases[b]), o, args.avalanches)) for n, b, o in ENGINE_SETTINGS]
+    else:
+        settings = [(n, o) for n, o in SETTINGS if args.only is None or n in args.only or n == "reference"]
+        cfgs = [(n, setting_config(base, o, args.avalanches)) for n, o in settings]
     for n, c in cfgs:
         derive(c, args.R, args.seed)  # every setting must pass validation before anything runs
     with cf.ThreadPoolExecutor(max_workers=args.jobs) as pool:
@@ -383,8 +419,8 @@ def main(argv=None) -> int:
         raise SystemExit(f"the reference setting failed: {results[0]['error']}")
     rows = [measure(r) if "error" not in r else {"setting": r["name"], "failed": r["error"]} for r in results]
     table = errors(pd.DataFrame(rows))
-    ov = overhead(base, args.R, args.seed, out)
-    meta = {"base": args.base, "R": args.R, "seed": args.seed, "avalanches": args.avalanches, "jobs": args.jobs,
+    ov = None if args.engines else overhead(base, args.R, args.seed, out)
+    meta = {"base": f"{' and '.join(args.engine_bases)}, both engines" if args.engines else args.base, "R": args.R, "seed": args.seed, "avalanches": args.avalanches, "jobs": args.jobs,
             "date": time.strftime("%Y-%m-%d"), "machine": f"{_machine()}", "overhead": ov}
     table.to_csv(out / "table.csv", index=False)
     (out / "table.md").write_text(markdown(table, ov, meta) + "\n", encoding="utf-8")

@@ -44,3 +44,17 @@ def test_benchmark_measures_cost_and_error(tmp_path):
     assert 0.3 < tab.packing_fraction.min() <= tab.packing_fraction.max() < 0.95
     md = (tmp_path / "table.md").read_text()
     assert "throughput ratio" in md and (tmp_path / "cost_error.png").stat().st_size > 10_000
+
+
+def test_the_engines_benchmark_prices_both_engines_against_the_straightforward_deck(tmp_path):
+    out = subprocess.run([sys.executable, "-m", "decks.benchmark", "--config", str(TINY_CONFIG), "--engines",
+                          "--engine-bases", "tiny", "tiny", "--R", "2.8", "--avalanches", "1", "--out", str(tmp_path)],
+                         cwd=REPO, capture_output=True, text=True)
+    assert out.returncode == 0, out.stdout[-3000:] + out.stderr[-3000:]
+    tab = pd.read_csv(tmp_path / "table.csv")
+    assert list(tab.engine) == ["liggghts", "lammps", "lammps", "liggghts", "lammps"]
+    assert (tab.core_s_per_avalanche > 0).all() and (tab.disk_steps_per_s > 0).all()
+    # the LAMMPS decks' collisions are LAMMPS': the same normal law, so the same restitution as LIGGGHTS'
+    assert tab.restitution_one_phase[1] == pytest.approx(tab.restitution_one_phase[0], rel=1e-9)
+    md = (tmp_path / "table.md").read_text()
+    assert "against the straightforward LAMMPS deck" in md and "Workflow overhead" not in md
