@@ -369,15 +369,33 @@ def protocols_table(points: dict, raw: dict, names: list[str]) -> list[str]:
             "|---|---|---|---|---|---|---|---|", *rows]
 
 
-def arches_sections(data: Path, names: list[str]) -> list[str]:
+def arch_results(data: Path, names: list[str]) -> dict:
     """postproc.archstats of every data set that has runs harvested with their arches."""
-    out = []
+    out = {}
     for n in names:
         table, older = load_arches([Path(data) / n])
-        if not len(archstats.usable(table)):
-            continue
-        out += [f"### The arches of `{n}`", "", archstats.markdown(archstats.analyse(table, older)), ""]
+        if len(archstats.usable(table)):
+            out[n] = archstats.analyse(table, older)
     return out
+
+
+def arches_sections(arches: dict) -> list[str]:
+    out = []
+    for n, res in arches.items():
+        out += [f"### The arches of `{n}`", "", archstats.markdown(res), ""]
+    return out
+
+
+def arches_summary(arches: dict) -> str:
+    """One sentence per data set for the README: arch size against R, and how often a tap fails."""
+    parts = []
+    for n, res in arches.items():
+        rows = res["per_R"]
+        k, m = sum(r["tap_failed"]["k"] for r in rows), sum(r["tap_failed"]["n"] for r in rows)
+        fails = archstats.cell(archstats.binomial(k, m))
+        sizes = ", ".join(f"{r['mean_n']:.2f} ± {r['mean_n_err']:.2f} at R = {r['R']:.1f}" for r in rows)
+        parts.append(f"`{n}`: {sizes} disks in the blocking arch; a tap fails {fails} ({k} of {m} jams)")
+    return ("Arches (postproc.archstats): " + "; ".join(parts) + ".") if parts else ""
 
 
 def small_s_line(p: dict) -> str:
@@ -433,7 +451,8 @@ def build(data: Path, raw: dict) -> tuple[str, str]:
                  f"{ps['dof']} dof (p = {ps['p_value']:.2g}).", "", small_s_line(points[STATED]), ""]
     if variants and VARIANTS_BASE in names:
         page += ["## What the modelling choices do", "", *variants_table(points, raw, variants), ""]
-    protocols, arches = protocols_table(points, raw, names), arches_sections(data, names)
+    arch_res = arch_results(data, names)
+    protocols, arches = protocols_table(points, raw, names), arches_sections(arch_res)
     if protocols or arches:
         page += ["## What ends an avalanche and what restarts it", "",
                  "The blocking arch of each jam (postproc.arches: the lowest contact chain across the opening; its "
@@ -442,7 +461,8 @@ def build(data: Path, raw: dict) -> tuple[str, str]:
         page += protocols + ([""] if protocols else []) + arches
     page += [f"## The paper's figures from `{STATED}`", ""]
     page += [f"![{shown[:-4]}]({shown})" for shown in figure_names().values()] + [""]
-    block = [BEGIN, *targets, "", near_text, "", kappa, END]
+    summary = arches_summary(arch_res)
+    block = [BEGIN, *targets, "", near_text, "", kappa, *(["", summary] if summary else []), END]
     return "\n".join(page), "\n".join(block)
 
 
