@@ -117,8 +117,8 @@ campaign:                # ./run campaign [--hours H] [--preset P] [--jobs J]: n
     fast14_kn1e6: {R: [3.4, 3.9, 4.4], target: [300, 150, 300], run_avalanches: 150}
     fast14_kn4e5: {R: [3.4, 3.9, 4.4], target: [300, 150, 300], run_avalanches: 150}
     fast14_kn2e6: {R: [3.4, 3.9, 4.4], target: [300, 150, 200], run_avalanches: 100}
-    fast14_kn2e6_tapdisks: {R: [3.4], target: 300, run_avalanches: 100}
-    fast14_kn2e6_tapvelocity: {R: [3.4], target: 300, run_avalanches: 100}
+    fast14_kn2e6_tapdisks: {R: [3.4, 4.4], target: [300, 150], run_avalanches: 75}
+    fast14_kn2e6_tapvelocity: {R: [3.4, 4.4], target: [300, 150], run_avalanches: 75}
     fast14_local: {R: [3.6, 4.2], target: 300, run_avalanches: 100}
     fast14_lammps: {R: [3.6, 4.2], target: [1000, 300], run_avalanches: 200}
     quick:
