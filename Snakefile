@@ -36,7 +36,7 @@ wildcard_constraints:
 include: "rules/common.smk"
 
 
-PRESET = default_target(preset_config(config["preset"])["preset"])
+PRESET = default_target(config["preset"])
 for _note in shadowed(config, PRESET.partition("@")[0]):
     print(_note, file=sys.stderr)
 check_physics(PRESET)  # every physical check of the default sweep before anything runs, `-n` included

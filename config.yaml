@@ -206,7 +206,7 @@ presets:
       max_overlap: 0.2
       max_wall_overlap: 0.2
   fast14_kn2e6_tapdisks: # κ/2 with the tap displacing every disk rigidly, the walls fixed: the reading of "the tap
-    base: fast14_kn2e6   # moves the whole material in parallel" in which the tap itself rearranges nothing
+    base: fast14_kn2e6   # moves the whole material in parallel" in which no disk-disk contact changes during it
     protocol: {tap_moves: disks}
   fast14_kn2e6_tapvelocity:  # κ/2 with the tap read as a velocity: every disk given the tap's initial 2πνA
     base: fast14_kn2e6       # upwards, the walls fixed, so that the material leaves the floor in parallel

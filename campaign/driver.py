@@ -35,7 +35,7 @@ from pathlib import Path
 
 import yaml
 
-from settings.config import REPO, ConfigError
+from settings.config import PHYSICS_SECTIONS, REPO, ConfigError, target_name
 from decks.proc import die_with_parent, signal_tree
 from decks.provenance import HASHED_FILES, engine_version, hash_config, machine, normalise, physics_hash, project_commit
 from decks.params import derive
@@ -99,7 +99,7 @@ class Campaign:
             "commit": project_commit(self.workdir), **machine(),
             "run_avalanches": self.plan.run_avalanches, "segment_avalanches": self.plan.segment_avalanches,
         }
-        physics = {k: v for k, v in hash_config(self.cfg).items() if k in ("engine", "disks", "contact", "silo", "time", "protocol")}
+        physics = {k: v for k, v in hash_config(self.cfg).items() if k in PHYSICS_SECTIONS}
         L.open_dataset(self.ledger, {k: self.meta[k] for k in ("dataset", "preset", "physics_hash", "liggghts_version")}
                        | {"physics": physics})
         self.state.mkdir(parents=True, exist_ok=True)
@@ -110,10 +110,10 @@ class Campaign:
         print(f"[{(time.monotonic() - self.t0) / 60:6.1f} min] {self.tag}{text}", file=self.out, flush=True)
 
     def chain_dir(self, R: str, seed: int) -> Path:
-        return self.workdir / "results" / self.plan.preset / "runs" / f"R{R}" / f"seed{seed}"
+        return self.workdir / "results" / target_name(self.cfg) / "runs" / f"R{R}" / f"seed{seed}"
 
     def deck_dir(self, R: str, seed: int) -> Path:
-        return self.workdir / "results" / self.plan.preset / "decks" / f"R{R}" / f"seed{seed}"
+        return self.workdir / "results" / target_name(self.cfg) / "decks" / f"R{R}" / f"seed{seed}"
 
     def journal_chains(self) -> list[tuple[str, int]]:
         if not self.journal.exists():
@@ -135,7 +135,8 @@ class Campaign:
         run that is to go on, its params.json must be the config's too: the guards (overlap bounds,
         timeouts) are not physics and not in the hash, so a finished segment run under older guards is
         still the ledger's, but its next segment would run under them (Snakemake, with --rerun-triggers
-        mtime, does not re-render a deck that exists)."""
+        mtime, does not re-render a deck that exists).  Keys that only newer code writes into params.json
+        do not stop an older run: the hashed deck files decide its physics."""
         changed = ("the templates changed under the running campaign (the physics hash is not the one it started "
                    "with): stop it and start again, as a new data set if the physics changed")
         try:  # with the code this campaign runs: templates edited for newer code may not even render
@@ -154,8 +155,9 @@ class Campaign:
                                     f"{seed}: the run integrated other physics and is not added")
         if whole:
             have, want = json.loads((deck / "params.json").read_text(encoding="utf-8")), json.loads(want["params.json"])
-            if have != want:
-                keys = sorted(k for k in have.keys() | want.keys() if have.get(k) != want.get(k))
+            # a key the run's params.json lacks came with newer code; its deck files are checked above
+            keys = sorted(k for k in have.keys() | want.keys() if k in have and have.get(k) != want.get(k))
+            if keys:
                 raise L.LedgerError(f"{deck / 'params.json'} is not what the campaign's config renders for R = {R}, "
                                     f"seed = {seed} (it differs in {', '.join(keys)}): the run is not continued")
 

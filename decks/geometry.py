@@ -84,19 +84,26 @@ def count_plane_segments(p: RunParams):
     return split_panel(-0.5 * p.width, p.y_count, 0.5 * p.width, p.y_count, p.mesh_segment)
 
 
-WALL_BLOCK_D = 2.0  # thickness of LAMMPS' wall blocks, in d_max: more than any overlap a guard allows
+WALL_BLOCK_D = 2.0   # thickness of LAMMPS' side-wall blocks, in d_max: more than any overlap a guard allows
+WALL_PLATE_D = 1e-3  # thickness of the bottom and lid plates, in d_ave: as thin as LIGGGHTS' panels, nearly
 
 
 def wall_blocks(p: RunParams) -> dict[str, tuple[float, float, float, float]]:
-    """The silo as LAMMPS region blocks (xlo, xhi, ylo, yhi) [cm] whose outer faces are the panels:
-    the bottom on either side of the opening (its inner corners are the opening's edges), the side
-    walls, and the lid over the opening.  The blocks meet inside the walls, so a disk can touch only
-    the faces and corners that the panels have (silo_panels)."""
-    t = WALL_BLOCK_D * p.d_max
+    """The silo as LAMMPS region blocks (xlo, xhi, ylo, yhi) [cm] whose outer faces are the panels: the
+    bottom on either side of the opening (its inner corners are the opening's edges), the side walls, and
+    the lid over the opening.
+
+    The bottom and the lid are plates WALL_PLATE_D d_ave thin, so the opening has no side faces: a disk
+    passing an edge touches its corner, as it touches the end of LIGGGHTS' panel, except while its
+    centre is within the plate's thickness of y = 0 (there its overlap differs from the corner's by at
+    most thickness²/(2 r), 2e-7 d_ave).  A disk on a plate has its centre above it (its overlap is below
+    its radius), as on LIGGGHTS' panel.  The side walls are thick blocks from the plates' underside up:
+    their faces meet the plates inside the walls, and no disk reaches their lower ends."""
+    t, plate = WALL_BLOCK_D * p.d_max, WALL_PLATE_D * p.d_ave
     half, h = 0.5 * p.width, 0.5 * p.hole
-    return {"bottom_left": (-half - t, -h, -t, 0.0), "bottom_right": (h, half + t, -t, 0.0),
-            "side_left": (-half - t, -half, -t, p.wall_height), "side_right": (half, half + t, -t, p.wall_height),
-            "lid": (-h, h, -t, 0.0)}
+    return {"bottom_left": (-half - t, -h, -plate, 0.0), "bottom_right": (h, half + t, -plate, 0.0),
+            "side_left": (-half - t, -half, -plate, p.wall_height), "side_right": (half, half + t, -plate, p.wall_height),
+            "lid": (-h, h, -plate, 0.0)}
 
 
 def sample_diameters(p: RunParams, rng, n: int) -> np.ndarray:

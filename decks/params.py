@@ -138,7 +138,7 @@ class RunParams:
     v_relax: float
     v_slow: float          # disks slower than this belong to the packing (surface detection)
     tap_amplitude: float
-    tap_frequency: float   # ν used: 1/tap_period (within one time step of the half period of the config's ν)
+    tap_frequency: float   # ν used: 1/tap_period (its half period within 1.5 dt of the config's; the engines differ by 1/tap_steps)
     tap_frequency_nominal: float  # ν of the config [Hz]
     tap_period: float      # the wiggle's period: after tap_steps steps it returns what it moved to its place
     tap_steps: int

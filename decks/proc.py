@@ -60,7 +60,7 @@ def signal_tree(pid: int, sig: int = signal.SIGTERM, passes: int = 3) -> None:
 
 def liggghts_exe() -> str:
     """The LIGGGHTS binary every part of the project runs: $SILO_LIGGGHTS, or `liggghts` on the PATH."""
-    return os.environ.get("SILO_LIGGGHTS", "liggghts")
+    return engine_exe("liggghts")
 
 
 ENGINE_EXE = {"liggghts": ("SILO_LIGGGHTS", "liggghts"), "lammps": ("SILO_LAMMPS", "lmp")}

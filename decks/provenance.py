@@ -30,7 +30,7 @@ from pathlib import Path
 
 from settings.config import REPO, deep_merge
 from .params import derive
-from .proc import engine_exe, liggghts_exe
+from .proc import engine_exe
 from .render import render_files
 
 REFERENCE_R = 3.6
@@ -63,19 +63,23 @@ def normalise(text: str) -> str:
     return "\n".join(out) + "\n"
 
 
-@functools.lru_cache(maxsize=None)
-def liggghts_version(exe: str | None = None) -> str:
-    """The banner line LIGGGHTS prints, e.g. 'LIGGGHTS (Version LIGGGHTS-PUBLIC 3.8.0, compiled ...)'."""
-    exe = exe or liggghts_exe()
-    try:  # in a scratch folder: LIGGGHTS writes log.liggghts where it runs
+def _banner(exe: str, what: str, prefix: str) -> str:
+    """The line of `exe -h` that starts with `prefix` (run in a scratch folder: the engines write logs where they run)."""
+    try:
         with tempfile.TemporaryDirectory() as scratch:
             out = subprocess.run([exe, "-h"], capture_output=True, text=True, timeout=60, cwd=scratch)
     except (OSError, subprocess.TimeoutExpired) as exc:
-        raise RuntimeError(f"cannot run LIGGGHTS ({exe}) to read its version: {exc}") from exc
+        raise RuntimeError(f"cannot run {what} ({exe}) to read its version: {exc}") from exc
     for line in out.stdout.splitlines():
-        if line.startswith("LIGGGHTS (Version"):
+        if line.startswith(prefix):
             return line.strip()
-    raise RuntimeError(f"{exe} -h printed no 'LIGGGHTS (Version ...' line")
+    raise RuntimeError(f"{exe} -h printed no '{prefix}...' line")
+
+
+@functools.lru_cache(maxsize=None)
+def liggghts_version(exe: str | None = None) -> str:
+    """The banner line LIGGGHTS prints, e.g. 'LIGGGHTS (Version LIGGGHTS-PUBLIC 3.8.0, compiled ...)'."""
+    return _banner(exe or engine_exe("liggghts"), "LIGGGHTS", "LIGGGHTS (Version")
 
 
 LAMMPS_BANNER = "Large-scale Atomic/Molecular Massively Parallel Simulator - "
@@ -84,16 +88,7 @@ LAMMPS_BANNER = "Large-scale Atomic/Molecular Massively Parallel Simulator - "
 @functools.lru_cache(maxsize=None)
 def lammps_version(exe: str | None = None) -> str:
     """LAMMPS' version as its help prints it, e.g. 'LAMMPS (29 Sep 2021 - Update 2)'."""
-    exe = exe or engine_exe("lammps")
-    try:
-        with tempfile.TemporaryDirectory() as scratch:
-            out = subprocess.run([exe, "-h"], capture_output=True, text=True, timeout=60, cwd=scratch)
-    except (OSError, subprocess.TimeoutExpired) as exc:
-        raise RuntimeError(f"cannot run LAMMPS ({exe}) to read its version: {exc}") from exc
-    for line in out.stdout.splitlines():
-        if line.startswith(LAMMPS_BANNER):
-            return f"LAMMPS ({line[len(LAMMPS_BANNER):].strip()})"
-    raise RuntimeError(f"{exe} -h printed no '{LAMMPS_BANNER}...' line")
+    return f"LAMMPS ({_banner(exe or engine_exe('lammps'), 'LAMMPS', LAMMPS_BANNER)[len(LAMMPS_BANNER):]})"
 
 
 def engine_version(engine: str) -> str:

@@ -265,10 +265,11 @@ def _run_locked(deck: Path, out: Path, log, np_: int, segment: int, previous, pa
     end = last_event(partial / "events.txt")
     want = "segment" if segment < params["n_segments"] - 1 else "done"
     reason = None
+    engine = {"liggghts": "LIGGGHTS", "lammps": "LAMMPS"}[params.get("engine", "liggghts")]
     if status != 0:
-        reason = f"LIGGGHTS exited with status {status}"
+        reason = f"{engine} exited with status {status}"
     elif errors:
-        reason = f"LIGGGHTS reported: {errors[0]}"
+        reason = f"{engine} reported: {errors[0]}"
     elif end is None or end[0] != "end":
         reason = f"the run did not reach an end event (last event: {' '.join(end) if end else 'none'})"
     elif end[-1] == "max_time":
@@ -279,7 +280,7 @@ def _run_locked(deck: Path, out: Path, log, np_: int, segment: int, previous, pa
     else:
         reason = check_jams(partial, params)
     if reason:
-        print("---- last lines of the LIGGGHTS screen output ----", file=log)
+        print(f"---- last lines of the {engine} screen output ----", file=log)
         print("\n".join(tail), file=log, flush=True)
         partial.rename(failed)
         raise RunError(f"{deck}: {reason}; the run folder is kept as {failed}", reason)

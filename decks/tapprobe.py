@@ -45,6 +45,9 @@ def probe_files(p: RunParams, taps: int) -> dict[str, str]:
 
 def drift(p: RunParams, taps: int) -> float:
     """Net vertical displacement [cm] of the silo mesh after `taps` taps, measured by LIGGGHTS."""
+    if p.engine != "liggghts":
+        raise ValueError(f"the tap probe is a LIGGGHTS deck (its mesh silo); engine = {p.engine}: LAMMPS' moving "
+                         "regions return to y = A sin(π) exactly, with nothing to integrate")
     if p.unjam != "tap" or p.tap_moves != "silo":
         raise ValueError(f"the tap probe measures the drift of the silo mesh, which only protocol.unjam = tap with "
                          f"tap_moves = silo moves (this config: unjam = {p.unjam}, tap_moves = {p.tap_moves})")

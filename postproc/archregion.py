@@ -22,7 +22,7 @@ import numpy as np
 from postproc.archstats import binomial, cell
 from postproc.arches import Silo, check_frame, find_arch, frame_arrays, load_params
 from runfiles.parsers import ParseError, iter_dump_frames
-from settings.config import load_config
+from settings.config import ConfigError, load_config
 
 
 def arch_extents(dump, params: dict) -> list[tuple[float, float, float]]:
@@ -75,7 +75,7 @@ def coverage(paths, margin: float, height: float) -> list[dict]:
         k, n = held(ext, margin, height)
         b = binomial(k, n)
         a = np.array(ext) if ext else np.zeros((0, 3))
-        rows.append({"R": R, "held": k, "arches": n, "fraction": b["p"], "fraction_text": cell(b),
+        rows.append({"R": R, "held": k, "arches": n, "fraction": b["p"], "fraction_text": cell(b) if n else "–",
                      "beyond_edge_max": float(a[:, 0].max()) if n else float("nan"),
                      "top_max": float(a[:, 1].max()) if n else float("nan")})
     return rows
@@ -88,7 +88,11 @@ def main(argv=None) -> int:
     ap.add_argument("--height", type=float, help="block height above the bottom [d_ave] (default: the config's)")
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args(argv)
-    proto = load_config()["protocol"]
+    try:
+        proto = load_config()["protocol"]
+    except ConfigError as exc:
+        print(f"archregion: config.yaml: {exc}", file=sys.stderr)
+        return 2
     margin = proto["local_margin"] if args.margin is None else args.margin
     height = proto["local_height"] if args.height is None else args.height
     try:

@@ -34,11 +34,12 @@ def usable(table: pd.DataFrame) -> pd.DataFrame:
     return t
 
 
-ONE_SIGMA_TAIL = 0.3173  # P(|z| > 1): 0 of n bounds p below 1 - 0.3173^(1/n) at 68 %
+ONE_SIGMA_TAIL = 0.1587  # P(z > 1): the end of a central 68 % (±1σ) Clopper-Pearson interval, 0 of n: p < 1 - 0.1587^(1/n)
 
 
 def binomial(k: int, n: int) -> dict:
-    """k of n: p, its binomial error, and where k is 0 or n (error 0) the 68 % bound on p instead."""
+    """k of n: p, its binomial error, and where k is 0 or n (error 0) the bound on p that a central 68 %
+    interval, the counterpart of ±1σ, gives instead."""
     p = k / n if n else float("nan")
     out = {"p": p, "err": math.sqrt(p * (1 - p) / n) if n else float("nan"), "k": int(k), "n": int(n)}
     if n and k == 0:

@@ -544,7 +544,8 @@ def lr_bootstrap(table, fits: dict, best: str, n_sim: int = 100, seed: int = 2) 
 def crossing_of_power_law(x, y, err_ln, y_target: float, target_err_ln: float) -> dict:
     """Where y = c x^b, fitted by weighted least squares of ln y on ln x (weights 1/err_ln²), reaches
     y_target: x*, and the error of ln x* by the delta method over the fit's covariance and the target's
-    own error.  With two points the line passes through both (no dof); with more, chi2/dof is given."""
+    own error.  With two points the line passes through both (no dof); with more, chi2/dof is given and
+    a scatter beyond the errors (chi2/dof > 1) scales the covariance by it (Birge)."""
     lx, ly, e = np.log(np.asarray(x, float)), np.log(np.asarray(y, float)), np.asarray(err_ln, float)
     if len(lx) < 2 or np.ptp(lx) == 0:
         raise ValueError("a crossing needs two or more distinct x")
@@ -552,10 +553,12 @@ def crossing_of_power_law(x, y, err_ln, y_target: float, target_err_ln: float) -
     cov = np.linalg.inv(A.T @ A)
     a, b = cov @ A.T @ (ly / e)
     resid = (ly - a - b * lx) / e
+    dof = len(lx) - 2
+    if dof > 0:
+        cov = cov * max(1.0, float(resid @ resid) / dof)
     lt = math.log(y_target)
     lxs = (lt - a) / b
     grad = np.array([-1.0 / b, -lxs / b])  # d ln x* / d(a, b)
     var = float(grad @ cov @ grad) + (target_err_ln / b) ** 2
-    dof = len(lx) - 2
     return {"x": math.exp(lxs), "err_ln": math.sqrt(var), "slope": float(b), "slope_err": math.sqrt(cov[1, 1]),
             "chi2_dof": float(resid @ resid / dof) if dof > 0 else float("nan"), "points": len(lx)}

@@ -30,7 +30,7 @@ from pathlib import Path
 import numpy as np
 
 from runfiles.atomic import replace_with, write_text_atomic
-from settings.config import read_raw, resolve
+from settings.config import PHYSICS_SECTIONS, read_raw, resolve
 
 from . import archstats, paper
 from . import variants as V
@@ -234,7 +234,7 @@ CONVENTIONS = ((0.25, "a mass σ π d², a diameter taken for a radius"),
 def kappa_only(raw: dict, name: str) -> bool:
     """Is the data set's physics `fast14`'s with only κ (and the overlap guards) changed?"""
     a, b = resolve(raw, name), resolve(raw, STATED)
-    for sec in ("engine", "disks", "contact", "silo", "time", "protocol"):
+    for sec in PHYSICS_SECTIONS:
         va, vb = a[sec], b[sec]
         if not isinstance(va, dict):
             if va != vb:
@@ -336,11 +336,18 @@ def variants_table(points: dict, raw: dict, names: list[str]) -> list[str]:
 
 
 def dip(sizes) -> str:
-    """Non-null avalanches with s <= 0.1 <s> over the geometric law's count at one R, with its error."""
+    """Non-null avalanches with s <= max(1, floor(0.1 <s>)) over the geometric law's count at one R, with its error."""
     d = small_s(sizes)
     if not d["n"] or not d["expected"] > 0:
         return "–"
     return f"{d['observed'] / d['expected']:.2f} ± {math.sqrt(d['variance']) / d['expected']:.2f}"
+
+
+def null_cell(nl: dict) -> str:
+    """A null probability with its error, or its 68 % bound when none or all of the avalanches are null."""
+    if nl["nulls"] in (0, nl["n"]):
+        return archstats.cell(archstats.binomial(nl["nulls"], nl["n"]))
+    return f"{nl['p']:.3f} ± {nl['err']:.3f}"
 
 
 def protocols_table(points: dict, raw: dict, names: list[str]) -> list[str]:
@@ -356,7 +363,7 @@ def protocols_table(points: dict, raw: dict, names: list[str]) -> list[str]:
             na, nb = c["null_a"], c["null_b"]
             rows.append(f"| {R:.2f} | `{n}` / `{base}` | {c['n_a']} / {c['n_b']} | {c['ratio']:.3f} ± {c['ratio_err']:.3f} "
                         f"({c['ratio_sigmas']:+.1f}σ) | ±{100 * c['detectable_ratio_change_80pct']:.0f} % | "
-                        f"{na['p']:.3f} ± {na['err']:.3f} / {nb['p']:.3f} ± {nb['err']:.3f} ({c['null_diff_sigmas']:+.1f}σ) | "
+                        f"{null_cell(na)} / {null_cell(nb)} ({c['null_diff_sigmas']:+.1f}σ) | "
                         f"{c['anderson_darling_p']:.3f} | {dip(sizes[0])} / {dip(sizes[1])} |")
     if not rows:
         return []

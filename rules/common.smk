@@ -6,7 +6,7 @@ import functools
 import json
 from pathlib import Path
 
-from settings.config import ConfigError, resolve
+from settings.config import PHYSICS_SECTIONS, ConfigError, resolve, target_config, target_name
 from decks.params import derive, format_R, segment_plan
 from decks.provenance import deck_code_version
 from postproc.statistics import nearest
@@ -14,30 +14,26 @@ from postproc.statistics import nearest
 DECK_CODE = deck_code_version()
 # the committed ledgers (./run campaign): data/<dataset>/dataset.json
 LEDGERS = sorted(p.parent.name for p in Path("data").glob("*/dataset.json"))
-DECK_SECTIONS = ("engine", "disks", "contact", "silo", "time", "protocol", "output")
+DECK_SECTIONS = (*PHYSICS_SECTIONS, "output")
 
 
 @functools.cache
 def preset_config(preset):
-    """The merged parameters of the preset a target names, or a refusal that names it.  `P@ENGINE`
-    (results/quick@lammps/) is preset P run by that engine; a plain P runs on the engine its preset
-    names, or LIGGGHTS: the top-level `engine` only chooses the default target (default_target)."""
-    name, at, engine = preset.partition("@")
+    """The merged parameters of results/<preset>/ (settings.config.target_config: a preset P, or P@ENGINE
+    for P run by that engine), or a refusal that names it."""
     try:
-        cfg = resolve(dict(config, engine="liggghts"), name)
-        if at:
-            cfg = resolve(dict(config, engine="liggghts", presets={**config["presets"], name: {
-                **(config["presets"].get(name) or {}), "engine": engine}}), name)
+        return target_config(config, preset)
     except ConfigError as exc:
         raise ValueError(f"preset {preset!r} (a results/{preset}/ target or --config preset=): {exc}") from None
-    return cfg
 
 
 def default_target(preset):
-    """results/<this>/ of the sweep `snakemake` runs: the preset, and @ENGINE when the config's top-level
-    `engine` (or --config engine=) asks for another engine than the preset's own."""
-    wanted = resolve(config, preset)["engine"]
-    return preset if wanted == preset_config(preset)["engine"] else f"{preset}@{wanted}"
+    """results/<this>/ of the sweep `snakemake` runs: the preset, with @ENGINE when the config runs it in
+    another engine than LIGGGHTS (its own `engine`, the top-level one, or --config engine=)."""
+    try:
+        return target_name(resolve(config, preset))
+    except ConfigError as exc:
+        raise ValueError(f"preset {preset!r} (--config preset=): {exc}") from None
 
 
 def check_physics(preset):

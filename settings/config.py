@@ -209,10 +209,40 @@ def resolve(raw: dict, preset: str | None = None) -> dict:
 
 def with_defaults(sections: dict) -> dict:
     """Run-parameter sections (e.g. a ledger's recorded `physics`) with the schema's defaults filled
-    in: a record written before a key existed holds that key's default."""
+    in: a record written before a key existed holds that key's default (a record without `engine`
+    was run by LIGGGHTS, the only engine then)."""
     schema = load_schema()
-    sub = {"properties": {k: schema["properties"][k] for k in sections if k in schema["properties"]}}
+    keys = set(sections) | {"engine"}
+    sub = {"properties": {k: schema["properties"][k] for k in keys if k in schema["properties"]}}
     return _fill_defaults(sections, sub)
+
+
+PHYSICS_SECTIONS = ("engine", "disks", "contact", "silo", "time", "protocol")  # what a run's physics is
+ENGINE_MARK = "@"  # results/<preset>@<engine>/: a preset run by another engine than LIGGGHTS
+
+
+def target_name(cfg: dict) -> str:
+    """The folder name under results/ of a resolved config: its preset, and @<engine> for an engine other
+    than LIGGGHTS, so that two engines' runs of one preset never share a folder."""
+    engine = cfg.get("engine", "liggghts")
+    return cfg["preset"] if engine == "liggghts" else f"{cfg['preset']}{ENGINE_MARK}{engine}"
+
+
+def target_config(raw: dict, target: str) -> dict:
+    """The parameters of results/<target>/: target is a preset P or P@ENGINE.  P@ENGINE is P run by that
+    engine; plain P is P as config.yaml (and --config) resolve it, and must then be LIGGGHTS': a config
+    that runs P in another engine names its folder P@ENGINE, which this refusal says."""
+    name, mark, engine = target.partition(ENGINE_MARK)
+    cfg = resolve(raw, name)
+    if mark:
+        allowed = load_schema()["properties"]["engine"]["enum"]
+        if engine not in allowed:
+            raise ConfigError(f"{target!r}: unknown engine {engine!r} after {ENGINE_MARK} (have: {', '.join(allowed)})")
+        cfg = dict(cfg, engine=engine)
+    if target_name(cfg) != target:
+        raise ConfigError(f"results/{target}/ is the folder of {target_name(dict(cfg, engine='liggghts'))} run by LIGGGHTS, and "
+                          f"this config runs {name} in {cfg['engine']}: its folder is results/{target_name(cfg)}/")
+    return cfg
 
 
 def section(raw: dict, name: str) -> dict:

@@ -51,6 +51,6 @@ def test_a_ledger_without_arch_columns_is_refused_by_name(capsys):
 def test_a_count_of_none_or_all_gets_its_68_percent_bound_not_a_zero_error():
     from postproc.archstats import binomial, cell
     none, all_, some = binomial(0, 11), binomial(11, 11), binomial(3, 12)
-    assert none["err"] == 0 and none["upper68"] == pytest.approx(1 - 0.3173 ** (1 / 11)) and cell(none) == "< 0.099"
-    assert all_["lower68"] == pytest.approx(0.3173 ** (1 / 11)) and cell(all_) == "> 0.901"
+    assert none["err"] == 0 and none["upper68"] == pytest.approx(1 - 0.1587 ** (1 / 11)) and cell(none) == "< 0.154"
+    assert all_["lower68"] == pytest.approx(0.1587 ** (1 / 11)) and cell(all_) == "> 0.846"
     assert "upper68" not in some and cell(some) == "0.250 ± 0.125"

@@ -112,7 +112,7 @@ def test_the_protocols_table_sets_the_kick_against_the_tap_where_both_were_run()
     assert len(rows) == 1 and rows[0].startswith("| 3.60 | `kick` / `fast14` | 400 / 800 |")
     ratio = float(rows[0].split("|")[4].split("±")[0])
     assert ratio == pytest.approx(2.0, rel=0.15)  # the means' truth is 60 / 30
-    assert "0.000 ± 0.000 / 0.050" in rows[0]  # no nulls against 40 of 800
+    assert "< 0.005 / 0.050" in rows[0]  # no nulls of 400 (its 68 % bound) against 40 of 800
     assert res.protocols_table({"fast14": points["fast14"]}, raw, ["fast14"]) == []
 
 

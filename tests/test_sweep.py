@@ -193,10 +193,29 @@ def test_another_engine_sweeps_into_its_own_results(tmp_path):
     assert out.returncode == 0
 
 
-def test_the_install_step_asks_for_lammps_only_when_a_config_does():
+def test_the_install_step_asks_for_lammps_only_when_a_config_does(tmp_path):
     from settings.engines import requested
     assert requested("sweep", []) == {"liggghts"}
-    assert requested("sweep", ["--config", "engine=lammps", "-n"]) == {"lammps"}
-    assert requested("sweep", ["--config", "preset=fast14_lammps"]) == {"lammps"}
+    for args in (["--config", "engine=lammps", "-n"], ["-C", "engine=lammps"], ["--config=engine=lammps"],
+                 ["--config", "preset=fast14_lammps"], ["--config", "engine=liggghts", "preset=fast14_lammps"]):
+        assert requested("sweep", args) == {"lammps"}, args
+    assert "lammps" in requested("sweep", ["results/quick@lammps/report.md"])
+    (tmp_path / "over.yaml").write_text("engine: lammps\n")
+    assert requested("sweep", ["--configfile", str(tmp_path / "over.yaml")]) == {"lammps"}
     assert requested("campaign", ["--hours", "1", "--preset", "fast14", "fast14_lammps"]) == {"liggghts", "lammps"}
+    assert requested("campaign", ["--preset=fast14_lammps"]) == {"lammps"}
     assert requested("campaign", ["--hours", "1"]) == {"liggghts"}  # the campaign's own preset, fast14
+    assert requested("campaign", ["--preset", "fast14", "--", "--config", "engine=lammps"]) == {"liggghts"}  # Snakemake's
+
+
+def test_a_results_folder_names_its_engine_and_refuses_the_other():
+    from settings.config import ConfigError, read_raw, target_config, target_name
+    raw = read_raw()
+    assert target_config(raw, "quick@lammps")["engine"] == "lammps" and target_config(raw, "quick")["engine"] == "liggghts"
+    assert target_name(target_config(raw, "fast14_lammps@lammps")) == "fast14_lammps@lammps"
+    with pytest.raises(ConfigError, match="its folder is results/fast14_lammps@lammps/"):
+        target_config(raw, "fast14_lammps")
+    with pytest.raises(ConfigError, match="its folder is results/quick@lammps/"):
+        target_config(dict(raw, engine="lammps"), "quick")
+    with pytest.raises(ConfigError, match="unknown engine 'lamps'"):
+        target_config(raw, "quick@lamps")

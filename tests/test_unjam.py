@@ -23,19 +23,22 @@ def tiny(**protocol):
     return derive(deep_merge(load_config(TINY_CONFIG), {"protocol": protocol}), 3.0, 3)
 
 
-def probe_atoms(p):
-    """Disks at rest, apart from each other and from the walls: three inside the local block, three above it."""
+def probe_atoms(p, on_floor=False):
+    """Disks at rest, apart from each other and from the walls: three inside the local block, three above it,
+    and with `on_floor` a seventh just touching the bottom beside the opening."""
     xlo, xhi, ylo, yhi = p.local_region
     ys = [0.5 * (max(ylo, 0.0) + yhi)] * 3 + [yhi + 2.0 * p.d_max] * 3
     xs = [xlo + 0.5 * p.d_max, 0.0, xhi - 0.5 * p.d_max] * 2
+    if on_floor:
+        xs, ys = xs + [-0.5 * p.hole - 0.5 * p.d_max], ys + [0.5 * p.d_min]
     return [{"id": k + 1, "type": 1, "diameter": p.d_min, "x": x, "y": y, "vx": 0.0, "vy": 0.0, "omegaz": 0.0}
             for k, (x, y) in enumerate(zip(xs, ys))]
 
 
-def run_probe(p, tmp_path):
+def run_probe(p, tmp_path, on_floor=False):
     env = environment()
     files = {"in.probe": env.get_template("unjamprobe.in.j2").render(p=p, ct=contact_tables(p)),
-             "data.probe": render_data(env, "unjam probe", p.n_types, p.box, p.density, probe_atoms(p)),
+             "data.probe": render_data(env, "unjam probe", p.n_types, p.box, p.density, probe_atoms(p, on_floor)),
              "silo.stl": env.get_template("mesh.stl.j2").render(
                  name="silo", triangles=geometry.segments_to_triangles(geometry.silo_segments(p), p.d_ave))}
     for name, text in files.items():
@@ -77,9 +80,12 @@ def test_the_velocity_tap_gives_every_disk_the_taps_initial_velocity(tmp_path):
 
 
 def test_the_silo_tap_moves_the_walls_not_the_free_disks(tmp_path):
-    f = run_probe(tiny(), tmp_path)
+    p = tiny()
+    f = run_probe(p, tmp_path, on_floor=True)
     for name in ("middle", "after"):
-        assert np.abs(f[name]["y"] - f["before"]["y"]).max() < 1e-9 and np.abs(f[name]["vy"]).max() < 1e-9
+        assert np.abs(f[name]["y"][:6] - f["before"]["y"][:6]).max() < 1e-9 and np.abs(f[name]["vy"][:6]).max() < 1e-9
+    # the disk on the bottom is thrown up by the rising silo at about the tap's speed, 2πA/period
+    assert f["middle"]["vy"][6] > 0.5 * 2 * math.pi * p.tap_amplitude / p.tap_period
 
 
 def test_the_local_kick_reaches_the_disks_in_the_block_only(tmp_path):
@@ -110,10 +116,12 @@ def test_the_default_deck_taps_the_silo():
     assert "unfix           integrate" not in deck and "velocity" not in deck
 
 
-@pytest.mark.parametrize("protocol", [{"tap_moves": "disks"}, {"tap_moves": "velocity"}, {"unjam": "local"}],
-                         ids=["disks", "velocity", "local"])
-def test_a_run_breaks_its_jams_and_resumes_across_segments(tmp_path, protocol):
-    p = tiny(**protocol)
+@pytest.mark.parametrize("engine,protocol", [("liggghts", {"tap_moves": "disks"}), ("liggghts", {"tap_moves": "velocity"}),
+                                             ("liggghts", {"unjam": "local"}), ("lammps", {"tap_moves": "disks"}),
+                                             ("lammps", {"unjam": "local"})],
+                         ids=["disks", "velocity", "local", "lammps-disks", "lammps-local"])
+def test_a_run_breaks_its_jams_and_resumes_across_segments(tmp_path, engine, protocol):
+    p = derive(deep_merge(load_config(TINY_CONFIG), {"engine": engine, "protocol": protocol}), 3.0, 3)
     assert p.n_segments == 2
     with open(tmp_path / "log.txt", "w") as log:
         run = run_chain(p, tmp_path, log)

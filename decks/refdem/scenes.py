@@ -1,7 +1,7 @@
-"""Cross-check scenes, run by the reference DEM and by LIGGGHTS from the project's templates.
+"""Cross-check scenes, run by the reference DEM, and by LIGGGHTS and LAMMPS from the project's templates.
 
 A `Scene` holds an initial `State`, flat wall panels, gravity, the time step and the
-output interval; `run_reference` and `run_liggghts` both return a `Trajectory` sampled at
+output interval; `run_reference`, `run_liggghts` and `run_lammps` return a `Trajectory` sampled at
 the same steps, and the observables below are computed from either in the same way.
 All parameters come from `decks.params.RunParams` (never re-typed).
 """
@@ -20,7 +20,7 @@ import numpy as np
 from .. import geometry
 from ..params import RunParams, disk_mass
 from ..render import contact_tables, environment, packing_atoms, render_data
-from ..proc import engine_exe, liggghts_exe
+from ..proc import engine_exe
 from .. import hysteresis as H
 from ..springdashpot import SpringDashpot
 from .contact import ContactParams
@@ -130,16 +130,18 @@ def read_traj_dump(path, n: int, dt: float) -> Trajectory:
     return Trajectory(np.array(steps), np.array(xs), np.array(vs), np.array(ws), dt)
 
 
-def run_liggghts(scene: Scene, p: RunParams, keep: Path | None = None) -> Trajectory:
-    work = Path(tempfile.mkdtemp(prefix=f"scene-{scene.name}-"))
+def _run_scene(scene: Scene, files: dict[str, str], engine: str, keep: Path | None) -> Trajectory:
+    """Write a scene deck, run it with the engine's binary and read its trajectory (the folder kept at `keep`)."""
+    what = {"liggghts": "LIGGGHTS", "lammps": "LAMMPS"}[engine]
+    work = Path(tempfile.mkdtemp(prefix=f"scene-{engine}-{scene.name}-"))
     try:
-        for name, text in liggghts_files(scene, p).items():
+        for name, text in files.items():
             (work / name).write_text(text, encoding="utf-8")
-        out = subprocess.run([liggghts_exe(), "-in", "in.scene", "-log", "none", "-echo", "none"], cwd=work,
-                             capture_output=True, text=True)
+        out = subprocess.run([engine_exe(engine), "-in", "in.scene", "-log", "none", "-echo", "none"], cwd=work,
+                             capture_output=True, text=True, errors="replace")
         if out.returncode != 0 or "ERROR" in out.stdout:
             tail = "\n".join(out.stdout.splitlines()[-15:])
-            raise RuntimeError(f"LIGGGHTS failed on scene {scene.name} (status {out.returncode}):\n{tail}")
+            raise RuntimeError(f"{what} failed on scene {scene.name} (status {out.returncode}):\n{tail}")
         traj = read_traj_dump(work / TRAJ_DUMP, scene.state.n, scene.dt)
         if keep is not None:
             keep = Path(keep)
@@ -151,16 +153,21 @@ def run_liggghts(scene: Scene, p: RunParams, keep: Path | None = None) -> Trajec
         shutil.rmtree(work, ignore_errors=True)
 
 
+def run_liggghts(scene: Scene, p: RunParams, keep: Path | None = None) -> Trajectory:
+    return _run_scene(scene, liggghts_files(scene, p), "liggghts", keep)
+
+
 def panel_blocks(scene: Scene, p: RunParams) -> dict[str, tuple]:
     """LAMMPS region blocks (xlo, xhi, ylo, yhi) whose outer faces are the scene's axis-aligned panels,
-    each on the side away from the disks (as the silo's, decks/geometry.py: wall_blocks)."""
-    t = geometry.WALL_BLOCK_D * p.d_max
+    as the silo's (decks/geometry.py: wall_blocks): a horizontal panel is a floor, a thin plate under its
+    line; a vertical one a thick block on the side away from the disks."""
+    t, plate = geometry.WALL_BLOCK_D * p.d_max, geometry.WALL_PLATE_D * p.d_ave
     c = scene.state.x.mean(axis=0)
     out = {}
     for k, (x0, y0, x1, y1) in enumerate(scene.panels):
         if y0 == y1:
             lo, hi = sorted((x0, x1))
-            out[f"panel{k}"] = (lo, hi, y0 - t, y0) if c[1] > y0 else (lo, hi, y0, y0 + t)
+            out[f"panel{k}"] = (lo, hi, y0 - plate, y0)  # a floor: every scene's disks come from above
         elif x0 == x1:
             lo, hi = sorted((y0, y1))
             out[f"panel{k}"] = (x0 - t, x0, lo, hi) if c[0] > x0 else (x0, x0 + t, lo, hi)
@@ -189,23 +196,7 @@ def lammps_files(scene: Scene, p: RunParams) -> dict[str, str]:
 
 def run_lammps(scene: Scene, p: RunParams, keep: Path | None = None) -> Trajectory:
     """The scene run by LAMMPS, with the silo deck's LAMMPS contact law and block walls."""
-    work = Path(tempfile.mkdtemp(prefix=f"scene-lammps-{scene.name}-"))
-    try:
-        for name, text in lammps_files(scene, p).items():
-            (work / name).write_text(text, encoding="utf-8")
-        out = subprocess.run([engine_exe("lammps"), "-in", "in.scene", "-log", "none", "-echo", "none"], cwd=work,
-                             capture_output=True, text=True, errors="replace")
-        if out.returncode != 0 or "ERROR" in out.stdout:
-            tail = "\n".join(out.stdout.splitlines()[-15:])
-            raise RuntimeError(f"LAMMPS failed on scene {scene.name} (status {out.returncode}):\n{tail}")
-        traj = read_traj_dump(work / TRAJ_DUMP, scene.state.n, scene.dt)
-        if keep is not None:
-            if Path(keep).exists():
-                shutil.rmtree(keep)
-            shutil.copytree(work, keep)
-        return traj
-    finally:
-        shutil.rmtree(work, ignore_errors=True)
+    return _run_scene(scene, lammps_files(scene, p), "lammps", keep)
 
 
 def disk_side_wall(p: RunParams, speed: float, angle_deg: float, dt: float | None = None) -> Scene:
@@ -336,6 +327,34 @@ def corner(p: RunParams, offset: float = 0.1, duration_tc: float = 150.0) -> Sce
     nsteps = int(round(duration_tc * p.t_coll / p.dt))
     return Scene(f"corner offset={offset:g}", st, ((edge, 0.0, 0.5 * p.width, 0.0),), p.gravity, p.dt, nsteps,
                  every=max(1, nsteps // 300))
+
+
+def edge_pass(p: RunParams, inset: float = 0.5, duration_tc: float = 150.0) -> Scene:
+    """A disk falling at v_0 past the opening's edge, its centre `inset` radii inside the opening: it
+    glances off the edge (the panel's end point) and goes on falling below the bottom's level, where
+    a wall with side faces at the opening would still touch it."""
+    d, t = centre_class(p)
+    r = 0.5 * d
+    edge = 0.5 * p.hole
+    x0 = edge - inset * r  # the panel is on the right of the edge: the opening is x < edge
+    y0 = 1.5 * r
+    st = make_state([[x0, y0]], [[0.0, -p.v0]], [0.0], [d], p.density, [t])
+    nsteps = int(round(duration_tc * p.t_coll / p.dt))
+    return Scene(f"edge pass inset={inset:g}", st, ((edge, 0.0, 0.5 * p.width, 0.0),), p.gravity, p.dt, nsteps,
+                 every=max(1, nsteps // 300))
+
+
+def below_edge(p: RunParams, depth: float = 0.8, duration_tc: float = 20.0) -> Scene:
+    """A disk at rest, without gravity, below the bottom's level inside the opening: its centre `depth`
+    radii below and inside the edge, farther than a radius from the edge point.  A panel touches it
+    nowhere, so it must stay at rest; a wall with a side face at the opening would push it away."""
+    d, t = centre_class(p)
+    r = 0.5 * d
+    edge = 0.5 * p.hole
+    st = make_state([[edge - depth * r, -depth * r]], [[0.0, 0.0]], [0.0], [d], p.density, [t])
+    nsteps = int(round(duration_tc * p.t_coll / p.dt))
+    return Scene(f"below the edge depth={depth:g}", st, ((edge, 0.0, 0.5 * p.width, 0.0),), 0.0, p.dt, nsteps,
+                 every=max(1, nsteps // 20))
 
 
 def rolling(p: RunParams, speed: float) -> Scene:
