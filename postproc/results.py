@@ -148,7 +148,7 @@ def targets_of(p: dict) -> dict:
             # (a score test), so that 0 nulls of n, whose binomial error is 0, is not infinitely far
             err = max(nl["err"], math.sqrt(t["value"] * (1.0 - t["value"]) / nl["n"]))
             out[f"null_{R:g}"] = {"value": nl["p"], "err": nl["err"], "count": f"{nl['nulls']} of {nl['n']}",
-                                  "z": z(nl["p"], err, t["value"], t["err"])}
+                                  "cell": null_cell(nl), "z": z(nl["p"], err, t["value"], t["err"])}
     if "growth" in p:
         g, t = p["growth"], paper.growth_target()
         out["growth"] = {"value": g["value"], "err": g["value"] * g["err_ln"],
@@ -202,7 +202,7 @@ def our_cell(key: str, t: dict) -> str:
         return "not measured"
     c = t[key]
     if key.startswith("null_"):
-        return f"{_pm(c['value'], c['err'])}{_sig(c['z'])}, {c['count']}"
+        return f"{c['cell']}{_sig(c['z'])}, {c['count']}"
     if key == "growth":
         return f"{c['value']:.1f} ± {c['err']:.1f}{_sig(c['z'])}"
     if key == "R_0_10":
