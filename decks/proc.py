@@ -64,6 +64,7 @@ def liggghts_exe() -> str:
 
 
 ENGINE_EXE = {"liggghts": ("SILO_LIGGGHTS", "liggghts"), "lammps": ("SILO_LAMMPS", "lmp")}
+ENGINE_NAME = {"liggghts": "LIGGGHTS", "lammps": "LAMMPS"}  # as messages name the engines
 
 
 def engine_exe(engine: str) -> str:

@@ -45,7 +45,7 @@ import numpy as np
 
 from decks.geometry import wall_overlaps
 from runfiles.silo import silo_panels
-from decks.proc import die_with_parent, engine_exe
+from decks.proc import ENGINE_NAME, die_with_parent, engine_exe
 from runfiles.names import TIMING
 
 DECK_FILES = ("in.silo", "inject.in", "data.silo", "silo.stl", "lid.stl", "count.stl", "params.json")
@@ -265,7 +265,7 @@ def _run_locked(deck: Path, out: Path, log, np_: int, segment: int, previous, pa
     end = last_event(partial / "events.txt")
     want = "segment" if segment < params["n_segments"] - 1 else "done"
     reason = None
-    engine = {"liggghts": "LIGGGHTS", "lammps": "LAMMPS"}[params.get("engine", "liggghts")]
+    engine = ENGINE_NAME[params.get("engine", "liggghts")]
     if status != 0:
         reason = f"{engine} exited with status {status}"
     elif errors:

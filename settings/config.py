@@ -209,8 +209,8 @@ def resolve(raw: dict, preset: str | None = None) -> dict:
 
 def with_defaults(sections: dict) -> dict:
     """Run-parameter sections (e.g. a ledger's recorded `physics`) with the schema's defaults filled
-    in: a record written before a key existed holds that key's default (a record without `engine`
-    was run by LIGGGHTS, the only engine then)."""
+    in: a record written before a key existed holds that key's default (a record without `engine` is
+    LIGGGHTS', the default engine)."""
     schema = load_schema()
     keys = set(sections) | {"engine"}
     sub = {"properties": {k: schema["properties"][k] for k in keys if k in schema["properties"]}}

@@ -20,7 +20,7 @@ import numpy as np
 from .. import geometry
 from ..params import RunParams, disk_mass
 from ..render import contact_tables, environment, packing_atoms, render_data
-from ..proc import engine_exe
+from ..proc import ENGINE_NAME, engine_exe
 from .. import hysteresis as H
 from ..springdashpot import SpringDashpot
 from .contact import ContactParams
@@ -94,19 +94,24 @@ def scene_box(scene: Scene, p: RunParams) -> dict:
     return {"xlo": lo[0], "xhi": hi[0], "ylo": lo[1], "yhi": hi[1], "zlo": p.box["zlo"], "zhi": p.box["zhi"]}
 
 
-def liggghts_files(scene: Scene, p: RunParams) -> dict[str, str]:
-    env = environment()
-    keep = deck_types(scene, p)
+def scene_data(env, scene: Scene, p: RunParams, keep: list[int]) -> str:
+    """data.scene of either engine: the scene's disks with their deck types and spins."""
     s = _renumbered(scene, keep)
     atoms = packing_atoms(geometry.Packing(
         ids=np.arange(1, s.n + 1), types=s.types, diameters=2 * s.radius, x=s.x[:, 0], y=s.x[:, 1],
         vx=s.v[:, 0], vy=s.v[:, 1]))
     for a, w in zip(atoms, s.omega):
         a["omegaz"] = float(w)
+    return render_data(env, f"scene {scene.name}", len(keep), scene_box(scene, p), p.density, atoms)
+
+
+def liggghts_files(scene: Scene, p: RunParams) -> dict[str, str]:
+    env = environment()
+    keep = deck_types(scene, p)
     files = {
         "in.scene": env.get_template("scene.in.j2").render(p=p, scene=scene, ct=contact_tables(p, keep),
                                                            wall_type=len(keep)),
-        "data.scene": render_data(env, f"scene {scene.name}", len(keep), scene_box(scene, p), p.density, atoms),
+        "data.scene": scene_data(env, scene, p, keep),
     }
     if scene.panels:
         # one quad per whole panel: collinear panels are one flat wall in both engines
@@ -132,7 +137,7 @@ def read_traj_dump(path, n: int, dt: float) -> Trajectory:
 
 def _run_scene(scene: Scene, files: dict[str, str], engine: str, keep: Path | None) -> Trajectory:
     """Write a scene deck, run it with the engine's binary and read its trajectory (the folder kept at `keep`)."""
-    what = {"liggghts": "LIGGGHTS", "lammps": "LAMMPS"}[engine]
+    what = ENGINE_NAME[engine]
     work = Path(tempfile.mkdtemp(prefix=f"scene-{engine}-{scene.name}-"))
     try:
         for name, text in files.items():
@@ -179,18 +184,12 @@ def panel_blocks(scene: Scene, p: RunParams) -> dict[str, tuple]:
 def lammps_files(scene: Scene, p: RunParams) -> dict[str, str]:
     env = environment()
     keep = deck_types(scene, p)
-    s = _renumbered(scene, keep)
-    atoms = packing_atoms(geometry.Packing(
-        ids=np.arange(1, s.n + 1), types=s.types, diameters=2 * s.radius, x=s.x[:, 0], y=s.x[:, 1],
-        vx=s.v[:, 0], vy=s.v[:, 1]))
-    for a, w in zip(atoms, s.omega):
-        a["omegaz"] = float(w)
     n_disk_types = len(keep) - (1 if scene.panels else 0)
     return {
         "in.scene": env.get_template("lammps_scene.in.j2").render(
             p=p, scene=scene, ct=contact_tables(p, keep), wall_type=len(keep), blocks=panel_blocks(scene, p),
             disk_types=list(range(1, n_disk_types + 1)) if scene.panels else []),
-        "data.scene": render_data(env, f"scene {scene.name}", len(keep), scene_box(scene, p), p.density, atoms),
+        "data.scene": scene_data(env, scene, p, keep),
     }
 
 
