@@ -47,8 +47,8 @@ protocol:
   unjam: tap             # how a jam is broken: the tap, or `local`: an upward kick to the disks over the opening
   local_speed: 1.0       # local: the kick added to vy [v_0]
   local_margin: 2.5      # local: the block reaches this many d_ave beyond each edge of the opening, and from
-  local_height: 4.5      # d_ave/2 below the bottom to this many d_ave above it (postproc.archregion: it holds
-                         # every disk of 1104 of 1105 arches over R = 3.4-4.4 at κ/4 and κ/10)
+  local_height: 4.5      # d_ave/2 below the bottom to this many d_ave above it (python -m postproc.archregion on
+                         # the jams of fast14_kn1e6 and fast14_kn4e5: every disk of 960 of 961 arches, R = 3.4-4.4)
   reinject_below: 1.3    # a disk is re-injected once its centre is this many d_ave below the bottom
   reinject_above: 5.5    # ... at this many d_ave above the surface of the packing
   relax_speed: 0.05      # the initial relaxation ends when v_max < relax_speed v_0
