@@ -121,7 +121,10 @@ campaign:                # ./run campaign [--hours H] [--preset P] [--jobs J]: n
     fast14_kn2e6: {R: [3.4, 3.9, 4.4], target: [300, 150, 200], run_avalanches: 100}
     fast14_kn1.2e6: {R: [3.4, 3.9, 4.4], target: [300, 150, 150], run_avalanches: 75}
     fast14_kn1.6e6: {R: [3.4, 3.9, 4.4], target: [300, 150, 150], run_avalanches: 75}
-    fast14_kn1.3e6: {R: [3.4, 3.9, 4.4], target: [300, 150, 150], run_avalanches: 75}
+    fast14_kn1.3e6:      # the nearest point, at the paper's 12 R
+      R: [3.4, 3.5, 3.6, 3.7, 3.8, 3.9, 4.0, 4.1, 4.2, 4.3, 4.4, 4.5]
+      target: 300
+      run_avalanches: 100
     fast14_kn2e6_tapdisks: {R: [3.4, 4.4], target: [300, 150], run_avalanches: 75}
     fast14_kn2e6_tapvelocity: {R: [3.4, 4.4], target: [300, 150], run_avalanches: 75}
     fast14_local: {R: [3.6, 4.2], target: 300, run_avalanches: 100}
