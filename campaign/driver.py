@@ -152,7 +152,8 @@ class Campaign:
             have = (deck / name).read_text(encoding="utf-8")
             if normalise(have) != normalise(want[name]):
                 raise L.LedgerError(f"{deck / name} is not what the campaign's config renders for R = {R}, seed = "
-                                    f"{seed}: the run integrated other physics and is not added")
+                                    f"{seed}: the run was rendered from another config (another physics, or another "
+                                    "run or segment length in the plan), so nothing more of it is added")
         if whole:
             have, want = json.loads((deck / "params.json").read_text(encoding="utf-8")), json.loads(want["params.json"])
             # a key the run's params.json lacks came with newer code; its deck files are checked above
@@ -163,8 +164,12 @@ class Campaign:
 
     def harvest(self, R: str, seed: int) -> dict | None:
         chain = self.chain_dir(R, seed)
-        if not L.finished_segments(chain):
+        segs = L.finished_segments(chain)
+        if not segs:
             return None
+        held = L.recorded_run(self.ledger, R, seed)
+        if held is not None and held["segments"] == len(segs) and held["physics_hash"] == self.meta["physics_hash"]:
+            return held  # nothing of it left to add, whatever the config renders now
         self.verify_deck(R, seed)
         return L.harvest(self.ledger, chain, self.meta)
 

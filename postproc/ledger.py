@@ -97,6 +97,12 @@ def run_paths(ledger: Path, R: str, seed: int) -> tuple[Path, Path]:
     return folder / f"seed{seed}.csv", folder / f"seed{seed}.json"
 
 
+def recorded_run(ledger: Path, R: str, seed: int) -> dict | None:
+    """The record of one run in the ledger (R the canonical text, e.g. '3.60'), or None if it has none."""
+    rec_path = run_paths(ledger, R, seed)[1]
+    return _read_json(rec_path) if rec_path.exists() else None
+
+
 # ---------------------------------------------------------------- writing
 
 def open_dataset(ledger: Path, dataset: dict) -> dict:

@@ -97,9 +97,10 @@ def test_a_run_stops_at_its_R_target_and_is_left_for_a_higher_one(tmp_path, monk
     work = copy_project(tmp_path / "w")
     monkeypatch.chdir(work)
 
-    def campaign(target):
+    def campaign(target, run_avalanches=20):
         raw = yaml.safe_load((work / "config.yaml").read_text())
-        raw["campaign"]["plans"]["quick"] = {"R": [2.6], "target": target, "run_avalanches": 20, "segment_avalanches": 5}
+        raw["campaign"]["plans"]["quick"] = {"R": [2.6], "target": target, "run_avalanches": run_avalanches,
+                                             "segment_avalanches": 5}
         (work / "config.yaml").write_text(yaml.safe_dump(raw, sort_keys=False, allow_unicode=True))
         p, cfg = load_plan(read_raw(work / "config.yaml"), "quick")
         with open(work / f"campaign{target}.log", "w") as out:
@@ -112,6 +113,12 @@ def test_a_run_stops_at_its_R_target_and_is_left_for_a_higher_one(tmp_path, monk
     tot = L.totals(work / "data" / "quick")
     assert tot["2.60"]["avalanches"] == 10, text
     assert "R has its 10 avalanches; the run is left at seg 2" in text
+    # a plan whose runs are longer renders another deck: the run left, all of it in the ledger, is not
+    # reported as one whose segments were refused, and it is not continued under the new length
+    c, text = campaign(10, run_avalanches=25)
+    assert "recover R=2.60" not in text, text
+    assert "is not continued" in text and "another run or segment length in the plan" in text, text
+    assert L.totals(work / "data" / "quick") == tot
     c, text = campaign(20)
     assert "continuing R=2.60" in text and c.ended == "every target met", text
     tot = L.totals(work / "data" / "quick")
