@@ -130,10 +130,11 @@ campaign:                # ./run campaign [--hours H] [--preset P] [--jobs J]: n
     fast14_local: {R: [3.6, 4.2], target: 300, run_avalanches: 100}
     fast14_localspread: {R: [3.6, 4.2], target: 300, run_avalanches: 100}
     fast14_lammps: {R: [3.6, 4.2], target: [1000, 300], run_avalanches: 200}
-    published:           # the search's best point at the paper's 12 R: 300 each first (the R furthest below its
-      R: [3.4, 3.5, 3.6, 3.7, 3.8, 3.9, 4.0, 4.1, 4.2, 4.3, 4.4, 4.5]  # target, relative to it, gets the next run),
-      target: 1000       # then on towards the paper's 1000
+    published:           # the search's best point at the paper's 12 R, on towards the paper's 1000 (the R furthest
+      R: [3.4, 3.5, 3.6, 3.7, 3.8, 3.9, 4.0, 4.1, 4.2, 4.3, 4.4, 4.5]  # below its target, relative to it, gets
+      target: 1000       # the next run); data/published/ holds the runs of κ/3.33, its earlier physics
       run_avalanches: 100
+      dataset: fast14_kn1.3e6   # its physics' data set
     quick:
       R: [2.6, 3.0, 3.4]
       target: 60
@@ -236,9 +237,8 @@ presets:
     protocol:
       max_overlap: 0.2
       max_wall_overlap: 0.2
-  published:             # κ/3.33, in the region κ/3.33-κ/3.08 where the search's points come nearest to every target
-    base: fast14_kn1.2e6 # (docs/results.md gives each point's deviations and names the nearest); between measured
-                         # points the scan is interpolated only as a guide, since the nulls step between them
+  published:             # the search's best point, κ/3.08 (docs/results.md gives each point's deviations and names
+    base: fast14_kn1.3e6 # the nearest; its data sets are every one of this physics, pooled there)
   fast14_kn2e6_tapdisks: # κ/2 with the tap displacing every disk rigidly, the walls fixed: the reading of "the tap
     base: fast14_kn2e6   # moves the whole material in parallel" in which no disk-disk contact changes during it
     protocol: {tap_moves: disks}

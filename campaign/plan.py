@@ -56,7 +56,7 @@ def load_plan(raw: dict, preset: str | None = None, dataset: str | None = None) 
         targets = dict(zip(Rs, target))
     else:
         targets = {r: target for r in Rs}
-    plan = Plan(dataset=dataset or name, preset=name, R=tuple(Rs), target=targets,
+    plan = Plan(dataset=dataset or entry.get("dataset") or name, preset=name, R=tuple(Rs), target=targets,
                 run_avalanches=entry.get("run_avalanches", camp["run_avalanches"]),
                 segment_avalanches=entry.get("segment_avalanches", camp["segment_avalanches"]),
                 max_failures=camp["max_failures"])

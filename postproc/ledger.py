@@ -97,6 +97,14 @@ def run_paths(ledger: Path, R: str, seed: int) -> tuple[Path, Path]:
     return folder / f"seed{seed}.csv", folder / f"seed{seed}.json"
 
 
+def dataset_record(ledger: Path) -> dict:
+    """A ledger folder's dataset.json: its name, preset, physics hash, engine version line and physics."""
+    path = Path(ledger) / DATASET_FILE
+    if not path.exists():
+        raise LedgerError(f"{path}: missing (the data set's preset and physics hash)")
+    return _read_json(path)
+
+
 def recorded_run(ledger: Path, R: str, seed: int) -> dict | None:
     """The record of one run in the ledger (R the canonical text, e.g. '3.60'), or None if it has none."""
     rec_path = run_paths(ledger, R, seed)[1]
@@ -106,19 +114,21 @@ def recorded_run(ledger: Path, R: str, seed: int) -> dict | None:
 # ---------------------------------------------------------------- writing
 
 def open_dataset(ledger: Path, dataset: dict) -> dict:
-    """The data set's description, created from `dataset` if new; refuses another physics or preset.
+    """The data set's description, created from `dataset` if new; refuses another physics.  Runs of
+    another preset that renders the same physics (the same hash) join it: a data set is one physics,
+    and each run's record names the preset that made it.
 
     `dataset` holds at least dataset, preset, physics_hash, liggghts_version and physics."""
     ledger = Path(ledger)
     path = ledger / DATASET_FILE
     if path.exists():
         have = _read_json(path)
-        for key in ("physics_hash", "preset"):
-            if have.get(key) != dataset[key]:
-                raise LedgerError(
-                    f"{path}: this data set holds {key} {have.get(key)!r}, the runs to add have {dataset[key]!r}. "
-                    "A change of physics starts a new data set and the old one stays as it is: give the new one "
-                    "another name (./run campaign --dataset NAME, or a new preset in config.yaml)")
+        if have.get("physics_hash") != dataset["physics_hash"]:
+            raise LedgerError(
+                f"{path}: this data set holds physics_hash {have.get('physics_hash')!r}, the runs to add (preset "
+                f"{dataset['preset']!r}) have {dataset['physics_hash']!r}. A change of physics starts a new data set "
+                "and the old one stays as it is: give the new one another name (a plan's dataset, ./run campaign "
+                "--dataset NAME, or a new preset in config.yaml)")
         return have
     desc = dict(dataset, created=_now())
     write_text_atomic(path, json.dumps(desc, indent=2, sort_keys=True) + "\n")

@@ -1,7 +1,8 @@
 """The search for the paper's numbers: each data set's targets and its deviations from the paper, and
 what the points that change only κ say about one factor on the stiffness ratio κ d_ave/(m g).
 
-- `point` gathers one data set's quantities (or those of several data sets of one physics, pooled);
+- `point` gathers one data set's quantities, with the physics its ledger records (`dataset_config`),
+  or `pooled` those of several data sets of one physics (`physics_of`);
   `targets_of` sets each against postproc.paper's targets, in σ (the paper's error and ours combined).
 - The κ scan: the points whose physics is `fast14`'s with only κ (and the overlap guards) changed,
   data sets of the same κ pooled into one point.  From them:
@@ -21,11 +22,12 @@ import numpy as np
 import pandas as pd
 from scipy import stats
 
-from settings.config import PHYSICS_SECTIONS, resolve
+from decks.provenance import hash_config, physics_hash
+from settings.config import PHYSICS_SECTIONS, deep_merge, resolve, with_defaults
 
 from . import paper
 from .compare import block_mean_error, block_null_error, null_clustering, null_probability
-from .ledger import load
+from .ledger import dataset_record, load
 from .models import compare as fit_models
 from .models import crossing_of_power_law, paper_shape
 from .statistics import per_R
@@ -82,10 +84,28 @@ def point_of(name: str, table: pd.DataFrame, records: list, cfg: dict) -> dict:
     return out
 
 
+def dataset_config(raw: dict, ledger: Path) -> tuple[dict, bool]:
+    """(the run config of a ledger folder, whether its preset has moved on): the preset its dataset.json
+    records, as `raw` resolves it; or, when that preset now renders other physics than the data set's
+    hash, the preset with the data set's recorded physics in its place, and True."""
+    ds = dataset_record(ledger)
+    cfg = resolve(raw, ds["preset"])
+    if physics_hash(cfg, ds["liggghts_version"]) == ds["physics_hash"]:
+        return cfg, False
+    recorded = with_defaults({k: v for k, v in ds["physics"].items() if k in PHYSICS_SECTIONS})
+    return deep_merge(cfg, recorded), True
+
+
 def point(name: str, data: Path, raw: dict) -> dict:
-    """`point_of` the ledger data/<name>."""
+    """`point_of` the ledger data/<name>, with the physics its dataset.json records (`dataset_config`)."""
     table, records = load([Path(data) / name])
-    return point_of(name, table, records, resolve(raw, name))
+    cfg, moved_on = dataset_config(raw, Path(data) / name)
+    return dict(point_of(name, table, records, cfg), moved_on=moved_on)
+
+
+def physics_of(p: dict) -> str:
+    """A point's physics hash (one per data set, which the ledger's check makes sure of)."""
+    return p["records"][0]["physics_hash"]
 
 
 def pooled(points: list[dict]) -> dict:
@@ -155,9 +175,10 @@ def nearest_point(points: list[dict]) -> tuple[str, float] | None:
 
 # ---------------------------------------------------------------- κ alone
 
-def kappa_only(raw: dict, name: str) -> bool:
-    """Is the data set's physics `fast14`'s with only κ (and the overlap guards) changed?"""
-    a, b = resolve(raw, name), resolve(raw, STATED)
+def kappa_only(raw: dict, name: str, cfg: dict | None = None) -> bool:
+    """Is the data set's physics (`cfg`, by default its preset's) `fast14`'s with only κ (and the overlap
+    guards) changed?  The keys that bound a run and are not physics are left out (decks.provenance)."""
+    a, b = hash_config(cfg or resolve(raw, name)), hash_config(resolve(raw, STATED))
     for sec in PHYSICS_SECTIONS:
         va, vb = a[sec], b[sec]
         if not isinstance(va, dict):
@@ -176,7 +197,7 @@ def kappa_points(points: list[dict], raw: dict) -> list[dict]:
     """The κ-only points, ascending in κ, the data sets of one κ pooled into one point."""
     by_kn = {}
     for p in points:
-        if kappa_only(raw, p["name"]):
+        if kappa_only(raw, p["name"], p.get("cfg")):
             by_kn.setdefault(p["kn"], []).append(p)
     return [pooled(by_kn[kn]) for kn in sorted(by_kn)]
 

@@ -140,6 +140,10 @@ properties:
                 - {type: array, minItems: 1, items: {type: integer, minimum: 1}}
             run_avalanches: {type: integer, minimum: 1, description: "Overrides campaign.run_avalanches for this preset."}
             segment_avalanches: {type: integer, minimum: 1, description: "Overrides campaign.segment_avalanches for this preset."}
+            dataset:
+              type: string
+              pattern: "^[A-Za-z0-9][A-Za-z0-9._-]*$"
+              description: "The ledger folder data/<dataset>/ of this preset's runs (default: the preset's name); ./run campaign --dataset overrides it."
   presets:
     type: object
     description: "Named overrides of the sections above."

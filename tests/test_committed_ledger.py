@@ -10,14 +10,17 @@ import json
 
 import pytest
 
-from settings.config import load_config
+from settings.config import load_config, read_raw
 from decks.provenance import physics_hash
 from postproc import ledger as L
+from postproc.search import dataset_config
 
 from conftest import REPO
 
 LEDGERS = sorted(p.parent for p in (REPO / "data").glob("*/dataset.json"))
-RETIRED: dict[str, str] = {}   # data set name -> why its preset no longer renders its physics
+RETIRED: dict[str, str] = {    # data set name -> why its preset no longer renders its physics
+    "published": "the search's best point moved from κ/3.33 to κ/3.08; its κ/3.33 runs are fast14_kn1.2e6's physics",
+}
 
 
 def test_the_repository_holds_the_campaigns_data_sets():
@@ -37,3 +40,27 @@ def test_a_committed_data_set_is_still_the_physics_of_its_preset(ledger):
     assert now == ds["physics_hash"], (
         f"{ledger.name}: preset {ds['preset']!r} now renders physics {now[:12]}, its committed runs have "
         f"{ds['physics_hash'][:12]}: give the changed physics a new preset (or list the data set in RETIRED)")
+
+
+@pytest.mark.parametrize("ledger", LEDGERS, ids=[p.name for p in LEDGERS])
+def test_a_data_set_is_analysed_with_the_physics_it_recorded(ledger):
+    """Its preset's config, or for a retired data set its preset with the recorded physics in its place:
+    either way the physics hash of what the analysis reads is the data set's."""
+    ds = json.loads((ledger / L.DATASET_FILE).read_text())
+    cfg, moved_on = dataset_config(read_raw(REPO / "config.yaml"), ledger)
+    assert moved_on == (ledger.name in RETIRED)
+    assert physics_hash(cfg, ds["liggghts_version"]) == ds["physics_hash"]
+
+
+def test_a_plan_that_names_a_committed_data_set_renders_its_physics():
+    """A plan whose `dataset` is another preset's committed data set (published's is fast14_kn1.3e6's)
+    would be refused by the campaign on its first run if its physics were not that data set's."""
+    from campaign.plan import load_plan
+
+    raw = read_raw(REPO / "config.yaml")
+    named = {name: load_plan(raw, name)[0].dataset for name in raw["campaign"]["plans"]}
+    shared = {name: ds for name, ds in named.items() if ds != name and (REPO / "data" / ds).is_dir()}
+    assert shared.get("published") == "fast14_kn1.3e6", shared
+    for name, ds in shared.items():
+        rec = json.loads((REPO / "data" / ds / L.DATASET_FILE).read_text())
+        assert physics_hash(load_config(preset=name), rec["liggghts_version"]) == rec["physics_hash"], name

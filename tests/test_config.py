@@ -199,3 +199,16 @@ def test_every_shipped_preset_derives_and_has_a_campaign_plan():
         cfg = resolve(raw, name)
         derive(cfg, cfg["sweep"]["R"][0], 1)  # refuses an unstable step, an impossible silo
         assert name in plans, f"preset {name} has no campaign plan"
+
+
+def test_a_plan_may_name_its_ledger_folder_and_the_command_line_overrides_it():
+    from campaign.plan import load_plan
+    raw = read_raw(REPO / "config.yaml")
+    raw["campaign"]["plans"]["quick"] = {"R": [2.6], "target": 5, "dataset": "quick_elsewhere"}
+    assert load_plan(raw, "quick")[0].dataset == "quick_elsewhere"
+    assert load_plan(raw, "quick", "mine")[0].dataset == "mine"
+    del raw["campaign"]["plans"]["quick"]["dataset"]
+    assert load_plan(raw, "quick")[0].dataset == "quick"
+    raw["campaign"]["plans"]["quick"]["dataset"] = "../outside"
+    with pytest.raises(ConfigError, match="dataset"):
+        load_plan(raw, "quick")

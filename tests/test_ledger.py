@@ -79,6 +79,15 @@ def test_other_physics_is_refused_by_the_run_and_by_the_data_set(ledger, chain):
         L.open_dataset(ledger, {k: other[k] for k in ("dataset", "preset", "physics_hash", "liggghts_version")})
 
 
+def test_another_preset_of_the_same_physics_joins_the_data_set(ledger, chain):
+    keys = ("dataset", "preset", "physics_hash", "liggghts_version")
+    twin = dict(META, preset="twin")
+    have = L.open_dataset(ledger, {k: twin[k] for k in keys})
+    assert have["preset"] == META["preset"]  # the data set keeps the preset that started it
+    with pytest.raises(L.LedgerError, match="preset 'twin'.*starts a new data set"):
+        L.open_dataset(ledger, {k: dict(twin, physics_hash="d" * 64)[k] for k in keys})
+
+
 def test_check_refuses_a_tampered_hash_by_name(ledger):
     rec_path = ledger / "R2.80" / "seed1.json"
     rec = json.loads(rec_path.read_text())

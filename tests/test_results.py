@@ -340,3 +340,25 @@ def test_the_published_sentence_quotes_a_bound_as_a_bound_and_counts_the_rest_by
 def test_a_window_narrower_than_its_digits_is_printed_as_one_value():
     assert res._windows([(0.3201, 0.3249), (0.40, 0.57)]) == "0.32, 0.40–0.57"
     assert res._windows([]) == "nowhere"
+
+
+def test_data_sets_of_one_physics_get_a_pooled_column_headed_by_what_they_are():
+    import numpy as np
+    raw = read_raw()
+    rng = np.random.default_rng(5)
+    cfg = resolve(raw, "fast14_kn1.2e6")
+
+    def pt(name, physics, n, nulls, seed0, **flags):
+        rec = {"core_seconds": 1.0, "physics_hash": physics}
+        return dict(S.point_of(name, synthetic(40, n, nulls, 3.4, seed0, rng), [rec], cfg), **flags)
+    a = pt("a", "h1", 100, 10, 1, best=True)
+    b = pt("b", "h1", 200, 30, 5, best=True)
+    c = pt("c", "h2", 100, 5, 9)
+    d = pt("d", "h2", 100, 5, 13, moved_on=True)
+    lone = pt("lone", "h3", 100, 5, 17)
+    cols = res.pooled_columns([a, c, b, d, lone])
+    assert [p["name"] for p in cols] == ["a + b", "c + d"]
+    assert cols[0]["nulls"][3.4]["nulls"] == 40 and cols[0]["nulls"][3.4]["n"] == 300
+    assert [res.column_head(p) for p in cols] == [f"`{res.BEST}`: `a` + `b`", "`c` + `d`"]
+    assert res.column_head(a) == f"`a` (`{res.BEST}`'s physics)"
+    assert res.column_head(d) == "`d` (its preset has moved on)" and res.column_head(lone) == "`lone`"
