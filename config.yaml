@@ -225,8 +225,8 @@ presets:
     protocol:
       max_overlap: 0.2
       max_wall_overlap: 0.2
-  fast14_kn1.6e6:        # κ/2.5: between κ/2 (nulls at 3.4 too few, -5.1σ) and κ/3.33 (growth of ⟨s⟩ too large,
-    base: fast14         # +2.5σ), where the nulls at 3.4 rise steeply
+  fast14_kn1.6e6:        # κ/2.5: between κ/2 (nulls at 3.4 too few) and κ/3.33 (growth of ⟨s⟩ too large), where
+    base: fast14         # the nulls at 3.4 rise steeply
     contact: {kn: 1.6e+6}
     protocol:
       max_overlap: 0.2
@@ -237,8 +237,8 @@ presets:
     protocol:
       max_overlap: 0.2
       max_wall_overlap: 0.2
-  published:             # the search's best point, κ/3.08 (docs/results.md gives each point's deviations and names
-    base: fast14_kn1.3e6 # the nearest; its data sets are every one of this physics, pooled there)
+  published:             # the search's best point, κ/3.08 (docs/results.md gives each point's deviations, names the
+    base: fast14_kn1.3e6 # nearest and says whether it is this physics); its runs join data/fast14_kn1.3e6/
   fast14_kn2e6_tapdisks: # κ/2 with the tap displacing every disk rigidly, the walls fixed: the reading of "the tap
     base: fast14_kn2e6   # moves the whole material in parallel" in which no disk-disk contact changes during it
     protocol: {tap_moves: disks}

@@ -53,7 +53,8 @@ def main(argv=None) -> int:
                     help="preset(s) whose plans to run, as a queue (default: campaign.preset)")
     ap.add_argument("--jobs", type=int, default=os.cpu_count() or 1, help="runs at a time (default: the cores)")
     ap.add_argument("--R", type=float, nargs="+", default=None, help="only these hole sizes of the plan")
-    ap.add_argument("--dataset", default=None, help="ledger folder name under data/ (default: the preset)")
+    ap.add_argument("--dataset", default=None,
+                    help="ledger folder name under data/ (default: the plan's dataset, else the preset)")
     ap.add_argument("--config", default="config.yaml")
     ap.add_argument("--data", default="data", help="folder of the ledgers (default data/)")
     args = ap.parse_args(argv)
@@ -66,6 +67,10 @@ def main(argv=None) -> int:
         raw = read_raw(args.config)
         plans = [(only_R(plan, args.R), cfg) for plan, cfg in (load_plan(raw, preset, args.dataset)
                                                                for preset in args.preset)]  # all checked before any runs
+        filled = [plan.dataset for plan, _ in plans]
+        twice = sorted({d for d in filled if filled.count(d) > 1})
+        if twice:
+            raise ConfigError(f"the queue's plans fill one data set twice ({', '.join(twice)}): run one of them at a time")
         ledger = Path(args.data)
 
         def maker(plan, cfg):

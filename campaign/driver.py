@@ -53,6 +53,13 @@ class PhysicsChanged(L.LedgerError):
     """The decks on disk no longer give the campaign's physics: nothing more can be added."""
 
 
+def state_dir(workdir: Path, plan: Plan) -> Path:
+    """The campaign's journal and overlay: results/campaign/<dataset>/, or <dataset>@<preset>/ for a plan
+    that fills another preset's data set, so that two presets' campaigns never share them."""
+    name = plan.dataset if plan.dataset == plan.preset else f"{plan.dataset}@{plan.preset}"
+    return Path(workdir) / "results" / "campaign" / name
+
+
 @dataclass
 class Slot:
     R: str
@@ -79,7 +86,7 @@ class Campaign:
     def __post_init__(self):
         self.workdir = Path(self.workdir)
         self.ledger = Path(self.ledger)
-        self.state = self.workdir / "results" / "campaign" / self.plan.dataset
+        self.state = state_dir(self.workdir, self.plan)
         self.journal = self.state / "chains.tsv"
         self.overlay = self.state / "overlay.yaml"
         self.t0 = time.monotonic()
@@ -126,8 +133,13 @@ class Campaign:
         return out
 
     def used_seeds(self) -> set[int]:
+        """The seeds of the ledger and of every journal of its data set (another preset's into it too)."""
         used = {s for seeds in L.used_seeds(self.ledger).values() for s in seeds}
-        return used | {s for _, s in self.journal_chains()}
+        root = self.workdir / "results" / "campaign"
+        journals = [root / self.plan.dataset / self.journal.name, *root.glob(f"{self.plan.dataset}@*/{self.journal.name}")]
+        for journal in (j for j in journals if j.is_file()):
+            used |= {int(line.split()[1]) for line in journal.read_text(encoding="utf-8").splitlines() if line.strip()}
+        return used
 
     def verify_deck(self, R: str, seed: int, whole: bool = False) -> None:
         """The deck a run used is the deck the campaign's config renders (no stale physics), and the
@@ -167,9 +179,6 @@ class Campaign:
         segs = L.finished_segments(chain)
         if not segs:
             return None
-        held = L.recorded_run(self.ledger, R, seed)
-        if held is not None and held["segments"] == len(segs) and held["physics_hash"] == self.meta["physics_hash"]:
-            return held  # nothing of it left to add, whatever the config renders now
         self.verify_deck(R, seed)
         return L.harvest(self.ledger, chain, self.meta)
 
@@ -210,7 +219,11 @@ class Campaign:
         for R, seed in self.journal_chains():
             try:
                 before = L.totals(self.ledger).get(R, {}).get("avalanches", 0)
-                rec = self.harvest(R, seed)
+                held = L.recorded_run(self.ledger, R, seed)
+                done = len(L.finished_segments(self.chain_dir(R, seed)))
+                # a run all of whose finished segments are in the ledger has nothing to add, whatever the
+                # config renders now (its deck is checked again only if it is to go on)
+                rec = held if held is not None and held["segments"] == done else self.harvest(R, seed)
             except (L.LedgerError, OSError) as exc:
                 self.say(f"recover R={R} seed {seed}: {exc}")
                 continue

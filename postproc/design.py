@@ -94,13 +94,14 @@ class Data:
 def load(paths, cost: float | None = None, cost_R: float | None = None) -> Data:
     """Avalanches of ledger folders or CSVs; the cost per avalanche from the ledger records (at the
     R with most core-seconds), or as given."""
-    from .ledger import LedgerError, load as load_ledger
+    from .ledger import LedgerError, dataset_record, load as load_ledger
 
-    tables, records = [], []
+    tables, records, presets = [], [], set()
     for p in map(Path, paths):
         if p.is_dir():
             try:
                 t, rec = load_ledger([p])
+                presets.add(dataset_record(p)["preset"])  # the data set's, which its plan is named after
             except LedgerError as exc:
                 raise DesignError(str(exc)) from exc
             tables.append(t)
@@ -123,8 +124,7 @@ def load(paths, cost: float | None = None, cost_R: float | None = None) -> Data:
         rec = pd.DataFrame(records).groupby("R").agg(core_seconds=("core_seconds", "sum"), avalanches=("avalanches", "sum"))
         best = rec.core_seconds.idxmax()
         data.cost_R, data.core_s_per_avalanche = float(best), float(rec.core_seconds[best] / rec.avalanches[best])
-        presets = sorted({r["preset"] for r in records})
-        data.preset = presets[0] if len(presets) == 1 else "design"
+        data.preset = presets.pop() if len(presets) == 1 else "design"
     return data
 
 

@@ -53,6 +53,7 @@ import numpy as np
 import pandas as pd
 
 from runfiles.names import TIMING
+from settings.config import with_defaults
 
 from runfiles.atomic import write_text_atomic
 from runfiles.avalanches import COLUMNS, SequenceError, run_table
@@ -113,6 +114,18 @@ def recorded_run(ledger: Path, R: str, seed: int) -> dict | None:
 
 # ---------------------------------------------------------------- writing
 
+def differing_keys(a: dict, b: dict, prefix: str = "") -> list[str]:
+    """The dotted keys whose values differ between two nested mappings."""
+    out = []
+    for key in sorted(set(a) | set(b)):
+        va, vb = a.get(key), b.get(key)
+        if isinstance(va, dict) and isinstance(vb, dict):
+            out += differing_keys(va, vb, f"{prefix}{key}.")
+        elif va != vb:
+            out.append(f"{prefix}{key}")
+    return out
+
+
 def open_dataset(ledger: Path, dataset: dict) -> dict:
     """The data set's description, created from `dataset` if new; refuses another physics.  Runs of
     another preset that renders the same physics (the same hash) join it: a data set is one physics,
@@ -129,6 +142,13 @@ def open_dataset(ledger: Path, dataset: dict) -> dict:
                 f"{dataset['preset']!r}) have {dataset['physics_hash']!r}. A change of physics starts a new data set "
                 "and the old one stays as it is: give the new one another name (a plan's dataset, ./run campaign "
                 "--dataset NAME, or a new preset in config.yaml)")
+        if have.get("preset") != dataset["preset"] and "physics" in have and "physics" in dataset:
+            # another preset joins only with the same guards as well (the overlap bounds that check a run are
+            # recorded but not hashed), so that its runs are censored as the data set's are
+            differ = differing_keys(with_defaults(have["physics"]), with_defaults(dataset["physics"]))
+            if differ:
+                raise LedgerError(f"{path}: the runs to add (preset {dataset['preset']!r}) have the data set's physics "
+                                  f"hash but other values of {', '.join(differ)}: give them another data set")
         return have
     desc = dict(dataset, created=_now())
     write_text_atomic(path, json.dumps(desc, indent=2, sort_keys=True) + "\n")

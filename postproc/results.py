@@ -30,7 +30,6 @@ from pathlib import Path
 import numpy as np
 
 from decks.benchmark import STRAIGHTFORWARD
-from decks.provenance import physics_hash
 from runfiles.atomic import replace_with, write_text_atomic
 from settings.config import read_raw, resolve
 
@@ -154,14 +153,21 @@ def our_cell(key: str, t: dict) -> str:
     return f"{c['value']:.2f} ({c['dof']} dof, p = {c['p']:.2g})"
 
 
+def names_md(name: str) -> str:
+    """A point's name in markdown: each data set of a pooled point in its own code span."""
+    return " + ".join(f"`{n}`" for n in name.split(" + "))
+
+
 def column_head(p: dict) -> str:
     """A point's column head: its data set(s), and whether it is the best point's physics or a data set
     whose preset has moved on to other physics."""
     if " + " in p["name"]:
-        return (f"`{BEST}`: " if p.get("best") else "") + " + ".join(f"`{n}`" for n in p["name"].split(" + "))
+        return (f"`{BEST}`: " if p.get("best") else "") + names_md(p["name"])
     if p.get("best"):
         return f"`{p['name']}` (`{BEST}`'s physics)"
-    return f"`{p['name']}` (its preset has moved on)" if p.get("moved_on") else f"`{p['name']}`"
+    if p.get("moved_on"):
+        return f"`{p['name']}` (its preset `{p['preset']}` now renders other physics)"
+    return f"`{p['name']}`"
 
 
 def pooled_columns(points: list[dict]) -> list[dict]:
@@ -200,7 +206,7 @@ def kappa_text(k: dict | None) -> str:
     near = "; ".join(f"×{c:g}, {what}" for c, what in CONVENTIONS)
     fit = f"χ²/dof {k['chi2_dof']:.2f}" if k["points"] > 2 else "two points, no dof"
     return (f"κ alone meets the growth target at κ d_ave/(m g) = {f:.2f} ± {e:.2f} times the paper's ratio: ln growth "
-            f"against ln κ over {', '.join(f'`{n}`' for n in k['names'])} has slope {k['slope']:.2f} ± "
+            f"against ln κ over {', '.join(names_md(n) for n in k['names'])} has slope {k['slope']:.2f} ± "
             f"{k['slope_err']:.2f} ({fit}), and its crossing of the paper's {paper.growth_target()['value']:.1f} "
             f"carries both errors. Conventions of a code that would scale the ratio by a constant factor, as "
             f"hypotheses: {near}.")
@@ -239,7 +245,7 @@ def windows_text(w: dict | None) -> str:
             else "all of them at once: no range on which every target was measured at two κ")
     return (f"Where κ alone meets each target within {MET_SIGMAS:g}σ, as a factor on the paper's stiffness ratio, "
             f"each point's deviation interpolated linearly in ln κ between neighbouring points of "
-            f"{', '.join(f'`{n}`' for n in w['names'])} (data sets of one κ pooled; a model of the scan between its "
+            f"{', '.join(names_md(n) for n in w['names'])} (data sets of one κ pooled; a model of the scan between its "
             f"points, not a measurement, and one that a step between two points defeats): {each}; {allw}.")
 
 
@@ -248,16 +254,16 @@ def chi2_text(c: dict | None) -> str:
     if c is None:
         return ""
     labels = dict(TARGET_ROWS)
-    each = "; ".join(f"×{r['factor']:.2g} (`{r['name']}`) {r['chi2']:.1f}, p = {r['p']:.2g}" for r in c["points"])
+    each = "; ".join(f"×{r['factor']:.3g} ({names_md(r['name'])}) {r['chi2']:.1f}, p = {r['p']:.2g}" for r in c["points"])
     b = c["best"]
     zs = ", ".join(f"{labels[k]} {v:+.1f}σ" for k, v in b["z"].items())
-    side = [f"×{x:.2g}" for x in (c["below"], c["above"]) if x is not None]
+    side = [f"×{x:.3g}" for x in (c["below"], c["above"]) if x is not None]
     where = (f"between its neighbours {' and '.join(side)}" if len(side) == 2
              else f"at the end of the scan, beside {side[0]}: the least χ² of κ alone may lie beyond it")
     return (f"κ alone at the measured points: the χ² of the {c['dof']} targets that are not fits of the same means "
             f"({', '.join(labels[k] for k in S.INDEPENDENT)}; {c['dof']} dof, nothing fitted), {each}. The least is "
-            f"at ×{b['factor']:.2g}, p = {b['p']:.2g}, with {zs}; a finer scan's least χ² lies {where}. Its p is a lower "
-            f"bound, since the paper's null errors are (its nulls come in clusters).")
+            f"at ×{b['factor']:.3g}, p = {b['p']:.2g}, with {zs}; a finer scan's least χ² lies {where}. Its p is a lower "
+            f"bound, since the paper's null errors are lower bounds (its nulls come in clusters).")
 
 
 
@@ -332,8 +338,8 @@ def against_base_rows(points: dict, raw: dict, names: list[str], selected) -> li
     """One row per R for each data set `selected(cfg)` picks, set against its base at every R both hold."""
     rows = []
     for n in names:
-        base = base_of(raw, n)
-        if not selected(resolve(raw, n)) or base not in points:
+        base = base_of(raw, points[n].get("preset", n))
+        if points[n].get("moved_on") or not selected(points[n]["cfg"]) or base not in points:
             continue
         for R in sorted(set(points[n]["R"]) & set(points[base]["R"])):
             c = compare_sets(points[n]["table"], points[base]["table"], R)
@@ -618,12 +624,13 @@ def build(data: Path, raw: dict, engines_csv: Path | None = None) -> tuple[str, 
     names = datasets(data)
     if STATED not in names:
         raise LedgerError(f"{data}/{STATED} is missing: the results page is built around the stated physics")
-    variants = [n for n in names if base_of(raw, n) == VARIANTS_BASE]
     points = {n: S.point(n, data, raw) for n in names}
-    best_hash = physics_hash(resolve(raw, BEST))
     for n in names:
-        points[n]["best"] = S.physics_of(points[n]) == best_hash
-    search = [n for n in names if (built_on(raw, n, STATED) or points[n]["best"]) and S.targets_of(points[n])]
+        points[n]["best"] = S.has_physics_of(raw, BEST, points[n])
+    # a data set's place follows the preset its dataset.json names; one whose preset has moved on is no variant
+    variants = [n for n in names if base_of(raw, points[n]["preset"]) == VARIANTS_BASE and not points[n]["moved_on"]]
+    search = [n for n in names if (built_on(raw, points[n]["preset"], STATED) or points[n]["best"])
+              and S.targets_of(points[n])]
     kn_paper = resolve(raw, "paper")["contact"]["kn"]
     header = (f"Generated by `snakemake --cores 2 docs` from the committed ledger `data/` (ledger digest "
               f"{ledger_digest(data, names)}, last data commit {data_commit(data)}); do not edit: a test compares "
@@ -631,14 +638,18 @@ def build(data: Path, raw: dict, engines_csv: Path | None = None) -> tuple[str, 
     shown = [points[STATED]] + [points[n] for n in search]
     judged = shown + pooled_columns([points[n] for n in search])
     targets = targets_table(judged, kn_paper)
-    near = S.nearest_point(judged[1:])
+    near = S.nearest_point(S.one_per_physics([points[n] for n in search]))
     kpoints = S.kappa_points(shown, raw)
     kappa = kappa_text(S.kappa_scan(kpoints, kn_paper))
     windows = " ".join(t for t in (windows_text(S.kappa_windows(kpoints, kn_paper)),
                                    chi2_text(S.kappa_chi2(kpoints, kn_paper))) if t)
     verdicts = verdict(judged)
-    near_text = (f"Of the search's points with {S.MIN_AT_NULL_R} avalanches or more at each R of the null targets, "
-                 f"`{near[0]}` comes nearest: its largest deviation from a target is {near[1]:.1f}σ." if near
+    near_best = near and any(points[n]["best"] for n in near[0].split(" + "))
+    near_text = (f"Of the search's points with {S.MIN_AT_NULL_R} avalanches or more at each R of the null targets (the "
+                 f"data sets of one physics pooled), {names_md(near[0])} comes nearest: its largest deviation from a "
+                 f"target is {near[1]:.1f}σ. " + (f"It is the physics of `{BEST}`." if near_best else
+                 f"It is not the physics of `{BEST}`, which config.yaml names the best point: that preset is behind "
+                 "the data.") if near
                  else f"No search point has measured every target with {S.MIN_AT_NULL_R} avalanches at each R of the "
                  "null targets yet.")
     g_wide = paper.growth_from_fit_errors()

@@ -27,7 +27,7 @@ from settings.config import PHYSICS_SECTIONS, deep_merge, resolve, with_defaults
 
 from . import paper
 from .compare import block_mean_error, block_null_error, null_clustering, null_probability
-from .ledger import dataset_record, load
+from .ledger import DATASET_FILE, LedgerError, dataset_record, load
 from .models import compare as fit_models
 from .models import crossing_of_power_law, paper_shape
 from .statistics import per_R
@@ -87,25 +87,48 @@ def point_of(name: str, table: pd.DataFrame, records: list, cfg: dict) -> dict:
 def dataset_config(raw: dict, ledger: Path) -> tuple[dict, bool]:
     """(the run config of a ledger folder, whether its preset has moved on): the preset its dataset.json
     records, as `raw` resolves it; or, when that preset now renders other physics than the data set's
-    hash, the preset with the data set's recorded physics in its place, and True."""
+    hash (or is gone from the config), the preset (or `fast14`) with the data set's recorded physics in
+    its place, and True."""
     ds = dataset_record(ledger)
-    cfg = resolve(raw, ds["preset"])
-    if physics_hash(cfg, ds["liggghts_version"]) == ds["physics_hash"]:
+    missing = [k for k in ("preset", "physics_hash", "liggghts_version", "physics") if k not in ds]
+    if missing:
+        raise LedgerError(f"{Path(ledger) / DATASET_FILE}: no {', '.join(missing)}")
+    known = ds["preset"] in (raw.get("presets") or {})
+    cfg = resolve(raw, ds["preset"] if known else STATED)
+    if known and physics_hash(cfg, ds["liggghts_version"]) == ds["physics_hash"]:
         return cfg, False
     recorded = with_defaults({k: v for k, v in ds["physics"].items() if k in PHYSICS_SECTIONS})
     return deep_merge(cfg, recorded), True
 
 
 def point(name: str, data: Path, raw: dict) -> dict:
-    """`point_of` the ledger data/<name>, with the physics its dataset.json records (`dataset_config`)."""
+    """`point_of` the ledger data/<name>, with the physics its dataset.json records (`dataset_config`),
+    and the preset that dataset.json names (`preset`)."""
     table, records = load([Path(data) / name])
     cfg, moved_on = dataset_config(raw, Path(data) / name)
-    return dict(point_of(name, table, records, cfg), moved_on=moved_on)
+    return dict(point_of(name, table, records, cfg), moved_on=moved_on,
+                preset=dataset_record(Path(data) / name)["preset"])
 
 
 def physics_of(p: dict) -> str:
     """A point's physics hash (one per data set, which the ledger's check makes sure of)."""
     return p["records"][0]["physics_hash"]
+
+
+def has_physics_of(raw: dict, preset: str, p: dict) -> bool:
+    """Does the preset render the point's physics, with the engine version line its runs recorded (so that
+    no engine is run, and another build of it does not change the answer)?"""
+    rec = p["records"][0]
+    return physics_hash(resolve(raw, preset), rec["liggghts_version"]) == rec["physics_hash"]
+
+
+def one_per_physics(points: list[dict]) -> list[dict]:
+    """The points with the data sets of each physics pooled into one (`pooled`), in the order of their
+    first data set: one candidate per physics, so that no physics gets a chance per data set."""
+    by_physics = {}
+    for p in points:
+        by_physics.setdefault(physics_of(p), []).append(p)
+    return [pooled(ps) for ps in by_physics.values()]
 
 
 def pooled(points: list[dict]) -> dict:

@@ -40,7 +40,10 @@ rule docs:
         ledgers=[f for d in LEDGERS for f in files_of_ledger(d)],
         config="config.yaml",
         figures=expand("results/ledger/fast14/figures/{name}.png", name=("histogram", "cumulative", "collapse", "mean_vs_R")),
-        code=sorted(str(p) for p in Path("postproc").glob("*.py")),  # a change to the analysis regenerates the page
+        # a change to the analysis regenerates the page, and so does one to the decks and templates, whose
+        # physics hashes decide which data sets are the best point's physics
+        code=sorted(str(p) for d in ("postproc", "decks", "settings") for p in Path(d).glob("*.py")),
+        templates=sorted(str(p) for p in Path("templates").rglob("*.j2")),
         engines="docs/engines/table.csv",  # the engines benchmark as committed (snakemake benchmark_engines)
     output:
         page="docs/results.md",

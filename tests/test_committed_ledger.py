@@ -10,8 +10,8 @@ import json
 
 import pytest
 
-from settings.config import load_config, read_raw
-from decks.provenance import physics_hash
+from settings.config import PHYSICS_SECTIONS, load_config, read_raw, with_defaults
+from decks.provenance import hash_config, physics_hash
 from postproc import ledger as L
 from postproc.search import dataset_config
 
@@ -63,4 +63,8 @@ def test_a_plan_that_names_a_committed_data_set_renders_its_physics():
     assert shared.get("published") == "fast14_kn1.3e6", shared
     for name, ds in shared.items():
         rec = json.loads((REPO / "data" / ds / L.DATASET_FILE).read_text())
-        assert physics_hash(load_config(preset=name), rec["liggghts_version"]) == rec["physics_hash"], name
+        _, cfg = load_plan(raw, name)
+        assert physics_hash(cfg, rec["liggghts_version"]) == rec["physics_hash"], name
+        # and the guards, which are recorded but not hashed (open_dataset refuses other ones)
+        physics = {k: v for k, v in hash_config(cfg).items() if k in PHYSICS_SECTIONS}
+        assert L.differing_keys(with_defaults(rec["physics"]), with_defaults(physics)) == [], name

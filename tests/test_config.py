@@ -212,3 +212,27 @@ def test_a_plan_may_name_its_ledger_folder_and_the_command_line_overrides_it():
     raw["campaign"]["plans"]["quick"]["dataset"] = "../outside"
     with pytest.raises(ConfigError, match="dataset"):
         load_plan(raw, "quick")
+
+
+def test_a_queue_of_two_plans_that_fill_one_data_set_is_refused(capsys):
+    from campaign.__main__ import main
+    assert main(["--hours", "0.01", "--preset", "fast14_kn1.3e6", "published"]) == 2
+    assert "fill one data set twice (fast14_kn1.3e6)" in capsys.readouterr().err
+
+
+def test_a_plan_that_fills_another_presets_data_set_keeps_its_own_journal(tmp_path):
+    from campaign.driver import state_dir
+    from campaign.plan import load_plan
+    raw = read_raw(REPO / "config.yaml")
+    own, shared = load_plan(raw, "fast14_kn1.3e6")[0], load_plan(raw, "published")[0]
+    assert own.dataset == shared.dataset == "fast14_kn1.3e6"
+    assert state_dir(tmp_path, own) == tmp_path / "results" / "campaign" / "fast14_kn1.3e6"
+    assert state_dir(tmp_path, shared) == tmp_path / "results" / "campaign" / "fast14_kn1.3e6@published"
+    # the seeds of the other preset's journal into the same data set are not drawn again
+    from campaign.driver import Campaign
+    _, cfg = load_plan(raw, "published")
+    c = Campaign(plan=shared, cfg=cfg, workdir=tmp_path, ledger=tmp_path / "data" / shared.dataset, jobs=1, hours=0.01)
+    other = state_dir(tmp_path, own) / "chains.tsv"
+    other.parent.mkdir(parents=True)
+    other.write_text("3.40\t123456789\n")
+    assert 123456789 in c.used_seeds()

@@ -86,6 +86,14 @@ def test_another_preset_of_the_same_physics_joins_the_data_set(ledger, chain):
     assert have["preset"] == META["preset"]  # the data set keeps the preset that started it
     with pytest.raises(L.LedgerError, match="preset 'twin'.*starts a new data set"):
         L.open_dataset(ledger, {k: dict(twin, physics_hash="d" * 64)[k] for k in keys})
+    # with the data set's recorded physics, another preset joins only if its guards are the data set's too
+    physics = {"protocol": {"max_overlap": 0.1}}
+    fresh = ledger.parent / "fresh"
+    L.open_dataset(fresh, {**{k: META[k] for k in keys}, "physics": physics})
+    L.open_dataset(fresh, {**{k: twin[k] for k in keys}, "physics": physics})
+    with pytest.raises(L.LedgerError, match="other values of protocol.max_overlap"):
+        L.open_dataset(fresh, {**{k: twin[k] for k in keys}, "physics": {"protocol": {"max_overlap": 0.2}}})
+    L.open_dataset(fresh, {**{k: META[k] for k in keys}, "physics": {"protocol": {"max_overlap": 0.2}}})  # its own preset: guards are not physics
 
 
 def test_check_refuses_a_tampered_hash_by_name(ledger):

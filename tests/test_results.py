@@ -107,8 +107,8 @@ def test_the_protocols_table_sets_the_kick_against_the_tap_where_both_were_run()
     tap = pd.concat([synthetic(30.0, 800, 40, 3.6, 1, rng), synthetic(30.0, 300, 30, 3.4, 20, rng)])
     raw = read_raw()
     raw["presets"]["kick"] = {"base": "fast14", "protocol": {"unjam": "local"}}
-    points = {"kick": {"R": [3.6, 4.2], "table": kick, "unjamming": "local kick"},
-              "fast14": {"R": [3.4, 3.6], "table": tap, "unjamming": "tap (silo)"}}
+    points = {"kick": {"R": [3.6, 4.2], "table": kick, "unjamming": "local kick", "cfg": resolve(raw, "kick")},
+              "fast14": {"R": [3.4, 3.6], "table": tap, "unjamming": "tap (silo)", "cfg": resolve(raw, "fast14")}}
     rows = [r for r in res.protocols_table(points, raw, ["fast14", "kick"]) if r.startswith("| 3") or r.startswith("| 4")]
     assert len(rows) == 1 and rows[0].startswith("| 3.60 | `kick` / `fast14` | local kick / tap (silo) | 400 / 800 |")
     ratio = float(rows[0].split("|")[5].split("±")[0])
@@ -125,8 +125,8 @@ def test_the_engines_table_sets_a_lammps_data_set_against_its_liggghts_base():
     lig = synthetic(30.0, 1000, 50, 3.6, 30, rng)
     raw = read_raw()
     raw["presets"]["other"] = {"base": "fast14", "engine": "lammps"}
-    points = {"other": {"R": [3.6], "table": lmp, "unjamming": "tap (silo)"},
-              "fast14": {"R": [3.6], "table": lig, "unjamming": "tap (silo)"}}
+    points = {"other": {"R": [3.6], "table": lmp, "unjamming": "tap (silo)", "cfg": resolve(raw, "other")},
+              "fast14": {"R": [3.6], "table": lig, "unjamming": "tap (silo)", "cfg": resolve(raw, "fast14")}}
     rows = [r for r in res.engines_table(points, raw, ["fast14", "other"]) if r.startswith("| 3")]
     assert len(rows) == 1 and rows[0].startswith("| 3.60 | `other` / `fast14` | tap (silo) / tap (silo) | 1000 / 1000 |")
     ratio, sigmas = rows[0].split("|")[5].split("(")
@@ -354,11 +354,25 @@ def test_data_sets_of_one_physics_get_a_pooled_column_headed_by_what_they_are():
     a = pt("a", "h1", 100, 10, 1, best=True)
     b = pt("b", "h1", 200, 30, 5, best=True)
     c = pt("c", "h2", 100, 5, 9)
-    d = pt("d", "h2", 100, 5, 13, moved_on=True)
+    d = pt("d", "h2", 100, 5, 13, moved_on=True, preset="was_d")
     lone = pt("lone", "h3", 100, 5, 17)
     cols = res.pooled_columns([a, c, b, d, lone])
     assert [p["name"] for p in cols] == ["a + b", "c + d"]
     assert cols[0]["nulls"][3.4]["nulls"] == 40 and cols[0]["nulls"][3.4]["n"] == 300
     assert [res.column_head(p) for p in cols] == [f"`{res.BEST}`: `a` + `b`", "`c` + `d`"]
     assert res.column_head(a) == f"`a` (`{res.BEST}`'s physics)"
-    assert res.column_head(d) == "`d` (its preset has moved on)" and res.column_head(lone) == "`lone`"
+    assert res.column_head(d) == "`d` (its preset `was_d` now renders other physics)"
+    assert res.column_head(lone) == "`lone`"
+
+
+def test_the_nearest_point_is_chosen_among_physics_not_data_sets(monkeypatch):
+    """A data set of a physics whose pool misses is not named nearest for its own larger errors."""
+    zs = {"a": 0.5, "b": 1.0, "a + b": 3.0, "c": 1.5}
+    monkeypatch.setattr(S, "targets_of", lambda p: {k: {"z": zs[p["name"]]} for k in S.TARGETS})
+    monkeypatch.setattr(S, "pooled", lambda ps: ps[0] if len(ps) == 1 else
+                        {"name": " + ".join(p["name"] for p in ps), "nulls": ps[0]["nulls"]})
+    counted = {3.4: {"n": 300}, 4.4: {"n": 300}}
+    pts = [{"name": n, "nulls": counted, "records": [{"physics_hash": h}]} for n, h in (("a", "h1"), ("b", "h1"), ("c", "h2"))]
+    assert [p["name"] for p in S.one_per_physics(pts)] == ["a + b", "c"]
+    assert S.nearest_point(S.one_per_physics(pts)) == ("c", 1.5)
+    assert S.nearest_point(pts) == ("a", 0.5)  # what one chance per data set would have named
