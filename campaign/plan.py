@@ -18,7 +18,7 @@ from __future__ import annotations
 import secrets
 from dataclasses import dataclass
 
-from settings.config import ConfigError, deep_merge, resolve, section
+from settings.config import ConfigError, deep_merge, plan_dataset, resolve, section
 from decks.params import format_R, segment_plan
 from postproc.paper import POWER_LAW, power_law_ratio
 
@@ -56,7 +56,7 @@ def load_plan(raw: dict, preset: str | None = None, dataset: str | None = None) 
         targets = dict(zip(Rs, target))
     else:
         targets = {r: target for r in Rs}
-    plan = Plan(dataset=dataset or entry.get("dataset") or name, preset=name, R=tuple(Rs), target=targets,
+    plan = Plan(dataset=dataset or plan_dataset(raw, name), preset=name, R=tuple(Rs), target=targets,
                 run_avalanches=entry.get("run_avalanches", camp["run_avalanches"]),
                 segment_avalanches=entry.get("segment_avalanches", camp["segment_avalanches"]),
                 max_failures=camp["max_failures"])

@@ -74,6 +74,11 @@ def plot_paper_shape(ax, grid, ps: dict | None):
                       + (f": χ²/dof = {ps['chi2_dof']:.2f}" if ps.get("dof") else ""))
 
 
+def fit_quality(fit: dict) -> str:
+    """A fit's χ²/dof for a legend, or that it has no dof (as many parameters as points)."""
+    return f"χ²/dof = {fit['chi2_dof']:.2f}" if fit.get("dof", 0) > 0 else f"no dof ({fit['n']} points)"
+
+
 def plot_mean_vs_R(ax, stats, result: dict):
     """Fig. 4: ⟨s⟩(R) with the paper's two fits done our way (the models' weighted fits, result
     being fits.json) and the paper's power law with s0 fitted."""
@@ -86,10 +91,10 @@ def plot_mean_vs_R(ax, stats, result: dict):
         p = pl["params"]
         grid_pl = grid[grid < p["R_c"]]
         ax.semilogy(grid_pl, curve("power_law", pl, grid_pl), "-", color="tab:red",
-                    label=f"power law: R_c = {p['R_c']:.2f}, γ = {p['gamma']:.2f}, χ²/dof = {pl['chi2_dof']:.2f}")
+                    label=f"power law: R_c = {p['R_c']:.2f}, γ = {p['gamma']:.2f}, {fit_quality(pl)}")
     if "params" in ex:
         ax.semilogy(grid, curve("exponential", ex, grid), ":", color="tab:blue",
-                    label=f"exponential: ⟨s⟩ ∝ 10^(R/{ex['params']['R_0_10']:.3f}), χ²/dof = {ex['chi2_dof']:.2f}")
+                    label=f"exponential: ⟨s⟩ ∝ 10^(R/{ex['params']['R_0_10']:.3f}), {fit_quality(ex)}")
     plot_paper_shape(ax, grid, result.get("paper_shape"))
     ax.set_yscale("log")
     ax.set_xlabel("R = d_h / d_ave")

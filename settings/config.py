@@ -254,6 +254,11 @@ def section(raw: dict, name: str) -> dict:
     return _fill_defaults({name: raw.get(name, {})}, sub)[name]
 
 
+def plan_dataset(raw: dict, preset: str) -> str:
+    """The ledger folder under data/ that a preset's campaign plan fills: its `dataset`, else the preset."""
+    return (section(raw, "campaign")["plans"].get(preset) or {}).get("dataset", preset)
+
+
 def read_raw(path: str | Path = REPO / "config.yaml") -> dict:
     """The YAML mapping of a config file, with a clear error when it is missing or not YAML."""
     path = Path(path)

@@ -156,7 +156,14 @@ def test_the_summary_report_and_figure_read_the_one_set_of_results(tmp_path):
     x, y = line.get_data()
     p = pl["params"]
     assert np.allclose(y, p["s0"] / (p["R_c"] - x) ** p["gamma"], rtol=1e-9)
+    assert line.get_label().endswith(f"χ²/dof = {pl['chi2_dof']:.2f}")
     plt.close(fig)
+
+
+def test_a_fit_without_dof_says_so_in_the_legend():
+    from postproc.figures import fit_quality
+    assert fit_quality({"chi2_dof": float("nan"), "dof": 0, "n": 3}) == "no dof (3 points)"
+    assert fit_quality({"chi2_dof": 1.234, "dof": 9, "n": 12}) == "χ²/dof = 1.23"
 
 
 def test_fit_cli_refuses_a_foreign_table(tmp_path):

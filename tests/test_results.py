@@ -376,3 +376,20 @@ def test_the_nearest_point_is_chosen_among_physics_not_data_sets(monkeypatch):
     assert [p["name"] for p in S.one_per_physics(pts)] == ["a + b", "c"]
     assert S.nearest_point(S.one_per_physics(pts)) == ("c", 1.5)
     assert S.nearest_point(pts) == ("a", 0.5)  # what one chance per data set would have named
+
+
+def test_the_per_R_table_prices_each_R_by_its_runs_core_seconds_over_their_avalanches():
+    import numpy as np
+    rng = np.random.default_rng(8)
+    cfg = resolve(read_raw(), "fast14")
+    table = pd.concat([synthetic(40, 200, 20, 3.4, 1, rng), synthetic(400, 100, 2, 4.4, 5, rng)])
+    records = [{"R": 3.4, "core_seconds": 300.0, "avalanches": 100}, {"R": 3.4, "core_seconds": 100.0, "avalanches": 100},
+               {"R": 4.4, "core_seconds": 1750.0, "avalanches": 100}]
+    p = S.point_of("x", table, records, cfg)
+    assert res.core_s_per_avalanche(p) == {3.4: 2.0, 4.4: 17.5}
+    rows = res.per_R_table(p)
+    assert rows[2].startswith("| 3.40 | 200 | 2 | 0.100 ± ") and rows[2].endswith("| 2.00 |")
+    assert rows[3].endswith("| 17.50 |")
+    section = res.best_per_R([p], "x_ledger")
+    assert section[0] == f"## `{res.BEST}`'s physics per R (`x`)" and "`data/x_ledger/`" in "\n".join(section)
+    assert res.best_per_R([], "x_ledger") == []
