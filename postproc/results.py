@@ -213,6 +213,17 @@ def kappa_text(k: dict | None) -> str:
             f"hypotheses: {near}.")
 
 
+def clustered_text(p: dict) -> str:
+    """The nearest point's null deviations were the paper's nulls as clustered as its own."""
+    c = S.clustered_null_deviations(p)
+    if not c:
+        return ""
+    each = " and ".join(f"{zv:+.1f}σ at R = {R:g} (×{f:.2f})" for R, (f, zv) in c.items())
+    return (f"A sensitivity, not a target: were the paper's nulls as clustered as these (the paper calls them highly "
+            f"correlated, and its null errors above are binomial), its errors would widen by this point's own "
+            f"block-bootstrap error over its binomial one, and the null deviations would be {each}.")
+
+
 def verdict(points: list[dict]) -> list[str]:
     """Per point: the targets it meets within MET_SIGMAS and those it misses, by how much."""
     labels = dict(TARGET_ROWS)
@@ -665,7 +676,8 @@ def build(data: Path, raw: dict, engines_csv: Path | None = None) -> tuple[str, 
     shown = [points[STATED]] + [points[n] for n in search]
     judged = shown + pooled_columns([points[n] for n in search])
     targets = targets_table(judged, kn_paper)
-    near = S.nearest_point(S.one_per_physics([points[n] for n in search]))
+    candidates = S.one_per_physics([points[n] for n in search])
+    near = S.nearest_point(candidates)
     kpoints = S.kappa_points(shown, raw)
     kappa = kappa_text(S.kappa_scan(kpoints, kn_paper))
     windows = " ".join(t for t in (windows_text(S.kappa_windows(kpoints, kn_paper)),
@@ -679,6 +691,8 @@ def build(data: Path, raw: dict, engines_csv: Path | None = None) -> tuple[str, 
                  "the data.") if near
                  else f"No search point has measured every target with {S.MIN_AT_NULL_R} avalanches at each R of the "
                  "null targets yet.")
+    if near:
+        near_text += " " + clustered_text(next(c for c in candidates if c["name"] == near[0]))
     g_wide = paper.growth_from_fit_errors()
     page = ["# Results of the committed ledger", "", header, "",
             "## Reproducing the paper's numbers", "",

@@ -177,6 +177,23 @@ def targets_of(p: dict) -> dict:
     return out
 
 
+def clustered_null_deviations(p: dict) -> dict:
+    """R -> (clustering factor, deviation) of each null target the point measured, with the paper's binomial
+    error widened by the point's own clustering factor: its block-bootstrap error over its binomial one (at
+    least 1).  A sensitivity to the paper's "highly correlated" nulls, whose errors it does not give; not a
+    target."""
+    out = {}
+    for R, _ in paper.NULL_PROB:
+        nl = p["nulls"].get(R)
+        if not nl or nl["err_binomial"] <= 0:
+            continue
+        factor = max(1.0, nl["err_block_bootstrap"] / nl["err_binomial"])
+        t = paper.null_target(R)
+        err = max(nl["err"], math.sqrt(t["value"] * (1.0 - t["value"]) / nl["n"]))
+        out[R] = (factor, z(nl["p"], err, t["value"], t["err"] * factor))
+    return out
+
+
 def deviations(p: dict) -> dict:
     """Target key -> signed deviation in σ of every target in TARGETS that a point measured (finite)."""
     t = targets_of(p)

@@ -393,3 +393,17 @@ def test_the_per_R_table_prices_each_R_by_its_runs_core_seconds_over_their_avala
     section = res.best_per_R([p], "x_ledger")
     assert section[0] == f"## `{res.BEST}`'s physics per R (`x`)" and "`data/x_ledger/`" in "\n".join(section)
     assert res.best_per_R([], "x_ledger") == []
+
+
+def test_the_clustering_sensitivity_widens_the_papers_null_error_by_the_points_own_factor():
+    t = paper.null_target(3.4)
+    nl = {"p": 0.15, "err": 0.02, "err_binomial": 0.015, "err_block_bootstrap": 0.02, "nulls": 90, "n": 600}
+    flat = dict(nl, err=0.015, err_block_bootstrap=0.01)  # a block error below the binomial one: no narrowing
+    (f, zv), = S.clustered_null_deviations({"nulls": {3.4: nl}}).values()
+    assert f == pytest.approx(0.02 / 0.015)
+    assert zv == pytest.approx((0.15 - t["value"]) / math.hypot(0.02, t["err"] * f))
+    assert res.clustered_text({"nulls": {3.4: nl}}).endswith(f"would be {zv:+.1f}σ at R = 3.4 (×1.33).")
+    (f, zv), = S.clustered_null_deviations({"nulls": {3.4: flat}}).values()
+    floor = math.sqrt(t["value"] * (1 - t["value"]) / 600)  # our error no smaller than the target's at our count
+    assert f == 1.0 and zv == pytest.approx((0.15 - t["value"]) / math.hypot(max(0.015, floor), t["err"]))
+    assert res.clustered_text({"nulls": {}}) == ""
