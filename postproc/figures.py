@@ -64,19 +64,20 @@ def plot_collapse(ax, curves: dict):
     ax.legend(fontsize=7, ncol=2)
 
 
+def fit_quality(fit: dict) -> str:
+    """A fit's χ²/dof for a legend, or that it has no dof (as many parameters as points)."""
+    if fit.get("dof", 0) > 0:
+        return f"χ²/dof = {fit['chi2_dof']:.2f}"
+    return f"no dof ({fit['n']} points)" if "n" in fit else "no dof"
+
+
 def plot_paper_shape(ax, grid, ps: dict | None):
     """The paper's power law with its s0 fitted to our means (the paper gives none), dashed grey."""
     if not ps or "s0" not in ps:
         return
     grid = grid[grid < ps["R_c"]]
     ax.semilogy(grid, curve("power_law", ps, grid), "--", color="0.5",
-                label=f"paper's power law (R_c = {ps['R_c']:g}, γ = {ps['gamma']:g}), s0 fitted"
-                      + (f": χ²/dof = {ps['chi2_dof']:.2f}" if ps.get("dof") else ""))
-
-
-def fit_quality(fit: dict) -> str:
-    """A fit's χ²/dof for a legend, or that it has no dof (as many parameters as points)."""
-    return f"χ²/dof = {fit['chi2_dof']:.2f}" if fit.get("dof", 0) > 0 else f"no dof ({fit['n']} points)"
+                label=f"paper's power law (R_c = {ps['R_c']:g}, γ = {ps['gamma']:g}), s0 fitted: {fit_quality(ps)}")
 
 
 def plot_mean_vs_R(ax, stats, result: dict):

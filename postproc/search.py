@@ -145,6 +145,14 @@ def z(ours: float, ours_err: float, target: float, target_err: float) -> float:
     return (ours - target) / den if den > 0 else float("nan")
 
 
+def null_z(nl: dict, t: dict, widen: float = 1.0) -> float:
+    """The deviation of a null probability (compare.null_probability) from the paper's target `t`, whose
+    error is multiplied by `widen`.  Our error is taken no smaller than the target's own binomial error at
+    our count (a score test), so that 0 nulls of n, whose binomial error is 0, is not infinitely far."""
+    err = max(nl["err"], math.sqrt(t["value"] * (1.0 - t["value"]) / nl["n"]))
+    return z(nl["p"], err, t["value"], t["err"] * widen)
+
+
 def targets_of(p: dict) -> dict:
     """Each target's value, error and deviation from the paper in σ (paper's and ours combined)."""
     out = {}
@@ -152,11 +160,8 @@ def targets_of(p: dict) -> dict:
         t = paper.null_target(R)
         if R in p["nulls"]:
             nl = p["nulls"][R]
-            # the deviation takes our error no smaller than the target's own binomial error at our count
-            # (a score test), so that 0 nulls of n, whose binomial error is 0, is not infinitely far
-            err = max(nl["err"], math.sqrt(t["value"] * (1.0 - t["value"]) / nl["n"]))
             out[f"null_{R:g}"] = {"value": nl["p"], "err": nl["err"], "count": f"{nl['nulls']} of {nl['n']}",
-                                  "nulls": nl, "z": z(nl["p"], err, t["value"], t["err"])}
+                                  "nulls": nl, "z": null_z(nl, t)}
     if "clustering" in p:
         out["clustering"] = p["clustering"]
     if "growth" in p:
@@ -177,21 +182,18 @@ def targets_of(p: dict) -> dict:
     return out
 
 
-def clustered_null_deviations(p: dict) -> dict:
-    """R -> (clustering factor, deviation) of each null target the point measured, with the paper's binomial
-    error widened by the point's own clustering factor: its block-bootstrap error over its binomial one (at
-    least 1).  A sensitivity to the paper's "highly correlated" nulls, whose errors it does not give; not a
-    target."""
-    out = {}
-    for R, _ in paper.NULL_PROB:
-        nl = p["nulls"].get(R)
-        if not nl or nl["err_binomial"] <= 0:
-            continue
-        factor = max(1.0, nl["err_block_bootstrap"] / nl["err_binomial"])
-        t = paper.null_target(R)
-        err = max(nl["err"], math.sqrt(t["value"] * (1.0 - t["value"]) / nl["n"]))
-        out[R] = (factor, z(nl["p"], err, t["value"], t["err"] * factor))
-    return out
+def clustered_null_deviation(p: dict) -> tuple[float, float] | None:
+    """(clustering factor, deviation) of the null target at paper.CLUSTERING_R, the small opening where the
+    paper finds its nulls correlated, with the error we give the paper's nulls (binomial from its 1000
+    avalanches) multiplied by the point's own clustering factor: its null error over its binomial one, both at
+    its own p (compare.null_probability takes the larger of the binomial and block-bootstrap errors, so the
+    factor is never below 1).  A sensitivity, not a target: the paper gives no null errors.  None when the
+    point has no nulls there."""
+    nl = p["nulls"].get(paper.CLUSTERING_R)
+    if not nl or nl["err_binomial"] <= 0:
+        return None
+    factor = nl["err"] / nl["err_binomial"]
+    return factor, null_z(nl, paper.null_target(paper.CLUSTERING_R), factor)
 
 
 def deviations(p: dict) -> dict:

@@ -6,7 +6,7 @@ import functools
 import json
 from pathlib import Path
 
-from settings.config import PHYSICS_SECTIONS, ConfigError, plan_dataset, resolve, target_config, target_name
+from settings.config import BEST, BEST_FIGURE, PHYSICS_SECTIONS, ConfigError, plan_dataset, resolve, target_config, target_name
 from decks.params import derive, format_R, segment_plan
 from decks.provenance import deck_code_version
 from postproc.statistics import nearest
@@ -15,7 +15,15 @@ DECK_CODE = deck_code_version()
 # the committed ledgers (./run campaign): data/<dataset>/dataset.json
 LEDGERS = sorted(p.parent.name for p in Path("data").glob("*/dataset.json"))
 DECK_SECTIONS = (*PHYSICS_SECTIONS, "output")
-BEST_LEDGER = plan_dataset(config, "published")  # the data set the best point's plan fills (its Fig. 4 in docs/)
+BEST_LEDGER = plan_dataset(config, BEST)  # the data set the best point's plan fills (its Fig. 4 in docs/)
+
+
+def best_figure(wildcards):
+    """Fig. 4 of the data set the best point's plan fills, or an error naming the plan's setting."""
+    if BEST_LEDGER not in LEDGERS:
+        raise ValueError(f"campaign.plans.{BEST} fills data/{BEST_LEDGER}/, which has no dataset.json: name a "
+                         "committed data set there (its `dataset`), or run its campaign first")
+    return f"results/ledger/{BEST_LEDGER}/figures/mean_vs_R.png"
 
 
 @functools.cache

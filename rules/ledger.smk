@@ -41,7 +41,7 @@ rule docs:
         ledgers=[f for d in LEDGERS for f in files_of_ledger(d)],
         config="config.yaml",
         figures=expand("results/ledger/fast14/figures/{name}.png", name=("histogram", "cumulative", "collapse", "mean_vs_R")),
-        best=f"results/ledger/{BEST_LEDGER}/figures/mean_vs_R.png",  # Fig. 4 of the data set published fills
+        best=best_figure,  # Fig. 4 of the data set the best point's plan fills
         # a change to the analysis regenerates the page, and so does one to the decks and templates, whose
         # physics hashes decide which data sets are the best point's physics
         code=sorted(str(p) for d in ("postproc", "decks", "settings") for p in Path(d).glob("*.py")),
@@ -51,9 +51,7 @@ rule docs:
         page="docs/results.md",
         figures=expand("docs/fig{k}_fast14.png", k=(1, 2, 3, 4)),
         flow="docs/flow_fast14.png",
-        best="docs/fig4_published.png",
-    params:
-        best=lambda wildcards, input: str(Path(input.best).parent),
+        best=f"docs/{BEST_FIGURE}",
     log:
         "logs/docs/results.log",
     conda:
@@ -61,4 +59,4 @@ rule docs:
     shell:
         "python -m postproc.results --data data --config {input.config} --engines {input.engines}"
         " --out {output.page} --readme README.md --flow-figure {output.flow}"
-        " --figures results/ledger/fast14/figures --best-figure {params.best} > {log} 2>&1"
+        " --figures results/ledger/fast14/figures --best-figure {input.best} > {log} 2>&1"

@@ -254,6 +254,10 @@ def section(raw: dict, name: str) -> dict:
     return _fill_defaults({name: raw.get(name, {})}, sub)[name]
 
 
+BEST = "published"                 # the preset of the search's best point (its data sets: those of its physics)
+BEST_FIGURE = f"fig4_{BEST}.png"   # its ⟨s⟩ against R in docs/, from the data set its campaign plan fills
+
+
 def plan_dataset(raw: dict, preset: str) -> str:
     """The ledger folder under data/ that a preset's campaign plan fills: its `dataset`, else the preset."""
     return (section(raw, "campaign")["plans"].get(preset) or {}).get("dataset", preset)

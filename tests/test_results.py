@@ -378,32 +378,35 @@ def test_the_nearest_point_is_chosen_among_physics_not_data_sets(monkeypatch):
     assert S.nearest_point(pts) == ("a", 0.5)  # what one chance per data set would have named
 
 
-def test_the_per_R_table_prices_each_R_by_its_runs_core_seconds_over_their_avalanches():
+def test_the_per_R_table_prices_each_R_by_its_runs_core_seconds_over_their_avalanches(tmp_path):
     import numpy as np
     rng = np.random.default_rng(8)
     cfg = resolve(read_raw(), "fast14")
     table = pd.concat([synthetic(40, 200, 20, 3.4, 1, rng), synthetic(400, 100, 2, 4.4, 5, rng)])
-    records = [{"R": 3.4, "core_seconds": 300.0, "avalanches": 100}, {"R": 3.4, "core_seconds": 100.0, "avalanches": 100},
-               {"R": 4.4, "core_seconds": 1750.0, "avalanches": 100}]
+    run = {"simulated_time_s": 1.0, "avalanches": 100}
+    records = [dict(run, R=3.4, core_seconds=300.0, cpu_model="AMD"), dict(run, R=3.4, core_seconds=100.0, cpu_model="Xeon"),
+               dict(run, R=4.4, core_seconds=1750.0, cpu_model="AMD")]
     p = S.point_of("x", table, records, cfg)
-    assert res.core_s_per_avalanche(p) == {3.4: 2.0, 4.4: 17.5}
     rows = res.per_R_table(p)
-    assert rows[2].startswith("| 3.40 | 200 | 2 | 0.100 ± ") and rows[2].endswith("| 2.00 |")
-    assert rows[3].endswith("| 17.50 |")
+    assert rows[2].startswith("| 3.40 | 200 | 2 | 0.100 ± ") and rows[2].endswith("| 2.00 | AMD ×1, Xeon ×1 |")
+    assert rows[3].endswith("| 17.50 | AMD ×1 |")
     section = res.best_per_R([p], "x_ledger")
     assert section[0] == f"## `{res.BEST}`'s physics per R (`x`)" and "`data/x_ledger/`" in "\n".join(section)
     assert res.best_per_R([], "x_ledger") == []
-
+    # a --best-figure that is not there fails before the page is written
+    out = tmp_path / "results.md"
+    assert res.main(["--out", str(out), "--best-figure", str(tmp_path / "none.png")]) == 1 and not out.exists()
 
 def test_the_clustering_sensitivity_widens_the_papers_null_error_by_the_points_own_factor():
-    t = paper.null_target(3.4)
-    nl = {"p": 0.15, "err": 0.02, "err_binomial": 0.015, "err_block_bootstrap": 0.02, "nulls": 90, "n": 600}
-    flat = dict(nl, err=0.015, err_block_bootstrap=0.01)  # a block error below the binomial one: no narrowing
-    (f, zv), = S.clustered_null_deviations({"nulls": {3.4: nl}}).values()
-    assert f == pytest.approx(0.02 / 0.015)
+    t = paper.null_target(paper.CLUSTERING_R)
+    nl = null_probability(90, 600, 0.02)  # a block-bootstrap error above the binomial one
+    flat = null_probability(90, 600, 0.01)  # one below it: no narrowing
+    f, zv = S.clustered_null_deviation({"nulls": {paper.CLUSTERING_R: nl}})
+    assert f == pytest.approx(0.02 / nl["err_binomial"])
     assert zv == pytest.approx((0.15 - t["value"]) / math.hypot(0.02, t["err"] * f))
-    assert res.clustered_text({"nulls": {3.4: nl}}).endswith(f"would be {zv:+.1f}σ at R = 3.4 (×1.33).")
-    (f, zv), = S.clustered_null_deviations({"nulls": {3.4: flat}}).values()
+    assert res.clustered_text({"nulls": {paper.CLUSTERING_R: nl}}).endswith(
+        f"that error would be ×{f:.2f} (this point's null error over its binomial one), and the deviation there {zv:+.1f}σ.")
+    f, zv = S.clustered_null_deviation({"nulls": {paper.CLUSTERING_R: flat}})
     floor = math.sqrt(t["value"] * (1 - t["value"]) / 600)  # our error no smaller than the target's at our count
-    assert f == 1.0 and zv == pytest.approx((0.15 - t["value"]) / math.hypot(max(0.015, floor), t["err"]))
-    assert res.clustered_text({"nulls": {}}) == ""
+    assert f == 1.0 and zv == pytest.approx((0.15 - t["value"]) / math.hypot(max(flat["err"], floor), t["err"]))
+    assert S.clustered_null_deviation({"nulls": {4.4: nl}}) is None and res.clustered_text({"nulls": {}}) == ""
