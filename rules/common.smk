@@ -189,25 +189,36 @@ def ledger_files(wildcards):
 
 # ---- variants.smk
 
+@functools.cache
 def variant_ledgers() -> dict:
-    """base dataset -> the committed ledgers of presets built on it."""
+    """base dataset -> the committed ledgers of presets built on it: each data set's base is its recorded
+    preset's, and a data set whose preset now renders other physics (postproc.search.dataset_config) is
+    nobody's variant.  Computed when a variants target asks (it renders a deck per data set)."""
+    from postproc.search import dataset_config
+
     out = {}
     for d in LEDGERS:
-        base = (config.get("presets", {}).get(d) or {}).get("base")
-        if base in LEDGERS:
+        preset = dataset_preset(d)
+        base = (config.get("presets", {}).get(preset) or {}).get("base")
+        if base in LEDGERS and not dataset_config(config, Path("data") / d)[1]:
             out.setdefault(base, []).append(d)
     return out
 
 
-VARIANTS = variant_ledgers()
+def variants_targets(wildcards):
+    """results/variants/<base>.md, and per knob of its analysis.variant_scans its scan, for every base."""
+    bases = sorted(variant_ledgers())
+    return [f"results/variants/{base}.md" for base in bases] + [
+        f"results/variants/{base}/scan_{knob}.md"
+        for base in bases for knob in analysis_settings(f"ledger/{base}")["variant_scans"]]
 
 
 def variant_files(wildcards):
-    return [f for d in [wildcards.base] + VARIANTS[wildcards.base] for f in files_of_ledger(d)]
+    return [f for d in [wildcards.base] + variant_ledgers()[wildcards.base] for f in files_of_ledger(d)]
 
 
 def variant_args(wildcards):
-    return " ".join(f"data/{d}" for d in VARIANTS[wildcards.base])
+    return " ".join(f"data/{d}" for d in variant_ledgers()[wildcards.base])
 
 
 def variants_R(wildcards):

@@ -12,12 +12,7 @@ rule variants:
     """`snakemake --cores 2 variants`: results/variants/<base>.md and <base>.png, and per knob of
     analysis.variant_scans ⟨s⟩ against it, results/variants/<base>/scan_<knob>.{md,png}."""
     input:
-        expand("results/variants/{base}.md", base=sorted(VARIANTS)),
-        [
-            f"results/variants/{base}/scan_{knob}.md"
-            for base in sorted(VARIANTS)
-            for knob in analysis_settings(f"ledger/{base}")["variant_scans"]
-        ],
+        variants_targets,
 
 
 rule variants_table:

@@ -7,6 +7,7 @@ A data set whose preset's physics moved on on purpose is listed in RETIRED with 
 """
 
 import json
+import re
 
 import pytest
 
@@ -15,7 +16,7 @@ from decks.provenance import hash_config, physics_hash
 from postproc import ledger as L
 from postproc.search import dataset_config
 
-from conftest import REPO
+from conftest import REPO, copy_project
 
 LEDGERS = sorted(p.parent for p in (REPO / "data").glob("*/dataset.json"))
 RETIRED: dict[str, str] = {    # data set name -> why its preset no longer renders its physics
@@ -68,3 +69,19 @@ def test_a_plan_that_names_a_committed_data_set_renders_its_physics():
         # and the guards, which are recorded but not hashed (open_dataset refuses other ones)
         physics = {k: v for k, v in hash_config(cfg).items() if k in PHYSICS_SECTIONS}
         assert L.differing_keys(with_defaults(rec["physics"]), with_defaults(physics)) == [], name
+
+
+def test_a_data_set_whose_preset_moved_on_is_nobodys_variant(tmp_path):
+    """`snakemake variants` sets each variant against its base by the preset its dataset.json names;
+    published's κ/3.33 runs are not a variant of the κ/3.08 that preset now is."""
+    import shutil
+    import subprocess
+    import sys
+
+    work = copy_project(tmp_path / "w")
+    shutil.copytree(REPO / "data", work / "data")
+    out = subprocess.run([sys.executable, "-m", "snakemake", "-n", "variants"], cwd=work, capture_output=True, text=True)
+    assert out.returncode == 0, out.stdout + out.stderr
+    targets = set(re.findall(r"results/variants/([A-Za-z0-9_.]+)\.md", out.stdout + out.stderr))
+    assert {"fast", "fast14"} <= targets and "fast14_kn1.3e6" not in targets, targets
+    assert "data/published" not in out.stdout + out.stderr
