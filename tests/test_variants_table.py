@@ -84,23 +84,25 @@ def test_the_packing_near_the_opening_of_known_configurations(tmp_path):
 
 
 def test_snakemake_variants_sets_each_variant_ledger_against_its_base(tmp_path):
-    """On the committed ledgers, with `paper` declared a variant of `fast` in the copy's config."""
+    """On two committed ledgers, `fast` and its variant `fast_gt0`, alone in the copy; `paper`, declared a
+    variant of `fast` in the copy's config although its runs are other physics, is left out."""
     import shutil
     import yaml
 
     from conftest import REPO, copy_project, snakemake
 
     work = copy_project(tmp_path / "proj")
-    for name in ("fast", "paper"):
+    for name in ("fast", "fast_gt0", "paper"):
         shutil.copytree(REPO / "data" / name, work / "data" / name)
     cfg = yaml.safe_load((work / "config.yaml").read_text())
     cfg["presets"]["paper"] = {"base": "fast"}
     (work / "config.yaml").write_text(yaml.safe_dump(cfg, sort_keys=False, allow_unicode=True))
     snakemake(work, "--cores", "1", "variants")
     table = (work / "results" / "variants" / "fast.md").read_text()
-    rows = [line for line in table.splitlines() if line.startswith("| fast (base)") or line.startswith("| paper ")]
+    assert "| paper " not in table, table
+    rows = [line for line in table.splitlines() if line.startswith("| fast (base)") or line.startswith("| fast_gt0 ")]
     assert len(rows) == 2, table
     assert (work / "results" / "variants" / "fast.png").stat().st_size > 10_000
     # the scans of analysis.variant_scans: here no variant changes κ or N alone, and the scan says so
     scan = (work / "results" / "variants" / "fast" / "scan_contact.kn.md").read_text()
-    assert "a scan needs 2" in scan and "paper (differs in" in scan, scan
+    assert "a scan needs 2" in scan and "fast_gt0 (differs in" in scan, scan
