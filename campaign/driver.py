@@ -35,9 +35,9 @@ from pathlib import Path
 
 import yaml
 
-from settings.config import PHYSICS_SECTIONS, REPO, ConfigError, target_name
+from settings.config import REPO, ConfigError, target_name
 from decks.proc import die_with_parent, signal_tree
-from decks.provenance import HASHED_FILES, engine_version, hash_config, machine, normalise, physics_hash, project_commit
+from decks.provenance import HASHED_FILES, engine_version, machine, normalise, physics_hash, physics_record, project_commit
 from decks.params import derive
 from decks.render import render_files
 from postproc import ledger as L
@@ -53,11 +53,28 @@ class PhysicsChanged(L.LedgerError):
     """The decks on disk no longer give the campaign's physics: nothing more can be added."""
 
 
+JOURNAL = "chains.tsv"  # a campaign's runs, one "R<TAB>seed" line each, in its state folder
+
+
 def state_dir(workdir: Path, plan: Plan) -> Path:
     """The campaign's journal and overlay: results/campaign/<dataset>/, or <dataset>@<preset>/ for a plan
     that fills another preset's data set, so that two presets' campaigns never share them."""
     name = plan.dataset if plan.dataset == plan.preset else f"{plan.dataset}@{plan.preset}"
     return Path(workdir) / "results" / "campaign" / name
+
+
+def dataset_journals(workdir: Path, dataset: str) -> list[Path]:
+    """The journals of every campaign into one data set (each preset's state_dir), those that exist."""
+    root = Path(workdir) / "results" / "campaign"
+    return [j for j in [root / dataset / JOURNAL, *root.glob(f"{dataset}@*/{JOURNAL}")] if j.is_file()]
+
+
+def read_journal(path: Path) -> list[tuple[str, int]]:
+    """The (R text, seed) of each run a journal lists; none when it does not exist."""
+    if not path.exists():
+        return []
+    return [(line.split()[0], int(line.split()[1])) for line in path.read_text(encoding="utf-8").splitlines()
+            if line.strip()]
 
 
 @dataclass
@@ -87,7 +104,7 @@ class Campaign:
         self.workdir = Path(self.workdir)
         self.ledger = Path(self.ledger)
         self.state = state_dir(self.workdir, self.plan)
-        self.journal = self.state / "chains.tsv"
+        self.journal = self.state / JOURNAL
         self.overlay = self.state / "overlay.yaml"
         self.t0 = time.monotonic()
         self.deadline = self.t0 + 3600.0 * self.hours
@@ -106,9 +123,8 @@ class Campaign:
             "commit": project_commit(self.workdir), **machine(),
             "run_avalanches": self.plan.run_avalanches, "segment_avalanches": self.plan.segment_avalanches,
         }
-        physics = {k: v for k, v in hash_config(self.cfg).items() if k in PHYSICS_SECTIONS}
         L.open_dataset(self.ledger, {k: self.meta[k] for k in ("dataset", "preset", "physics_hash", "liggghts_version")}
-                       | {"physics": physics})
+                       | {"physics": physics_record(self.cfg)})
         self.state.mkdir(parents=True, exist_ok=True)
         write_text_atomic(self.overlay, yaml.safe_dump(overlay(self.plan), sort_keys=True))
 
@@ -123,23 +139,12 @@ class Campaign:
         return self.workdir / "results" / target_name(self.cfg) / "decks" / f"R{R}" / f"seed{seed}"
 
     def journal_chains(self) -> list[tuple[str, int]]:
-        if not self.journal.exists():
-            return []
-        out = []
-        for line in self.journal.read_text(encoding="utf-8").splitlines():
-            if line.strip():
-                R, seed = line.split()[:2]
-                out.append((R, int(seed)))
-        return out
+        return read_journal(self.journal)
 
     def used_seeds(self) -> set[int]:
         """The seeds of the ledger and of every journal of its data set (another preset's into it too)."""
         used = {s for seeds in L.used_seeds(self.ledger).values() for s in seeds}
-        root = self.workdir / "results" / "campaign"
-        journals = [root / self.plan.dataset / self.journal.name, *root.glob(f"{self.plan.dataset}@*/{self.journal.name}")]
-        for journal in (j for j in journals if j.is_file()):
-            used |= {int(line.split()[1]) for line in journal.read_text(encoding="utf-8").splitlines() if line.strip()}
-        return used
+        return used | {s for j in dataset_journals(self.workdir, self.plan.dataset) for _, s in read_journal(j)}
 
     def verify_deck(self, R: str, seed: int, whole: bool = False) -> None:
         """The deck a run used is the deck the campaign's config renders (no stale physics), and the
@@ -176,8 +181,7 @@ class Campaign:
 
     def harvest(self, R: str, seed: int) -> dict | None:
         chain = self.chain_dir(R, seed)
-        segs = L.finished_segments(chain)
-        if not segs:
+        if not L.finished_segments(chain):
             return None
         self.verify_deck(R, seed)
         return L.harvest(self.ledger, chain, self.meta)

@@ -28,7 +28,7 @@ import subprocess
 import tempfile
 from pathlib import Path
 
-from settings.config import REPO, deep_merge
+from settings.config import PHYSICS_SECTIONS, REPO, deep_merge
 from .params import derive
 from .proc import engine_exe
 from .render import render_files
@@ -101,6 +101,12 @@ def hash_config(cfg: dict) -> dict:
     out = deep_merge(copy.deepcopy(cfg), BOOKKEEPING)
     out["preset"] = ""
     return out
+
+
+def physics_record(cfg: dict) -> dict:
+    """The physics a data set records in its dataset.json: the physics sections of `hash_config`, which
+    hold the guards that check a run (overlap bounds) besides what the hash sees."""
+    return {k: v for k, v in hash_config(cfg).items() if k in PHYSICS_SECTIONS}
 
 
 def physics_hash(cfg: dict, version: str | None = None) -> str:

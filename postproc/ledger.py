@@ -370,7 +370,7 @@ def harvest(ledger: Path, chain: Path, meta: dict) -> dict | None:
     params = _read_json(segs[0] / "params.json")
     R_text, seed = f"{params['R']:.2f}", int(params["seed"])
     csv_path, rec_path = run_paths(ledger, R_text, seed)
-    old = _read_json(rec_path) if rec_path.exists() else None
+    old = recorded_run(ledger, R_text, seed)
     if old is not None:
         if old["physics_hash"] != meta["physics_hash"]:
             raise LedgerError(f"{rec_path}: recorded with physics {old['physics_hash'][:12]}, "

@@ -30,7 +30,7 @@ from pathlib import Path
 import numpy as np
 
 from decks.benchmark import STRAIGHTFORWARD
-from runfiles.atomic import replace_with, write_text_atomic
+from runfiles.atomic import write_bytes_atomic, write_text_atomic
 from settings.config import BEST, BEST_FIGURE, plan_dataset, read_raw, resolve
 
 from . import archstats, paper
@@ -173,10 +173,7 @@ def column_head(p: dict) -> str:
 def pooled_columns(points: list[dict]) -> list[dict]:
     """One more column per physics that several of the points share: their data sets pooled (the κ scan
     pools data sets of one κ by itself)."""
-    by_physics = {}
-    for p in points:
-        by_physics.setdefault(S.physics_of(p), []).append(p)
-    return [dict(S.pooled(ps), best=ps[0].get("best", False)) for ps in by_physics.values() if len(ps) > 1]
+    return [dict(S.pooled(ps), best=ps[0].get("best", False)) for ps in S.by_physics(points) if len(ps) > 1]
 
 
 def targets_table(points: list[dict], kn_paper: float) -> list[str]:
@@ -276,8 +273,6 @@ def chi2_text(c: dict | None) -> str:
             f"({', '.join(labels[k] for k in S.INDEPENDENT)}; {c['dof']} dof, nothing fitted), {each}. The least is "
             f"at ×{b['factor']:.3g}, p = {b['p']:.2g}, with {zs}; a finer scan's least χ² lies {where}. Its p is a lower "
             f"bound, since the paper's null errors are lower bounds (its nulls come in clusters).")
-
-
 
 
 def machines(records: list[dict]) -> dict[float, str]:
@@ -664,8 +659,9 @@ def build(data: Path, raw: dict, engines_csv: Path | None = None) -> tuple[str, 
     if STATED not in names:
         raise LedgerError(f"{data}/{STATED} is missing: the results page is built around the stated physics")
     points = {n: S.point(n, data, raw) for n in names}
+    best = S.of_physics_of(raw, BEST, points)
     for n in names:
-        points[n]["best"] = S.has_physics_of(raw, BEST, points[n])
+        points[n]["best"] = n in best
     # a data set's place follows the preset its dataset.json names; one whose preset has moved on is no variant
     variants = [n for n in names if base_of(raw, points[n]["preset"]) == VARIANTS_BASE and not points[n]["moved_on"]]
     search = [n for n in names if (built_on(raw, points[n]["preset"], STATED) or points[n]["best"])
@@ -760,7 +756,7 @@ def figure_names() -> dict:
 def copy_figures(src: Path, dst: Path) -> None:
     for name, shown in figure_names().items():
         data = (src / name).read_bytes()
-        replace_with(dst / shown, lambda tmp, data=data: Path(tmp).write_bytes(data))
+        write_bytes_atomic(dst / shown, data)
 
 
 def replace_block(readme: str, block: str) -> str:
@@ -803,7 +799,7 @@ def main(argv=None) -> int:
         if args.figures:
             copy_figures(Path(args.figures), Path(args.out or ".").parent)
         if best_png is not None:
-            replace_with(Path(args.out or ".").parent / BEST_FIGURE, lambda tmp: Path(tmp).write_bytes(best_png))
+            write_bytes_atomic(Path(args.out or ".").parent / BEST_FIGURE, best_png)
     except (LedgerError, ValueError, OSError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 1

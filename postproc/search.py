@@ -89,7 +89,11 @@ def dataset_config(raw: dict, ledger: Path) -> tuple[dict, bool]:
     records, as `raw` resolves it; or, when that preset now renders other physics than the data set's
     hash (or is gone from the config), the preset (or `fast14`) with the data set's recorded physics in
     its place, and True."""
-    ds = dataset_record(ledger)
+    return _config_of_record(raw, dataset_record(ledger), ledger)
+
+
+def _config_of_record(raw: dict, ds: dict, ledger: Path) -> tuple[dict, bool]:
+    """`dataset_config` of the dataset.json `ds` of a ledger folder, read already."""
     missing = [k for k in ("preset", "physics_hash", "liggghts_version", "physics") if k not in ds]
     if missing:
         raise LedgerError(f"{Path(ledger) / DATASET_FILE}: no {', '.join(missing)}")
@@ -104,10 +108,11 @@ def dataset_config(raw: dict, ledger: Path) -> tuple[dict, bool]:
 def point(name: str, data: Path, raw: dict) -> dict:
     """`point_of` the ledger data/<name>, with the physics its dataset.json records (`dataset_config`),
     and the preset that dataset.json names (`preset`)."""
-    table, records = load([Path(data) / name])
-    cfg, moved_on = dataset_config(raw, Path(data) / name)
-    return dict(point_of(name, table, records, cfg), moved_on=moved_on,
-                preset=dataset_record(Path(data) / name)["preset"])
+    ledger = Path(data) / name
+    table, records = load([ledger])
+    ds = dataset_record(ledger)
+    cfg, moved_on = _config_of_record(raw, ds, ledger)
+    return dict(point_of(name, table, records, cfg), moved_on=moved_on, preset=ds["preset"])
 
 
 def physics_of(p: dict) -> str:
@@ -115,20 +120,33 @@ def physics_of(p: dict) -> str:
     return p["records"][0]["physics_hash"]
 
 
-def has_physics_of(raw: dict, preset: str, p: dict) -> bool:
-    """Does the preset render the point's physics, with the engine version line its runs recorded (so that
-    no engine is run, and another build of it does not change the answer)?"""
-    rec = p["records"][0]
-    return physics_hash(resolve(raw, preset), rec["liggghts_version"]) == rec["physics_hash"]
+def of_physics_of(raw: dict, preset: str, points: dict[str, dict]) -> set[str]:
+    """The names of the points whose physics the preset renders, with the engine version line their runs
+    recorded (so that no engine is run, and another build of it does not change the answer); the preset is
+    hashed once per version line."""
+    cfg, hashes = resolve(raw, preset), {}
+    out = set()
+    for name, p in points.items():
+        version = p["records"][0]["liggghts_version"]
+        if version not in hashes:
+            hashes[version] = physics_hash(cfg, version)
+        if hashes[version] == physics_of(p):
+            out.add(name)
+    return out
+
+
+def by_physics(points: list[dict]) -> list[list[dict]]:
+    """The points grouped by physics (`physics_of`), in the order of each group's first point."""
+    groups = {}
+    for p in points:
+        groups.setdefault(physics_of(p), []).append(p)
+    return list(groups.values())
 
 
 def one_per_physics(points: list[dict]) -> list[dict]:
-    """The points with the data sets of each physics pooled into one (`pooled`), in the order of their
-    first data set: one candidate per physics, so that no physics gets a chance per data set."""
-    by_physics = {}
-    for p in points:
-        by_physics.setdefault(physics_of(p), []).append(p)
-    return [pooled(ps) for ps in by_physics.values()]
+    """The points with the data sets of each physics pooled into one (`pooled`): one candidate per physics,
+    so that no physics gets a chance per data set."""
+    return [pooled(ps) for ps in by_physics(points)]
 
 
 def pooled(points: list[dict]) -> dict:

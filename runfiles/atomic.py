@@ -22,6 +22,11 @@ def write_text_atomic(path, text: str) -> Path:
     return path
 
 
+def write_bytes_atomic(path, data: bytes) -> Path:
+    """Bytes (a copied figure) written whole or not at all."""
+    return replace_with(path, lambda tmp: Path(tmp).write_bytes(data))
+
+
 def write_csv_atomic(df, path) -> Path:
     """A DataFrame as CSV (no index), written whole or not at all."""
     return write_text_atomic(path, df.to_csv(index=False))

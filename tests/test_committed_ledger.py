@@ -11,8 +11,8 @@ import re
 
 import pytest
 
-from settings.config import PHYSICS_SECTIONS, load_config, read_raw, with_defaults
-from decks.provenance import hash_config, physics_hash
+from settings.config import load_config, read_raw, with_defaults
+from decks.provenance import physics_hash, physics_record
 from postproc import ledger as L
 from postproc.search import dataset_config
 
@@ -67,8 +67,7 @@ def test_a_plan_that_names_a_committed_data_set_renders_its_physics():
         _, cfg = load_plan(raw, name)
         assert physics_hash(cfg, rec["liggghts_version"]) == rec["physics_hash"], name
         # and the guards, which are recorded but not hashed (open_dataset refuses other ones)
-        physics = {k: v for k, v in hash_config(cfg).items() if k in PHYSICS_SECTIONS}
-        assert L.differing_keys(with_defaults(rec["physics"]), with_defaults(physics)) == [], name
+        assert L.differing_keys(with_defaults(rec["physics"]), with_defaults(physics_record(cfg))) == [], name
 
 
 def test_a_data_set_whose_preset_moved_on_is_nobodys_variant(tmp_path):
