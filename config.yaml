@@ -132,7 +132,7 @@ campaign:                # ./run campaign [--hours H] [--preset P] [--jobs J]: n
     fast14_lammps: {R: [3.6, 4.2], target: [1000, 300], run_avalanches: 200}
     published:           # the search's best point at the paper's 12 R, on towards the paper's 1000 (the R furthest
       R: [3.4, 3.5, 3.6, 3.7, 3.8, 3.9, 4.0, 4.1, 4.2, 4.3, 4.4, 4.5]  # below its target, relative to it, gets
-      target: 1000       # the next run); data/published/ holds the runs of κ/3.33, its earlier physics
+      target: 1000       # the next run); data/published/ holds κ/3.33 runs, which this preset no longer renders
       run_avalanches: 100
       dataset: fast14_kn1.3e6   # its physics' data set
     quick:
