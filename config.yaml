@@ -125,6 +125,8 @@ campaign:                # ./run campaign [--hours H] [--preset P] [--jobs J]: n
       R: [3.4, 3.5, 3.6, 3.7, 3.8, 3.9, 4.0, 4.1, 4.2, 4.3, 4.4, 4.5]
       target: 300
       run_avalanches: 100
+    fast14_kn2e6_wmu1: {R: [3.4, 3.9, 4.4], target: [300, 150, 150], run_avalanches: 75}
+    fast14_kn1.6e6_wmu1: {R: [3.4, 3.9, 4.4], target: [300, 150, 150], run_avalanches: 75}
     fast14_kn2e6_tapdisks: {R: [3.4, 4.4], target: [300, 150], run_avalanches: 75}
     fast14_kn2e6_tapvelocity: {R: [3.4, 4.4], target: [300, 150], run_avalanches: 75}
     fast14_local: {R: [3.6, 4.2], target: 300, run_avalanches: 100}
@@ -239,6 +241,16 @@ presets:
       max_wall_overlap: 0.2
   published:             # the search's best point, κ/3.08 (docs/results.md gives each point's deviations, names the
     base: fast14_kn1.3e6 # nearest and says whether it is this physics); its runs join data/fast14_kn1.3e6/
+  # A second knob, since κ alone meets no point's every target: κ/2 and κ/2.5 meet all but the nulls at
+  # R = 3.4, too few by ×3 and ×2.  The walls' friction is the paper's silence (disk-wall μ 0, 0.25, 0.5
+  # gave nulls 0, 0.013, 0.033 at R = 3.6 with ⟨s⟩ equal at 0.25 and 0.5): a rougher opening edge
+  # holds more arches through the tap.
+  fast14_kn2e6_wmu1:     # κ/2 with disk-wall friction 1.0 (the disks keep μ = 0.5)
+    base: fast14_kn2e6
+    contact: {wall_friction: 1.0}
+  fast14_kn1.6e6_wmu1:   # κ/2.5 with disk-wall friction 1.0
+    base: fast14_kn1.6e6
+    contact: {wall_friction: 1.0}
   fast14_kn2e6_tapdisks: # κ/2 with the tap displacing every disk rigidly, the walls fixed: the reading of "the tap
     base: fast14_kn2e6   # moves the whole material in parallel" in which no disk-disk contact changes during it
     protocol: {tap_moves: disks}
