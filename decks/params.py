@@ -214,6 +214,11 @@ def _discrete_summary(kn, meffs, gamman, n_classes, dt) -> dict:
     return {"phases": PHASES, "phase_mean": [min(means), max(means)], "phase_range": [min(lows), max(highs)]}
 
 
+def wall_friction(contact: dict) -> float:
+    """The disk-wall Coulomb μ of a config's `contact` section: contact.wall_friction, or the disks' μ."""
+    return contact["friction"] if contact["wall_friction"] is None else contact["wall_friction"]
+
+
 def segment_plan(sweep: dict) -> tuple[int, int]:
     """(avalanches per segment, number of segments) of a run."""
     per = min(sweep["segment_avalanches"], sweep["avalanches"])
@@ -528,7 +533,7 @@ def derive(cfg: dict, R: float, seed: int) -> RunParams:
         engine=engine, R=float(R), seed=int(seed), preset=cfg.get("preset", ""),
         n=dk["n"], d_ave=d_ave, delta_d=delta_d, d_min=d_min, d_max=d_max, density=sigma, m_ave=m_ave,
         kn=kn, kt=kt, friction=ct["friction"], restitution=eps,
-        wall_friction=ct["friction"] if ct["wall_friction"] is None else ct["wall_friction"],
+        wall_friction=wall_friction(ct),
         normal_model=ct["normal_model"], **contact, contact_time_disk=contact_time, hysteresis=hy,
         **ts, gravity=g, width=width, hole=hole, **walls,
         jam_c=c, v_jam=v0 / c, jam_quiet_time=c * proto["t0"], v_relax=pr["relax_speed"] * v0, v_slow=v0,

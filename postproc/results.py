@@ -184,6 +184,7 @@ def targets_table(points: list[dict], kn_paper: float) -> list[str]:
         out.append(f"| {label} | {paper_cell(key)} | " + " | ".join(our_cell(key, t) for t in tgs) + " |")
     out.append("| κ d_ave/(m g), as a factor on the paper's | 1 | "
                + " | ".join(f"{p['kn'] / kn_paper:.3g}" for p in points) + " |")
+    out.append("| disk-wall friction | not given | " + " | ".join(f"{p['wall_friction']:g}" for p in points) + " |")
     out.append("| jams broken by | tap (silo) | " + " | ".join(p["unjamming"] for p in points) + " |")
     out.append("| avalanches (runs), core-hours | ≥ 1000 per R | "
                + " | ".join(f"{p['n']} ({p['runs']}), {p['core_hours']:.2f}" for p in points) + " |")

@@ -22,6 +22,7 @@ import numpy as np
 import pandas as pd
 from scipy import stats
 
+from decks.params import wall_friction
 from decks.provenance import hash_config, physics_hash
 from settings.config import PHYSICS_SECTIONS, deep_merge, resolve, with_defaults
 
@@ -63,7 +64,7 @@ def point_of(name: str, table: pd.DataFrame, records: list, cfg: dict) -> dict:
     out = {"name": name, "n": int(st["n"].sum()), "runs": len(records),
            "core_hours": sum(r["core_seconds"] for r in records) / 3600.0,
            "R": [float(r) for r in st["R"]], "per_R": st, "table": table, "records": records, "cfg": cfg,
-           "kn": cfg["contact"]["kn"], "unjamming": unjamming(cfg), "nulls": {}, "means": {}}
+           "kn": cfg["contact"]["kn"], "wall_friction": wall_friction(cfg["contact"]), "unjamming": unjamming(cfg), "nulls": {}, "means": {}}
     for R in st["R"]:
         sub = table[np.isclose(table["R"], R)]
         row = st[np.isclose(st["R"], R)].iloc[0]

@@ -410,3 +410,14 @@ def test_the_clustering_sensitivity_widens_the_papers_null_error_by_the_points_o
     floor = math.sqrt(t["value"] * (1 - t["value"]) / 600)  # our error no smaller than the target's at our count
     assert f == 1.0 and zv == pytest.approx((0.15 - t["value"]) / math.hypot(max(flat["err"], floor), t["err"]))
     assert S.clustered_null_deviation({"nulls": {4.4: nl}}) is None and res.clustered_text({"nulls": {}}) == ""
+
+
+def test_the_targets_table_names_each_points_wall_friction_the_disks_mu_where_the_config_gives_none():
+    import numpy as np
+    raw = read_raw()
+    rng = np.random.default_rng(7)
+    rec = {"core_seconds": 1.0, "physics_hash": "h"}
+    pts = [S.point_of(n, synthetic(40, 100, 10, 3.4, 1, rng), [rec], resolve(raw, n))
+           for n in ("fast14_kn2e6", "fast14_kn2e6_wmu1")]
+    row = [r for r in res.targets_table(pts, resolve(raw, "fast14")["contact"]["kn"]) if r.startswith("| disk-wall")]
+    assert row == ["| disk-wall friction | not given | 0.5 | 1 |"]
