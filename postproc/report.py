@@ -1,6 +1,10 @@
-"""A short Markdown report of a sweep: per-R statistics, fits beside the paper, figures.
+"""A short Markdown report of a sweep or of a committed ledger: per-R statistics, fits beside the paper, figures.
 
     python -m postproc.report --fits fits.json --preset NAME --figures DIR --out report.md
+    python -m postproc.report --fits fits.json --dataset data/NAME [--config config.yaml] --figures DIR --out report.md
+
+A ledger's report is headed by what its dataset.json records: the preset its runs were made under and
+their physics, which is not what that preset renders now if the preset has moved on.
 """
 
 from __future__ import annotations
@@ -11,19 +15,41 @@ import os
 import sys
 from pathlib import Path
 
+from decks.params import wall_friction
 from runfiles.atomic import write_text_atomic
+from settings.config import read_raw
+
 from .formatting import fmt
 from .figures import FIGURES
+from .ledger import dataset_record
 from .models import RANK_METHOD
+from .search import dataset_config
 
 
 def _f(v, digits=4):
     return fmt(v, digits)
 
 
+def ledger_about(ledger: Path, raw: dict) -> tuple[str, list[str]]:
+    """(the title of a ledger's report, the lines that say what its runs are): the preset dataset.json records,
+    the physics hash, κ [dyn/cm], the disk-wall μ and the time step, and whether that preset now renders
+    other physics (postproc.search.dataset_config)."""
+    ds = dataset_record(ledger)
+    cfg, moved_on = dataset_config(raw, ledger)
+    ct = cfg["contact"]
+    line = (f"Runs of preset `{ds['preset']}`, physics {ds['physics_hash'][:12]} ({ds['liggghts_version']}): "
+            f"κ = {ct['kn']:g} dyn/cm, μ = {ct['friction']:g}, disk-wall μ = {wall_friction(ct):g}, "
+            f"ε = {ct['restitution']:g}, dt = {cfg['time']['dt_over_tcoll']:g} t_coll.")
+    if moved_on:
+        line += (f" Preset `{ds['preset']}` now renders other physics: these are the runs' physics, as their "
+                 f"dataset.json records it.")
+    return f"ledger `{Path(ledger).as_posix()}`", [line]
+
+
 def render(result: dict, preset: str, figures_rel: str, summary: str | None = None,
-           figures: list[str] | None = None) -> str:
-    out = [f"# silo-jamming report (preset `{preset}`)", "",
+           figures: list[str] | None = None, title: str | None = None, about: list[str] | None = None) -> str:
+    """The report; its title names `title` (a ledger), else the preset `preset`, and `about` follows it."""
+    out = [f"# silo-jamming report ({title or f'preset `{preset}`'})", "", *(about and [*about, ""] or []),
            "Avalanche statistics per hole size R = d_h/d_ave; ⟨s⟩ over non-null avalanches, "
            "standard error std/√n.", "",
            "| R | avalanches | runs | null prob. | ⟨s⟩ | s.e. |", "|---|---|---|---|---|---|"]
@@ -128,7 +154,10 @@ def distribution_section(result: dict) -> list[str]:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--fits", required=True)
-    ap.add_argument("--preset", required=True)
+    who = ap.add_mutually_exclusive_group(required=True)
+    who.add_argument("--preset", help="the sweep's preset")
+    who.add_argument("--dataset", help="a committed ledger folder data/NAME")
+    ap.add_argument("--config", default="config.yaml", help="with --dataset: the config its recorded preset is read in")
     ap.add_argument("--figures", required=True, help="folder with the PNGs")
     ap.add_argument("--summary", default=None, help="Markdown table of runs and cost (postproc.ledger summary --out)")
     ap.add_argument("--out", required=True)
@@ -139,7 +168,8 @@ def main(argv=None) -> int:
     rel = os.path.relpath(args.figures, out.parent)
     summary = Path(args.summary).read_text(encoding="utf-8") if args.summary else None
     present = [f for f in FIGURES if (Path(args.figures) / f).exists()]
-    write_text_atomic(out, render(result, args.preset, rel, summary, present) + "\n")
+    title, about = ledger_about(Path(args.dataset), read_raw(args.config)) if args.dataset else (None, None)
+    write_text_atomic(out, render(result, args.preset, rel, summary, present, title, about) + "\n")
     return 0
 
 

@@ -49,6 +49,7 @@ rule report:
         fits="results/{prefix}/fits.json",
         summary=report_summary,
         figures=report_figures,
+        about=report_about,
     output:
         "results/{prefix}/report.md",
     log:
@@ -56,8 +57,8 @@ rule report:
     conda:
         "../envs/silo.yaml"
     params:
-        name=report_name,
+        who=report_who,
         summary=summary_flag,
     shell:
-        "python -m postproc.report --fits {input.fits} --preset {params.name} {params.summary}"
+        "python -m postproc.report --fits {input.fits} {params.who} {params.summary}"
         " --figures results/{wildcards.prefix}/figures --out {output} > {log} 2>&1"

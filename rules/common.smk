@@ -177,8 +177,16 @@ def summary_flag(wildcards, input):
     return f"--summary {input.summary}" if input.summary else ""
 
 
-def report_name(wildcards):
-    return wildcards.prefix.rpartition("/")[2]
+def report_about(wildcards):
+    """What heads a ledger's report: its dataset.json, and the config its recorded preset is read in."""
+    name = wildcards.prefix.rpartition("/")[2]
+    return [f"data/{name}/dataset.json", "config.yaml"] if is_ledger(wildcards) else []
+
+
+def report_who(wildcards):
+    """A sweep's report names its preset; a ledger's, its folder (postproc.report reads what its runs are)."""
+    name = wildcards.prefix.rpartition("/")[2]
+    return f"--dataset data/{name} --config config.yaml" if is_ledger(wildcards) else f"--preset {name}"
 
 
 # ---- ledger.smk

@@ -84,3 +84,18 @@ def test_a_data_set_whose_preset_moved_on_is_nobodys_variant(tmp_path):
     targets = set(re.findall(r"results/variants/([A-Za-z0-9_.]+)\.md", out.stdout + out.stderr))
     assert {"fast", "fast14"} <= targets and "fast14_kn1.3e6" not in targets, targets
     assert "data/published" not in out.stdout + out.stderr
+
+
+@pytest.mark.parametrize("name", sorted(RETIRED) + ["fast14"])
+def test_a_ledgers_report_is_headed_by_the_physics_its_runs_record_not_what_its_preset_renders_now(name):
+    from postproc.report import ledger_about, render
+    ledger = REPO / "data" / name
+    ds = json.loads((ledger / L.DATASET_FILE).read_text())
+    title, about = ledger_about(ledger, read_raw(REPO / "config.yaml"))
+    assert title.startswith("ledger `") and title.endswith(f"data/{name}`")
+    assert f"κ = {ds['physics']['contact']['kn']:g} dyn/cm" in about[0]
+    assert ("now renders other physics" in about[0]) == (name in RETIRED)
+    fits = {"per_R": [], "models": {"power_law": {"wls": {}}, "exponential": {"wls": {}}},
+            "paper": {"power_law": {}, "exponential": {}}}
+    page = render(fits, ds["preset"], "figures", title=title, about=about)
+    assert page.startswith(f"# silo-jamming report ({title})\n\n{about[0]}\n")
