@@ -681,15 +681,16 @@ def build(data: Path, raw: dict, engines_csv: Path | None = None) -> tuple[str, 
     windows = " ".join(t for t in (windows_text(S.kappa_windows(kpoints, kn_paper)),
                                    chi2_text(S.kappa_chi2(kpoints, kn_paper))) if t)
     verdicts = verdict(judged)
-    near_best = near and any(points[n]["best"] for n in near[0].split(" + "))
+    near_name = near and near[0]["name"]
+    near_best = near and any(points[n]["best"] for n in near_name.split(" + "))
     near_text = (f"Of the search's points with {S.MIN_AT_NULL_R} avalanches or more at each R of the null targets (the "
-                 f"data sets of one physics pooled), {names_md(near[0])} comes nearest: its largest deviation from a "
+                 f"data sets of one physics pooled), {names_md(near_name)} comes nearest: its largest deviation from a "
                  f"target is {near[1]:.1f}σ. " + (f"It is the physics of `{BEST}`." if near_best else
                  f"It is not the physics of `{BEST}`, which config.yaml names the best point: that preset is behind "
                  "the data.") if near
                  else f"No search point has measured every target with {S.MIN_AT_NULL_R} avalanches at each R of the "
                  "null targets yet.")
-    if near and (extra := clustered_text(next(c for c in candidates if c["name"] == near[0]))):
+    if near and (extra := clustered_text(near[0])):
         near_text += " " + extra
     g_wide = paper.growth_from_fit_errors()
     page = ["# Results of the committed ledger", "", header, "",

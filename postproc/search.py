@@ -221,8 +221,8 @@ def deviations(p: dict) -> dict:
     return {k: t[k]["z"] for k in TARGETS if k in t and math.isfinite(t[k]["z"])}
 
 
-def nearest_point(points: list[dict]) -> tuple[str, float] | None:
-    """Of the points that measured every target, with MIN_AT_NULL_R avalanches or more at each R of the null
+def nearest_point(points: list[dict]) -> tuple[dict, float] | None:
+    """(the point, its largest |deviation|): of the points that measured every target, with MIN_AT_NULL_R avalanches or more at each R of the null
     targets (so that a point's large errors alone do not bring it near), the one whose largest |deviation| is
     smallest."""
     best = None
@@ -230,7 +230,7 @@ def nearest_point(points: list[dict]) -> tuple[str, float] | None:
         zs = [abs(v) for v in deviations(p).values()]
         counted = all(p["nulls"].get(R, {}).get("n", 0) >= MIN_AT_NULL_R for R, _ in paper.NULL_PROB)
         if counted and len(zs) == len(TARGETS) and (best is None or max(zs) < best[1]):
-            best = (p["name"], max(zs))
+            best = (p, max(zs))
     return best
 
 

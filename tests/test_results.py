@@ -257,7 +257,7 @@ def test_the_nearest_point_needs_its_counts_at_the_null_targets_rs(monkeypatch):
                                                     if p["name"] != "partial" or k != "shape"})
     counts = {"few": (300, 40), "many": (300, 150), "partial": (300, 300)}
     pts = [{"name": n, "nulls": {3.4: {"n": a}, 4.4: {"n": b}}} for n, (a, b) in counts.items()]
-    assert S.nearest_point(pts) == ("many", 1.5)  # `few` lacks avalanches at 4.4, `partial` a target
+    assert (S.nearest_point(pts)[0]["name"], S.nearest_point(pts)[1]) == ("many", 1.5)  # `few` lacks avalanches at 4.4, `partial` a target
     assert S.nearest_point(pts[:1]) is None
 
 
@@ -374,8 +374,8 @@ def test_the_nearest_point_is_chosen_among_physics_not_data_sets(monkeypatch):
     counted = {3.4: {"n": 300}, 4.4: {"n": 300}}
     pts = [{"name": n, "nulls": counted, "records": [{"physics_hash": h}]} for n, h in (("a", "h1"), ("b", "h1"), ("c", "h2"))]
     assert [p["name"] for p in S.one_per_physics(pts)] == ["a + b", "c"]
-    assert S.nearest_point(S.one_per_physics(pts)) == ("c", 1.5)
-    assert S.nearest_point(pts) == ("a", 0.5)  # what one chance per data set would have named
+    named = [(p["name"], z) for p, z in (S.nearest_point(S.one_per_physics(pts)), S.nearest_point(pts))]
+    assert named == [("c", 1.5), ("a", 0.5)]  # what one chance per data set would have named
 
 
 def test_the_per_R_table_prices_each_R_by_its_runs_core_seconds_over_their_avalanches(tmp_path):
