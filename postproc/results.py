@@ -405,6 +405,52 @@ def protocols_table(points: dict, raw: dict, names: list[str]) -> list[str]:
             f"the R both hold ({AGAINST_BASE_NOTE}):", "", *AGAINST_BASE_HEAD, *rows]
 
 
+def ratio_cell(a: float, ea: float, b: float, eb: float) -> str:
+    """a/b with its error (independent relative errors); a bound-free '–' when b is 0."""
+    if not b > 0:
+        return "–"
+    r = a / b
+    return f"×{r:.2f} ± {r * math.hypot(ea / a if a else 0.0, eb / b):.2f}" if a > 0 else f"×0 (+{ea / b:.2f})"
+
+
+def second_knobs(points: dict, raw: dict, search: list[str]) -> list[str]:
+    """The search's data sets that move one knob besides κ: each on its base, a κ-only point (search.kappa_only)."""
+    out = []
+    for n in search:
+        p = points[n]
+        base = base_of(raw, p["preset"])
+        if p["moved_on"] or base not in points or S.kappa_only(raw, n, p["cfg"]):
+            continue
+        if S.kappa_only(raw, base, points[base]["cfg"]):
+            out.append(n)
+    return out
+
+
+def second_knob_table(points: dict, raw: dict, search: list[str]) -> list[str]:
+    """Each second knob against its κ point at the R both hold, and what it does to the nulls at each R of
+    the paper's null targets beside what those targets ask of that κ point."""
+    names = second_knobs(points, raw, search)
+    rows = against_base_rows(points, raw, names, lambda cfg: True)
+    if not rows:
+        return []
+    lines = []
+    for n in names:
+        base = base_of(raw, points[n]["preset"])
+        cells = []
+        for R, _ in paper.NULL_PROB:
+            t = paper.null_target(R)
+            a, b = points[n]["nulls"].get(t["R"]), points[base]["nulls"].get(t["R"])
+            if a and b:
+                cells.append(f"at R = {t['R']:g} {ratio_cell(a['p'], a['err'], b['p'], b['err'])}, where the paper's "
+                             f"{t['value']:.3f} asks {ratio_cell(t['value'], t['err'], b['p'], b['err'])} of its "
+                             f"{null_cell(b)}")
+        if cells:
+            lines.append(f"- `{n}` moves the nulls of `{base}` " + "; ".join(cells) + ".")
+    return [f"Each point of the search that moves one knob besides κ against its κ point, at the R both hold "
+            f"({AGAINST_BASE_NOTE}); config.yaml's presets say which knob:", "", *AGAINST_BASE_HEAD, *rows, "",
+            *lines]
+
+
 def engines_rows(points: dict, raw: dict, names: list[str]) -> list[str]:
     """Each data set run by LAMMPS against its base, run by LIGGGHTS (the same physics in another engine)."""
     return against_base_rows(points, raw, names,
@@ -708,6 +754,7 @@ def build(data: Path, raw: dict, engines_csv: Path | None = None) -> tuple[str, 
             f"growth, the slope error of log10⟨s⟩ over its 12 R for R_0. Its R_c and γ errors, taken as "
             f"independent, would allow a growth from {g_wide['low']:.0f} to {g_wide['high']:.0f}. "
             "Our errors are the larger of the binomial (or i.i.d.) and the block-bootstrap ones.", "",
+            *(["### A second knob", "", *knobs, ""] if (knobs := second_knob_table(points, raw, search)) else []),
             "## The ledger", "", *ledger_table([points[n] for n in names]), "",
             f"## `{STATED}` per R", "", *per_R_table(points[STATED]), "",
             *best_per_R([points[n] for n in search if points[n]["best"]], plan_dataset(raw, BEST)),

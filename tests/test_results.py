@@ -421,3 +421,24 @@ def test_the_targets_table_names_each_points_wall_friction_the_disks_mu_where_th
            for n in ("fast14_kn2e6", "fast14_kn2e6_wmu1")]
     row = [r for r in res.targets_table(pts, resolve(raw, "fast14")["contact"]["kn"]) if r.startswith("| disk-wall")]
     assert row == ["| disk-wall friction | not given | 0.5 | 1 |"]
+
+
+def test_a_second_knob_is_set_against_its_kappa_point_with_what_the_papers_nulls_ask_of_that_point():
+    import numpy as np
+    raw = read_raw()
+    rng = np.random.default_rng(11)
+
+    def pt(name, nulls, preset=None, moved_on=False):
+        rec = {"core_seconds": 1.0, "physics_hash": name}
+        p = S.point_of(name, synthetic(40, 200, nulls, 3.4, 1, rng), [rec], resolve(raw, preset or name))
+        return dict(p, preset=preset or name, moved_on=moved_on)
+    pts = {p["name"]: p for p in (pt("fast14_kn2e6", 20), pt("fast14_kn2e6_wmu1", 40), pt("fast14_kn1.3e6", 30),
+                                  pt("published", 30), pt("old", 40, preset="fast14_kn2e6_wmu1", moved_on=True))}
+    names = list(pts)
+    assert res.second_knobs(pts, raw, names) == ["fast14_kn2e6_wmu1"]  # κ-only points and moved-on data sets are not
+    table = res.second_knob_table(pts, raw, names)
+    assert sum(r.startswith("| 3.40 | `fast14_kn2e6_wmu1` / `fast14_kn2e6` |") for r in table) == 1
+    line = next(r for r in table if r.startswith("- "))
+    assert line.startswith("- `fast14_kn2e6_wmu1` moves the nulls of `fast14_kn2e6` at R = 3.4 ×2.00 ± ")
+    assert "where the paper's 0.200 asks ×2.00 ± " in line and "R = 4.4" not in line  # 4.4 was not run
+    assert res.second_knob_table({k: pts[k] for k in ("fast14_kn2e6", "fast14_kn1.3e6")}, raw, names[:1] + names[2:3]) == []
