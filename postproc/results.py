@@ -82,6 +82,14 @@ def base_of(raw: dict, preset: str) -> str | None:
     return ((raw.get("presets") or {}).get(preset) or {}).get("base")
 
 
+def base_dataset(points: dict, raw: dict, name: str) -> str | None:
+    """The data set a data set is set against: the one its preset's base fills (its plan's `dataset`, else
+    the base's name), if that is loaded and still its preset's physics."""
+    base = base_of(raw, points[name].get("preset", name))
+    ds = base and plan_dataset(raw, base)
+    return ds if ds in points and not points[ds].get("moved_on") else None
+
+
 def built_on(raw: dict, preset: str, base: str) -> bool:
     """Is `base` in the base chain of `preset` (its base, its base's base, ...)?"""
     seen, at = set(), base_of(raw, preset)
@@ -373,8 +381,8 @@ def against_base_rows(points: dict, raw: dict, names: list[str], selected) -> li
     """One row per R for each data set `selected(cfg)` picks, set against its base at every R both hold."""
     rows = []
     for n in names:
-        base = base_of(raw, points[n].get("preset", n))
-        if points[n].get("moved_on") or not selected(points[n]["cfg"]) or base not in points:
+        base = base_dataset(points, raw, n)
+        if points[n].get("moved_on") or not selected(points[n]["cfg"]) or base is None:
             continue
         for R in sorted(set(points[n]["R"]) & set(points[base]["R"])):
             c = compare_sets(points[n]["table"], points[base]["table"], R)
@@ -405,50 +413,58 @@ def protocols_table(points: dict, raw: dict, names: list[str]) -> list[str]:
             f"the R both hold ({AGAINST_BASE_NOTE}):", "", *AGAINST_BASE_HEAD, *rows]
 
 
-def ratio_cell(a: float, ea: float, b: float, eb: float) -> str:
-    """a/b with its error (independent relative errors); a bound-free '–' when b is 0."""
-    if not b > 0:
-        return "–"
-    r = a / b
-    return f"×{r:.2f} ± {r * math.hypot(ea / a if a else 0.0, eb / b):.2f}" if a > 0 else f"×0 (+{ea / b:.2f})"
+def _value(v) -> str:
+    """A config value as config.yaml writes it."""
+    return "null (the default)" if v is None else f"{v:g}" if isinstance(v, float) else str(v)
 
 
-def second_knobs(points: dict, raw: dict, search: list[str]) -> list[str]:
-    """The search's data sets that move one knob besides κ: each on its base, a κ-only point (search.kappa_only)."""
+def null_ratio_cell(a: dict, b: dict) -> str:
+    """The ratio of two null probabilities (postproc.compare.null_probability) with its error (independent
+    relative errors); where A has no nulls, the bound its 68 % interval gives; where B has none, no ratio."""
+    if b["nulls"] == 0:
+        return f"no ratio (0 of {b['n']} in the base)"
+    if a["nulls"] == 0:
+        return f"×< {archstats.binomial(0, a['n'])['upper68'] / b['p']:.2f}"
+    r = a["p"] / b["p"]
+    return f"×{r:.2f} ± {r * math.hypot(a['err'] / a['p'], b['err'] / b['p']):.2f}"
+
+
+def second_knobs(points: dict, raw: dict, search: list[str]) -> list[tuple[str, str, str]]:
+    """(data set, the knob it moves, its base's data set) for each of the search's data sets that moves one
+    knob (search.knobs_moved) on a κ point of the scan: a base that changes only κ, and not the stated physics."""
     out = []
     for n in search:
-        p = points[n]
-        base = base_of(raw, p["preset"])
-        if p["moved_on"] or base not in points or S.kappa_only(raw, n, p["cfg"]):
+        p, base = points[n], base_dataset(points, raw, n)
+        if p["moved_on"] or base is None or base == STATED or not S.kappa_only(raw, base, points[base]["cfg"]):
             continue
-        if S.kappa_only(raw, base, points[base]["cfg"]):
-            out.append(n)
+        moved = S.knobs_moved(p["cfg"], points[base]["cfg"])
+        if len(moved) == 1 and moved != ["contact.kn"]:
+            out.append((n, moved[0], base))
     return out
 
 
 def second_knob_table(points: dict, raw: dict, search: list[str]) -> list[str]:
     """Each second knob against its κ point at the R both hold, and what it does to the nulls at each R of
     the paper's null targets beside what those targets ask of that κ point."""
-    names = second_knobs(points, raw, search)
-    rows = against_base_rows(points, raw, names, lambda cfg: True)
+    knobs = second_knobs(points, raw, search)
+    rows = against_base_rows(points, raw, [n for n, _, _ in knobs], lambda cfg: True)
     if not rows:
         return []
     lines = []
-    for n in names:
-        base = base_of(raw, points[n]["preset"])
+    for n, knob, base in knobs:
         cells = []
         for R, _ in paper.NULL_PROB:
             t = paper.null_target(R)
             a, b = points[n]["nulls"].get(t["R"]), points[base]["nulls"].get(t["R"])
             if a and b:
-                cells.append(f"at R = {t['R']:g} {ratio_cell(a['p'], a['err'], b['p'], b['err'])}, where the paper's "
-                             f"{t['value']:.3f} asks {ratio_cell(t['value'], t['err'], b['p'], b['err'])} of its "
-                             f"{null_cell(b)}")
+                ask = dict(t, p=t["value"], nulls=t["value"] * paper.MIN_AVALANCHES, n=paper.MIN_AVALANCHES)
+                cells.append(f"at R = {t['R']:g} {null_ratio_cell(a, b)}, where the paper's {t['value']:.3f} asks "
+                             f"{null_ratio_cell(ask, b)} of its {null_cell(b)}")
         if cells:
-            lines.append(f"- `{n}` moves the nulls of `{base}` " + "; ".join(cells) + ".")
-    return [f"Each point of the search that moves one knob besides κ against its κ point, at the R both hold "
-            f"({AGAINST_BASE_NOTE}); config.yaml's presets say which knob:", "", *AGAINST_BASE_HEAD, *rows, "",
-            *lines]
+            va, vb = (_value(S.config_value(points[k]["cfg"], knob)) for k in (n, base))
+            lines.append(f"- `{n}` (`{knob}`: {va}, against {vb}) moves the nulls of `{base}` " + "; ".join(cells) + ".")
+    return ["Each point of the search that moves one knob besides κ, against its κ point at the R both hold "
+            f"({AGAINST_BASE_NOTE}):", "", *AGAINST_BASE_HEAD, *rows, "", *lines]
 
 
 def engines_rows(points: dict, raw: dict, names: list[str]) -> list[str]:

@@ -23,12 +23,12 @@ import pandas as pd
 from scipy import stats
 
 from decks.params import wall_friction
-from decks.provenance import hash_config, physics_hash
+from decks.provenance import physics_hash, physics_record
 from settings.config import PHYSICS_SECTIONS, deep_merge, resolve, with_defaults
 
 from . import paper
 from .compare import block_mean_error, block_null_error, null_clustering, null_probability
-from .ledger import DATASET_FILE, LedgerError, dataset_record, load
+from .ledger import DATASET_FILE, LedgerError, dataset_record, differing_keys, load
 from .models import compare as fit_models
 from .models import crossing_of_power_law, paper_shape
 from .statistics import per_R
@@ -236,22 +236,26 @@ def nearest_point(points: list[dict]) -> tuple[dict, float] | None:
 
 # ---------------------------------------------------------------- κ alone
 
+def knobs_moved(a: dict, b: dict) -> list[str]:
+    """The dotted physics keys in which two run configs differ, the guards that bound a run (GUARDS: not
+    physics) left out (decks.provenance's hash_config fixes the bookkeeping keys)."""
+    pa, pb = physics_record(a), physics_record(b)
+    guards = {".".join(g) for g in GUARDS}
+    return [k for k in differing_keys(pa, pb) if k not in guards]
+
+
+def config_value(cfg: dict, dotted: str):
+    """The value of a dotted key of a run config ('contact.wall_friction'), as its physics record holds it."""
+    v = physics_record(cfg)
+    for k in dotted.split("."):
+        v = v[k]
+    return v
+
+
 def kappa_only(raw: dict, name: str, cfg: dict | None = None) -> bool:
     """Is the data set's physics (`cfg`, by default its preset's) `fast14`'s with only κ (and the overlap
-    guards) changed?  The keys that bound a run and are not physics are left out (decks.provenance)."""
-    a, b = hash_config(cfg or resolve(raw, name)), hash_config(resolve(raw, STATED))
-    for sec in PHYSICS_SECTIONS:
-        va, vb = a[sec], b[sec]
-        if not isinstance(va, dict):
-            if va != vb:
-                return False
-            continue
-        for key in set(va) | set(vb):
-            if (sec, key) in GUARDS or (sec, key) == ("contact", "kn"):
-                continue
-            if va.get(key) != vb.get(key):
-                return False
-    return True
+    guards) changed?"""
+    return set(knobs_moved(cfg or resolve(raw, name), resolve(raw, STATED))) <= {"contact.kn"}
 
 
 def kappa_points(points: list[dict], raw: dict) -> list[dict]:

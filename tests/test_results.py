@@ -257,7 +257,8 @@ def test_the_nearest_point_needs_its_counts_at_the_null_targets_rs(monkeypatch):
                                                     if p["name"] != "partial" or k != "shape"})
     counts = {"few": (300, 40), "many": (300, 150), "partial": (300, 300)}
     pts = [{"name": n, "nulls": {3.4: {"n": a}, 4.4: {"n": b}}} for n, (a, b) in counts.items()]
-    assert (S.nearest_point(pts)[0]["name"], S.nearest_point(pts)[1]) == ("many", 1.5)  # `few` lacks avalanches at 4.4, `partial` a target
+    near, z = S.nearest_point(pts)
+    assert (near["name"], z) == ("many", 1.5)  # `few` lacks avalanches at 4.4, `partial` a target
     assert S.nearest_point(pts[:1]) is None
 
 
@@ -424,6 +425,8 @@ def test_the_targets_table_names_each_points_wall_friction_the_disks_mu_where_th
 
 
 def test_a_second_knob_is_set_against_its_kappa_point_with_what_the_papers_nulls_ask_of_that_point():
+    import math
+
     import numpy as np
     raw = read_raw()
     rng = np.random.default_rng(11)
@@ -432,13 +435,28 @@ def test_a_second_knob_is_set_against_its_kappa_point_with_what_the_papers_nulls
         rec = {"core_seconds": 1.0, "physics_hash": name}
         p = S.point_of(name, synthetic(40, 200, nulls, 3.4, 1, rng), [rec], resolve(raw, preset or name))
         return dict(p, preset=preset or name, moved_on=moved_on)
-    pts = {p["name"]: p for p in (pt("fast14_kn2e6", 20), pt("fast14_kn2e6_wmu1", 40), pt("fast14_kn1.3e6", 30),
-                                  pt("published", 30), pt("old", 40, preset="fast14_kn2e6_wmu1", moved_on=True))}
+    pts = {p["name"]: p for p in (
+        pt("fast14", 10), pt("fast14_kn2e6", 20), pt("fast14_kn2e6_wmu1", 40), pt("fast14_kn1.3e6", 30),
+        pt("published", 30), pt("old", 40, preset="fast14_kn2e6_wmu1", moved_on=True),
+        pt("fast14_local", 100), pt("fast14_localspread", 100))}
     names = list(pts)
-    assert res.second_knobs(pts, raw, names) == ["fast14_kn2e6_wmu1"]  # κ-only points and moved-on data sets are not
+    # κ-only points, moved-on data sets, knobs on the stated physics and knobs on a base that is no κ point are not
+    assert res.second_knobs(pts, raw, names) == [("fast14_kn2e6_wmu1", "contact.wall_friction", "fast14_kn2e6")]
     table = res.second_knob_table(pts, raw, names)
     assert sum(r.startswith("| 3.40 | `fast14_kn2e6_wmu1` / `fast14_kn2e6` |") for r in table) == 1
     line = next(r for r in table if r.startswith("- "))
-    assert line.startswith("- `fast14_kn2e6_wmu1` moves the nulls of `fast14_kn2e6` at R = 3.4 ×2.00 ± ")
+    a, b = pts["fast14_kn2e6_wmu1"]["nulls"][3.4], pts["fast14_kn2e6"]["nulls"][3.4]
+    err = 2.0 * math.hypot(a["err"] / a["p"], b["err"] / b["p"])
+    assert line.startswith("- `fast14_kn2e6_wmu1` (`contact.wall_friction`: 1, against null (the default)) moves the "
+                           f"nulls of `fast14_kn2e6` at R = 3.4 ×2.00 ± {err:.2f}, ")
     assert "where the paper's 0.200 asks ×2.00 ± " in line and "R = 4.4" not in line  # 4.4 was not run
-    assert res.second_knob_table({k: pts[k] for k in ("fast14_kn2e6", "fast14_kn1.3e6")}, raw, names[:1] + names[2:3]) == []
+    # a base whose preset moved on is not set against
+    moved = dict(pts, fast14_kn2e6=dict(pts["fast14_kn2e6"], moved_on=True))
+    assert res.second_knobs(moved, raw, names) == [] and res.second_knob_table(moved, raw, names) == []
+
+
+def test_a_null_ratio_with_no_nulls_above_is_a_bound_and_with_none_below_is_none():
+    none, some = {"nulls": 0, "n": 200, "p": 0.0, "err": 0.0}, {"nulls": 20, "n": 200, "p": 0.1, "err": 0.02}
+    assert res.null_ratio_cell(none, some) == f"×< {(1.0 - 0.1587 ** (1 / 200)) / 0.1:.2f}"
+    assert res.null_ratio_cell(some, none) == "no ratio (0 of 200 in the base)"
+    assert res.null_ratio_cell(some, some) == "×1.00 ± 0.28"
