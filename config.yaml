@@ -125,8 +125,8 @@ campaign:                # ./run campaign [--hours H] [--preset P] [--jobs J]: n
       R: [3.4, 3.5, 3.6, 3.7, 3.8, 3.9, 4.0, 4.1, 4.2, 4.3, 4.4, 4.5]
       target: 300
       run_avalanches: 100
-    fast14_kn2e6_wmu1: {R: [3.4, 3.9, 4.4], target: [300, 150, 150], run_avalanches: 75}
-    fast14_kn1.6e6_wmu1: {R: [3.4, 3.9, 4.4], target: [300, 150, 150], run_avalanches: 75}
+    fast14_kn2e6_wmu1: {R: [3.4], target: 300, run_avalanches: 75}    # R = 3.4 only: the walls did not move
+    fast14_kn1.6e6_wmu1: {R: [3.4], target: 300, run_avalanches: 75}  # the nulls there (docs/results.md)
     fast14_kn2e6_tapdisks: {R: [3.4, 4.4], target: [300, 150], run_avalanches: 75}
     fast14_kn2e6_tapvelocity: {R: [3.4, 4.4], target: [300, 150], run_avalanches: 75}
     fast14_local: {R: [3.6, 4.2], target: 300, run_avalanches: 100}
@@ -241,10 +241,10 @@ presets:
       max_wall_overlap: 0.2
   published:             # the search's best point, κ/3.08 (docs/results.md gives each point's deviations, names the
     base: fast14_kn1.3e6 # nearest and says whether it is this physics); its runs join data/fast14_kn1.3e6/
-  # A second knob, since κ alone meets no point's every target: κ/2 and κ/2.5 meet all but the nulls at
-  # R = 3.4, too few by ×3 and ×2.  The walls' friction is the paper's silence (disk-wall μ 0, 0.25, 0.5
-  # gave nulls 0, 0.013, 0.033 at R = 3.6 with ⟨s⟩ equal at 0.25 and 0.5): a rougher opening edge
-  # holds more arches through the tap.
+  # A second knob, since κ alone meets no point's every target: κ/2 and κ/2.5 miss only the nulls at
+  # R = 3.4, too few (docs/results.md).  The walls' friction is the paper's silence, and at fast's κ the
+  # nulls at R = 3.6 rose with it (fast_wmu0, fast_wmu0.25 against fast: the variants table) while ⟨s⟩
+  # stayed from 0.25 to 0.5: does a rougher opening edge hold more arches through the tap?
   fast14_kn2e6_wmu1:     # κ/2 with disk-wall friction 1.0 (the disks keep μ = 0.5)
     base: fast14_kn2e6
     contact: {wall_friction: 1.0}

@@ -17,11 +17,11 @@ from pathlib import Path
 
 from decks.params import wall_friction
 from runfiles.atomic import write_text_atomic
-from settings.config import read_raw
+from settings.config import ConfigError, read_raw
 
 from .formatting import fmt
 from .figures import FIGURES
-from .ledger import dataset_record
+from .ledger import LedgerError, dataset_record
 from .models import RANK_METHOD
 from .search import dataset_config
 
@@ -40,10 +40,13 @@ def ledger_about(ledger: Path, raw: dict) -> tuple[str, list[str]]:
     line = (f"Runs of preset `{ds['preset']}`, physics {ds['physics_hash'][:12]} ({ds['liggghts_version']}): "
             f"κ = {ct['kn']:g} dyn/cm, μ = {ct['friction']:g}, disk-wall μ = {wall_friction(ct):g}, "
             f"ε = {ct['restitution']:g}, dt = {cfg['time']['dt_over_tcoll']:g} t_coll.")
-    if moved_on:
+    if ds["preset"] not in (raw.get("presets") or {}):
+        line += (f" Preset `{ds['preset']}` is no longer in the config: these are the runs' physics, as their "
+                 f"dataset.json records it.")
+    elif moved_on:
         line += (f" Preset `{ds['preset']}` now renders other physics: these are the runs' physics, as their "
                  f"dataset.json records it.")
-    return f"ledger `{Path(ledger).as_posix()}`", [line]
+    return f"ledger `{Path(ledger).name}`", [line]
 
 
 def render(result: dict, preset: str, figures_rel: str, summary: str | None = None,
@@ -168,7 +171,11 @@ def main(argv=None) -> int:
     rel = os.path.relpath(args.figures, out.parent)
     summary = Path(args.summary).read_text(encoding="utf-8") if args.summary else None
     present = [f for f in FIGURES if (Path(args.figures) / f).exists()]
-    title, about = ledger_about(Path(args.dataset), read_raw(args.config)) if args.dataset else (None, None)
+    try:
+        title, about = ledger_about(Path(args.dataset), read_raw(args.config)) if args.dataset else (None, None)
+    except (LedgerError, ConfigError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 1
     write_text_atomic(out, render(result, args.preset, rel, summary, present, title, about) + "\n")
     return 0
 

@@ -178,9 +178,13 @@ def summary_flag(wildcards, input):
 
 
 def report_about(wildcards):
-    """What heads a ledger's report: its dataset.json, and the config its recorded preset is read in."""
+    """What heads a ledger's report: its dataset.json, the config its recorded preset is read in, and the
+    decks, settings and templates whose physics hash says whether that preset still renders the runs' physics."""
+    if not is_ledger(wildcards):
+        return []
     name = wildcards.prefix.rpartition("/")[2]
-    return [f"data/{name}/dataset.json", "config.yaml"] if is_ledger(wildcards) else []
+    code = sorted(str(p) for d in ("decks", "settings") for p in Path(d).glob("*.py"))
+    return [f"data/{name}/dataset.json", "config.yaml", *code, *sorted(str(p) for p in Path("templates").rglob("*.j2"))]
 
 
 def report_who(wildcards):

@@ -92,10 +92,23 @@ def test_a_ledgers_report_is_headed_by_the_physics_its_runs_record_not_what_its_
     ledger = REPO / "data" / name
     ds = json.loads((ledger / L.DATASET_FILE).read_text())
     title, about = ledger_about(ledger, read_raw(REPO / "config.yaml"))
-    assert title.startswith("ledger `") and title.endswith(f"data/{name}`")
+    assert title == f"ledger `{name}`"
     assert f"κ = {ds['physics']['contact']['kn']:g} dyn/cm" in about[0]
     assert ("now renders other physics" in about[0]) == (name in RETIRED)
     fits = {"per_R": [], "models": {"power_law": {"wls": {}}, "exponential": {"wls": {}}},
             "paper": {"power_law": {}, "exponential": {}}}
     page = render(fits, ds["preset"], "figures", title=title, about=about)
     assert page.startswith(f"# silo-jamming report ({title})\n\n{about[0]}\n")
+
+
+def test_a_ledger_whose_preset_is_gone_says_so_and_a_missing_record_is_an_error(tmp_path):
+    from postproc.report import ledger_about, main
+    raw = read_raw(REPO / "config.yaml")
+    del raw["presets"]["fast14_kn2e6_wmu1"]
+    _, about = ledger_about(REPO / "data" / "fast14_kn2e6_wmu1", raw)
+    assert "Preset `fast14_kn2e6_wmu1` is no longer in the config" in about[0] and "κ = 2e+06 dyn/cm" in about[0]
+    fits = tmp_path / "fits.json"
+    fits.write_text("{}")
+    rc = main(["--fits", str(fits), "--dataset", str(tmp_path / "nothing"), "--figures", str(tmp_path),
+               "--out", str(tmp_path / "report.md")])
+    assert rc == 1 and not (tmp_path / "report.md").exists()
