@@ -562,3 +562,20 @@ def crossing_of_power_law(x, y, err_ln, y_target: float, target_err_ln: float) -
     var = float(grad @ cov @ grad) + (target_err_ln / b) ** 2
     return {"x": math.exp(lxs), "err_ln": math.sqrt(var), "slope": float(b), "slope_err": math.sqrt(cov[1, 1]),
             "chi2_dof": float(resid @ resid / dof) if dof > 0 else float("nan"), "points": len(lx)}
+
+
+
+def common_crossing(x, err_ln) -> dict:
+    """One factor for several crossings x*_t (crossing_of_power_law: x and the error of its ln): the weighted
+    mean of ln x*, its error, and the χ² of the crossings about it with len - 1 dof and its p (do they agree?).
+    Where they scatter beyond their errors the mean's error is scaled by sqrt(χ²/dof) (Birge), as
+    crossing_of_power_law scales its covariance."""
+    lx, e = np.log(np.asarray(x, float)), np.asarray(err_ln, float)
+    if len(lx) < 2:
+        raise ValueError("a common crossing needs two or more crossings")
+    w = 1.0 / e ** 2
+    m = float(w @ lx / w.sum())
+    chi2, dof = float(w @ (lx - m) ** 2), len(lx) - 1
+    err = math.sqrt(1.0 / w.sum()) * math.sqrt(max(1.0, chi2 / dof))
+    return {"x": math.exp(m), "err_ln": err, "chi2": chi2, "dof": dof, "p": float(stats.chi2.sf(chi2, dof)),
+            "z": (lx - m) / e}

@@ -284,6 +284,26 @@ def chi2_text(c: dict | None) -> str:
             f"bound, since the paper's null errors are lower bounds (its nulls come in clusters).")
 
 
+def crossings_text(k: dict | None) -> str:
+    """Each independent target met by κ alone near the least-χ² point, and the one factor of them together."""
+    if k is None:
+        return ""
+    labels = dict(TARGET_ROWS)
+    c = k["common"]
+    each = "; ".join(
+        f"{labels[key]} at ×{x['x']:.2f} ± {x['x'] * x['err_ln']:.2f} (slope {x['slope']:.2f} ± {x['slope_err']:.2f}, "
+        f"χ²/dof {x['chi2_dof']:.2f}; {z:+.1f}σ from the mean)"
+        for (key, x), z in zip(k["crossings"].items(), c["z"]))
+    verdict = (f"they disagree: κ alone does not meet them at one factor (p = {c['p']:.2g})" if c["p"] < 0.05
+               else f"they agree within their errors (p = {c['p']:.2g})")
+    return (f"Each of them met by κ alone, ln of it against ln κ over the κ points within ×{S.CROSSING_SPAN:g} of the "
+            f"least-χ² point ×{k['around']:.3g} ({', '.join(names_md(n) for n in k['names'])}; a power law in κ "
+            f"over that span, each crossing's error by the delta method and scaled by √(χ²/dof) where that exceeds "
+            f"1): {each}. Together, one factor: ×{c['x']:.2f} ± {c['x'] * c['err_ln']:.2f} (the crossings' weighted "
+            f"mean in ln κ, its error scaled by √(χ²/dof)); the crossings scatter about it with χ² = {c['chi2']:.1f} "
+            f"on {c['dof']} dof: {verdict}.")
+
+
 def machines(records: list[dict]) -> dict[float, str]:
     """R -> the CPUs its runs ran on, with their runs' counts ("AMD EPYC ×8")."""
     by_R = {}
@@ -741,7 +761,8 @@ def build(data: Path, raw: dict, engines_csv: Path | None = None) -> tuple[str, 
     kpoints = S.kappa_points(shown, raw)
     kappa = kappa_text(S.kappa_scan(kpoints, kn_paper))
     windows = " ".join(t for t in (windows_text(S.kappa_windows(kpoints, kn_paper)),
-                                   chi2_text(S.kappa_chi2(kpoints, kn_paper))) if t)
+                                   chi2_text(S.kappa_chi2(kpoints, kn_paper)),
+                                   crossings_text(S.kappa_crossings(kpoints, kn_paper))) if t)
     verdicts = verdict(judged)
     near_name = near and near[0]["name"]
     near_best = near and any(points[n]["best"] for n in near_name.split(" + "))

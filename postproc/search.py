@@ -30,7 +30,7 @@ from . import paper
 from .compare import block_mean_error, block_null_error, null_clustering, null_probability
 from .ledger import DATASET_FILE, LedgerError, dataset_record, differing_keys, load
 from .models import compare as fit_models
-from .models import crossing_of_power_law, paper_shape
+from .models import common_crossing, crossing_of_power_law, paper_shape
 from .statistics import per_R
 
 STATED = "fast14"  # the paper's stated physics at the campaign's time step
@@ -367,3 +367,50 @@ def kappa_chi2(kpoints: list[dict], kn_paper: float) -> dict | None:
     return {"points": rows, "best": rows[i], "dof": len(INDEPENDENT),
             "below": rows[i - 1]["factor"] if i > 0 else None,
             "above": rows[i + 1]["factor"] if i + 1 < len(rows) else None}
+
+
+CROSSING_SPAN = 2.0  # the κ points within this factor of the least-χ² point (kappa_chi2) give the crossings
+
+
+def independent_series(p: dict, key: str) -> tuple[float, float] | None:
+    """(value, error of its ln) of one of the INDEPENDENT targets at a point, None where it has no value
+    there (no nulls, which have no logarithm).  A null's error is no smaller than the paper's binomial one
+    at our count, as null_z takes it."""
+    if key == "growth":
+        return (p["growth"]["value"], p["growth"]["err_ln"]) if "growth" in p else None
+    R = float(key.removeprefix("null_"))
+    nl, t = p["nulls"].get(R), paper.null_target(R)
+    if not nl or nl["nulls"] == 0:
+        return None
+    return nl["p"], max(nl["err"], math.sqrt(t["value"] * (1.0 - t["value"]) / nl["n"])) / nl["p"]
+
+
+def target_of(key: str) -> tuple[float, float]:
+    """(the paper's value, the error of its ln) of one of the INDEPENDENT targets."""
+    if key == "growth":
+        t = paper.growth_target()
+        return t["value"], t["err_ln"]
+    t = paper.null_target(float(key.removeprefix("null_")))
+    return t["value"], t["err"] / t["value"]
+
+
+def kappa_crossings(kpoints: list[dict], kn_paper: float) -> dict | None:
+    """κ alone, each INDEPENDENT target met by itself: ln of it against ln(κ/κ_paper) over the κ points within
+    CROSSING_SPAN of the least-χ² point, and its crossing of the paper's value (postproc.models); then the one
+    factor of the crossings together and whether they agree (common_crossing).  None with fewer than three
+    points for a target."""
+    c = kappa_chi2(kpoints, kn_paper)
+    if c is None:
+        return None
+    x0 = c["best"]["factor"]
+    near = [p for p in kpoints if x0 / CROSSING_SPAN <= p["kn"] / kn_paper <= x0 * CROSSING_SPAN]
+    crossings = {}
+    for key in INDEPENDENT:
+        vals = [(p["kn"] / kn_paper, v) for p in near for v in [independent_series(p, key)] if v]
+        if len(vals) < 3:
+            return None
+        target, target_err = target_of(key)
+        crossings[key] = crossing_of_power_law([x for x, _ in vals], [v for _, (v, _) in vals],
+                                               [e for _, (_, e) in vals], target, target_err)
+    common = common_crossing([k["x"] for k in crossings.values()], [k["err_ln"] for k in crossings.values()])
+    return {"crossings": crossings, "common": common, "names": [p["name"] for p in near], "around": x0}

@@ -200,3 +200,19 @@ def test_the_crossing_of_a_power_law_is_found_with_its_error():
         o = crossing_of_power_law(x, noisy, [0.07] * 3, 19.0, 0.0)
         pulls.append((math.log(o["x"]) - math.log((19.0 / 13.0) ** (-1 / 0.6))) / o["err_ln"])
     assert 0.85 < np.std(pulls) < 1.2
+
+
+
+def test_crossings_that_agree_give_one_factor_and_crossings_that_do_not_are_told_apart():
+    from postproc.models import common_crossing
+    same = common_crossing([0.3, 0.3, 0.3], [0.1, 0.2, 0.4])
+    assert same["x"] == pytest.approx(0.3) and same["chi2"] == pytest.approx(0.0, abs=1e-20) and same["dof"] == 2
+    assert same["err_ln"] == pytest.approx((1 / 0.1 ** 2 + 1 / 0.2 ** 2 + 1 / 0.4 ** 2) ** -0.5)
+    # two crossings 2σ apart (ln x 0.4 apart, errors 0.1·√2 each): χ² = 4 on 1 dof, the mean's error scaled by 2
+    e = 0.1 * math.sqrt(2)
+    apart = common_crossing([0.3, 0.3 * math.exp(0.4)], [e, e])
+    assert apart["chi2"] == pytest.approx(4.0) and apart["p"] == pytest.approx(0.0455, abs=1e-3)
+    assert apart["err_ln"] == pytest.approx(0.1 * 2.0)
+    assert apart["x"] == pytest.approx(0.3 * math.exp(0.2)) and list(apart["z"]) == pytest.approx([-math.sqrt(2), math.sqrt(2)])
+    with pytest.raises(ValueError, match="two or more"):
+        common_crossing([0.3], [0.1])

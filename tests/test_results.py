@@ -460,3 +460,27 @@ def test_a_null_ratio_with_no_nulls_above_is_a_bound_and_with_none_below_is_none
     assert res.null_ratio_cell(none, some) == f"×< {(1.0 - 0.1587 ** (1 / 200)) / 0.1:.2f}"
     assert res.null_ratio_cell(some, none) == "no ratio (0 of 200 in the base)"
     assert res.null_ratio_cell(some, some) == "×1.00 ± 0.28"
+
+
+def test_the_crossings_of_kappa_alone_find_a_known_common_factor_and_tell_crossings_apart():
+    raw = read_raw()
+    kns = {"fast14_kn1e6": 1e6, "fast14_kn1.2e6": 1.2e6, "fast14_kn1.3e6": 1.3e6, "fast14_kn1.6e6": 1.6e6,
+           "fast14_kn2e6": 2e6, "fast14": 4e6}
+    g = paper.growth_target()["value"]
+
+    def points(growth_at):
+        out = []
+        for name, kn in kns.items():
+            x, n = kn / 4e6, 10 ** 7
+            nulls = {R: dict(p=p, err=1e-3 * p, nulls=round(p * n), n=n)
+                     for R, p in ((3.4, 0.2 * (x / 0.3) ** -1.5), (4.4, 0.019 * (x / 0.3) ** -1.0))}
+            out.append({"name": name, "kn": kn, "nulls": nulls, "growth": {"value": g * (x / growth_at) ** -0.5,
+                                                                           "err_ln": 1e-3}})
+        return S.kappa_points(out, raw)
+    k = S.kappa_crossings(points(0.3), 4e6)
+    assert "fast14" not in k["names"] and len(k["names"]) == 5  # only the points within ×2 of the least χ²
+    assert [c["x"] for c in k["crossings"].values()] == pytest.approx([0.3] * 3, rel=1e-3)
+    assert k["common"]["x"] == pytest.approx(0.3, rel=1e-3) and "they agree within their errors" in res.crossings_text(k)
+    apart = S.kappa_crossings(points(0.45), 4e6)
+    assert apart["crossings"]["growth"]["x"] == pytest.approx(0.45, rel=1e-3)
+    assert apart["common"]["p"] < 1e-3 and "they disagree: κ alone does not meet them at one factor" in res.crossings_text(apart)
