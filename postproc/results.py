@@ -775,6 +775,7 @@ def build(data: Path, raw: dict, engines_csv: Path | None = None) -> tuple[str, 
                  "null targets yet.")
     if near and (extra := clustered_text(near[0])):
         near_text += " " + extra
+    knobs = second_knob_table(points, raw, search)
     g_wide = paper.growth_from_fit_errors()
     page = ["# Results of the committed ledger", "", header, "",
             "## Reproducing the paper's numbers", "",
@@ -791,7 +792,7 @@ def build(data: Path, raw: dict, engines_csv: Path | None = None) -> tuple[str, 
             f"growth, the slope error of log10⟨s⟩ over its 12 R for R_0. Its R_c and γ errors, taken as "
             f"independent, would allow a growth from {g_wide['low']:.0f} to {g_wide['high']:.0f}. "
             "Our errors are the larger of the binomial (or i.i.d.) and the block-bootstrap ones.", "",
-            *(["### A second knob", "", *knobs, ""] if (knobs := second_knob_table(points, raw, search)) else []),
+            *(["### A second knob", "", *knobs, ""] if knobs else []),
             "## The ledger", "", *ledger_table([points[n] for n in names]), "",
             f"## `{STATED}` per R", "", *per_R_table(points[STATED]), "",
             *best_per_R([points[n] for n in search if points[n]["best"]], plan_dataset(raw, BEST)),
@@ -824,7 +825,10 @@ def build(data: Path, raw: dict, engines_csv: Path | None = None) -> tuple[str, 
     page += [f"## The paper's figures from `{STATED}`", ""]
     page += [f"![{shown[:-4]}]({shown})" for shown in figure_names().values()] + [""]
     summary = arches_summary(arch_res)
+    knob_lines = [k for k in knobs if k.startswith("- ")]
     block = [BEGIN, *targets, "", near_text, "", *verdicts, "", kappa, *(["", windows] if windows else []),
+             *(["", "Second knobs, each against its κ point ([docs/results.md](docs/results.md#a-second-knob)):", "",
+                *knob_lines] if knob_lines else []),
              *(["", *protocols] if protocols else []),
              *(["", *engines] if engines else []),
              *(["", *summary] if summary else []),
