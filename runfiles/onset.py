@@ -3,17 +3,18 @@
     python -m runfiles.onset RUN_DIR... [--margin S]
 
 For every tap of every segment folder (a run folder holding seg000, seg001, ... or a single run),
-from its events.txt (exact exit counts and times) and exits.txt (the crossings' times, to the 4
-significant digits fix massflow/mesh writes):
+from its events.txt and reinjected.txt: an exit is a disk's re-injection, which is what the events
+count and what restarts the jam test's quiet time, and reinjected.txt gives each one's exact count
+and time.
 - null: no exit from the tap to the next jam;
 - in_tap: exits between the tap's start and its end (`tap` and `tapend` events);
 - delay [s]: for an avalanche with no exit during the tap, the time from the tap's end to its first
   exit (NaN otherwise).
 
-The deck starts the jam test's quiet time c t_0 at the later of the last exit and the end of the
-tap.  A reading that starts it at the tap's start instead would leave c t_0 - T/2 after the tap's
-end (T/2 the tap's half period, from params.json): an avalanche whose first exit comes later than
-that could end as a null under it.  The summary per R counts them (`--margin` sets another bound).
+The deck starts the quiet time c t_0 at the later of the last exit and the end of the tap.  A reading
+that starts it at the tap's start instead would leave c t_0 - T/2 after the tap's end (T/2 the tap's
+half period; c t_0 for a local kick, which takes no time): an avalanche whose first exit comes later
+than that could end as a null under it.  The summary per R counts them (`--margin` sets another bound).
 """
 
 from __future__ import annotations
@@ -26,7 +27,7 @@ import numpy as np
 import pandas as pd
 
 from .avalanches import SequenceError, segment_dirs
-from .parsers import ParseError, read_events, read_exit_files, read_params
+from .parsers import ParseError, read_events, read_params, read_reinjections
 
 COLUMNS = ["R", "seed", "segment", "tap", "null", "in_tap", "delay"]
 
@@ -34,10 +35,10 @@ COLUMNS = ["R", "seed", "segment", "tap", "null", "in_tap", "delay"]
 def segment_onsets(seg_dir) -> pd.DataFrame:
     """One row per tap of one segment that a jam follows in the same segment (COLUMNS)."""
     seg_dir = Path(seg_dir)
-    params = read_params(seg_dir)
+    params = _params(seg_dir, "R", "seed")
     ev = read_events(seg_dir / "events.txt")
-    times = read_exit_files(seg_dir)["time"].to_numpy()  # crossing order: the n-th exit of the segment is row n - 1
-    offset = int(ev["exits"].iloc[0]) if len(ev) else 0  # the exits counted before this segment began
+    inj = read_reinjections(seg_dir / "reinjected.txt")
+    time_of = dict(zip(inj["exits"].astype(int), inj["time"]))  # exit count -> the time it was reached
     taps, ends, jams = (ev[ev.kind == k].reset_index(drop=True) for k in ("tap", "tapend", "jam"))
     rows = []
     for _, tap in taps.iterrows():
@@ -53,14 +54,25 @@ def segment_onsets(seg_dir) -> pd.DataFrame:
         null, in_tap = int(jam.exits) == int(tap.exits), int(end.exits - tap.exits)
         delay = float("nan")
         if not null and in_tap == 0:
-            first = int(tap.exits) - offset  # row of the avalanche's first crossing
-            if first >= len(times):
-                raise SequenceError(f"{seg_dir}: events.txt counts {int(jam.exits) - offset} exits by jam "
-                                    f"{tap['index'] + 1}, exits.txt holds {len(times)}")
-            # 4 significant digits: the crossing may print up to half a digit before the tap's end
-            delay = max(0.0, float(times[first] - end.time))
+            first = int(tap.exits) + 1
+            if first not in time_of:
+                raise SequenceError(f"{seg_dir / 'reinjected.txt'}: no exit {first}, which events.txt counts by "
+                                    f"jam {tap['index'] + 1}")
+            delay = time_of[first] - float(end.time)
+            if delay < 0:
+                raise SequenceError(f"{seg_dir / 'reinjected.txt'}: exit {first} at t = {time_of[first]} precedes the "
+                                    f"end of tap {tap['index']} (t = {end.time}), where events.txt counts none")
         rows.append((float(params["R"]), int(params["seed"]), seg_dir.name, int(tap["index"]), null, in_tap, delay))
     return pd.DataFrame(rows, columns=COLUMNS)
+
+
+def _params(run_dir: Path, *keys) -> dict:
+    """params.json of a run folder, with a clear error where a key this module needs is missing."""
+    p = read_params(run_dir)
+    missing = [k for k in keys if k not in p]
+    if missing:
+        raise ParseError(Path(run_dir) / "params.json", None, f"no {', '.join(missing)}")
+    return p
 
 
 def onsets(run_dirs) -> pd.DataFrame:
@@ -70,9 +82,10 @@ def onsets(run_dirs) -> pd.DataFrame:
 
 
 def quiet_margin(run_dir) -> float:
-    """c t_0 - T/2 [s] of a run: what a quiet time started at the tap's start leaves after the tap's end."""
-    p = read_params(segment_dirs(run_dir)[0])
-    return float(p["jam_quiet_time"]) - 0.5 * float(p["tap_period"])
+    """What a quiet time started at the tap's start leaves after the tap's end [s]: c t_0 - T/2, or c t_0
+    where a local kick breaks the jams."""
+    p = _params(segment_dirs(run_dir)[0], "jam_quiet_time", "tap_period", "unjam")
+    return float(p["jam_quiet_time"]) - (0.0 if p["unjam"] == "local" else 0.5 * float(p["tap_period"]))
 
 
 def summary(table: pd.DataFrame, margin: float) -> pd.DataFrame:
@@ -97,11 +110,15 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     try:
         table = onsets(args.runs)
-        margin = args.margin if args.margin is not None else quiet_margin(args.runs[0])
+        margins = {args.margin} if args.margin is not None else {quiet_margin(r) for r in args.runs}
     except (ParseError, SequenceError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 1
-    print(summary(table, margin).to_string(index=False, float_format=lambda v: f"{v:.3g}"))
+    if max(margins) > 1.01 * min(margins):  # the tap's period is a whole number of steps: dt moves it a little
+        print(f"error: the runs' jam tests leave different margins ({', '.join(f'{m:.4g}' for m in sorted(margins))} s): "
+              "give --margin, or runs of one preset", file=sys.stderr)
+        return 1
+    print(summary(table, min(margins)).to_string(index=False, float_format=lambda v: f"{v:.3g}"))
     return 0
 
 

@@ -1,5 +1,5 @@
 """runfiles.onset on a two-segment chain of known onsets: exits during a tap, a null, and first exits
-at known delays after the tap's end, the second segment's exits counted from where the first ended."""
+at known delays after the tap's end, the second segment's exits counted on from where the first ended."""
 
 import json
 import math
@@ -9,15 +9,16 @@ import pytest
 from runfiles import onset
 from runfiles.avalanches import SequenceError
 
-EXIT_HEAD = "# ID time diameter x y z u v w\n"
+INJ_HEAD = "# silo-jamming re-injections; exits time[s] x y mass[g]\n"
 
 
-def segment(path, events, exit_times, R=3.4, seed=7):
+def segment(path, events, exit_times, first_exit=1, unjam="tap"):
     path.mkdir(parents=True)
-    (path / "params.json").write_text(json.dumps({"R": R, "seed": seed, "jam_quiet_time": 0.18, "tap_period": 0.125}))
+    (path / "params.json").write_text(json.dumps({"R": 3.4, "seed": 7, "jam_quiet_time": 0.18, "tap_period": 0.125,
+                                                  "unjam": unjam}))
     (path / "events.txt").write_text("# silo-jamming events; kind index time[s] exits vmax[cm/s]\n" + events)
-    (path / "exits.txt").write_text(EXIT_HEAD + "".join(f"{k} {t:.4g} 0.5 0 -0.5 0 0 -10 0\n"
-                                                         for k, t in enumerate(exit_times, 1)))
+    (path / "reinjected.txt").write_text(INJ_HEAD + "".join(f"{k} {t!r} 0.0 30.0 0.15\n"
+                                                            for k, t in enumerate(exit_times, first_exit)))
 
 
 @pytest.fixture
@@ -32,7 +33,7 @@ def run(tmp_path):
     segment(tmp_path / "run" / "seg001",
             "resume 1 3.5 25 1.0\ntap 4 3.5 25 1.0\ntapend 4 3.5625 25 20\njam 5 3.8 27 1.0\n"
             "tap 5 3.8 27 1.0\ntapend 5 3.8625 27 20\nend 5 3.9 27 1.0 segment\n",  # tap 5: no jam in the segment
-            [3.562, 3.7])  # printed to 4 digits, the first a hair before the tap's end
+            [3.5625, 3.7], first_exit=26)  # the first at the tap's very end
     return tmp_path / "run"
 
 
@@ -48,8 +49,19 @@ def test_each_tap_gets_its_exits_during_it_its_null_and_its_first_exits_delay(ru
     assert s.iloc[0]["later_than_margin"] == 1 and s.iloc[0]["delay_max"] == pytest.approx(0.1375)
 
 
-def test_an_exit_count_that_exits_txt_does_not_hold_is_an_error(run, capsys):
-    (run / "seg001" / "exits.txt").write_text(EXIT_HEAD)
-    with pytest.raises(SequenceError, match="exits.txt holds 0"):
+def test_an_exit_that_reinjected_txt_does_not_hold_or_holds_before_the_tap_ended_is_an_error(run, capsys):
+    (run / "seg001" / "reinjected.txt").write_text(INJ_HEAD + "27 3.7 0.0 30.0 0.15\n")
+    with pytest.raises(SequenceError, match="seg001/reinjected.txt: no exit 26"):
         onset.onsets([run])
     assert onset.main([str(run)]) == 1 and "error:" in capsys.readouterr().err
+    (run / "seg001" / "reinjected.txt").write_text(INJ_HEAD + "26 3.55 0.0 30.0 0.15\n27 3.7 0.0 30.0 0.15\n")
+    with pytest.raises(SequenceError, match="precedes the end of tap 4"):
+        onset.onsets([run])
+
+
+def test_the_margin_is_the_quiet_time_less_the_taps_half_period_or_all_of_it_after_a_kick(run, tmp_path, capsys):
+    assert onset.quiet_margin(run) == pytest.approx(0.18 - 0.0625)
+    segment(tmp_path / "kick" / "seg000", "relaxed 0 0.5 0 0.1\n", [], unjam="local")
+    assert onset.quiet_margin(tmp_path / "kick") == pytest.approx(0.18)
+    assert onset.main([str(run), str(tmp_path / "kick")]) == 1 and "different margins" in capsys.readouterr().err
+    assert onset.main([str(run)]) == 0 and "later_than_margin" in capsys.readouterr().out
