@@ -284,24 +284,38 @@ def chi2_text(c: dict | None) -> str:
             f"bound, since the paper's null errors are lower bounds (its nulls come in clusters).")
 
 
+def _interval(x: float, err_ln: float) -> str:
+    """A factor and its ±1σ interval in ln."""
+    return f"×{x:.2f} ({x * math.exp(-err_ln):.2f}–{x * math.exp(err_ln):.2f})"
+
+
 def crossings_text(k: dict | None) -> str:
-    """Each independent target met by κ alone near the least-χ² point, and the one factor of them together."""
+    """Each independent target met by κ alone near the least-χ² point, and the crossings together."""
     if k is None:
         return ""
     labels = dict(TARGET_ROWS)
     c = k["common"]
-    each = "; ".join(
-        f"{labels[key]} at ×{x['x']:.2f} ± {x['x'] * x['err_ln']:.2f} (slope {x['slope']:.2f} ± {x['slope_err']:.2f}, "
-        f"χ²/dof {x['chi2_dof']:.2f}; {z:+.1f}σ from the mean)"
-        for (key, x), z in zip(k["crossings"].items(), c["z"]))
-    verdict = (f"they disagree: κ alone does not meet them at one factor (p = {c['p']:.2g})" if c["p"] < 0.05
-               else f"they agree within their errors (p = {c['p']:.2g})")
-    return (f"Each of them met by κ alone, ln of it against ln κ over the κ points within ×{S.CROSSING_SPAN:g} of the "
-            f"least-χ² point ×{k['around']:.3g} ({', '.join(names_md(n) for n in k['names'])}; a power law in κ "
-            f"over that span, each crossing's error by the delta method and scaled by √(χ²/dof) where that exceeds "
-            f"1): {each}. Together, one factor: ×{c['x']:.2f} ± {c['x'] * c['err_ln']:.2f} (the crossings' weighted "
-            f"mean in ln κ, its error scaled by √(χ²/dof)); the crossings scatter about it with χ² = {c['chi2']:.1f} "
-            f"on {c['dof']} dof: {verdict}.")
+    each = []
+    for key, x in k["crossings"].items():
+        where = ("" if x["inside"] else f", beyond the points' ×{x['span'][0]:.3g}–×{x['span'][1]:.3g}: extrapolated")
+        fit = f"slope {x['slope']:.2f} ± {x['slope_err']:.2f}, χ²/dof {x['chi2_dof']:.2f}{where}"
+        each.append(f"{labels[key]} at {_interval(x['x'], x['err_ln'])} ({fit})" if x["resolved"] else
+                    f"{labels[key]} not bounded ({fit}: a slope within {S.RESOLVED_SLOPE:g} errors of 0, left out)")
+    head = (f"Each of them met by κ alone, ln of it against ln κ over the κ points within ×{S.CROSSING_SPAN:g} of the "
+            f"least-χ² point ×{k['around']:.3g} ({', '.join(names_md(n) for n in k['names'])}; a power law in κ over "
+            f"that span, each crossing's ±1σ by the delta method, scaled by √(χ²/dof) of its line where that exceeds "
+            f"1): {'; '.join(each)}.")
+    if c is None:
+        return head + " Fewer than two crossings are bounded, so none are set against each other."
+    used = " and ".join(labels[key] for key in k["used"])
+    zs = ", ".join(f"{labels[key]} {z:+.1f}σ" for key, z in zip(k["used"], c["z"]))
+    if c["p"] < 0.05:
+        return (head + f" The crossings of {used} disagree: χ² = {c['chi2']:.1f} on {c['dof']} dof about their "
+                f"weighted mean in ln κ (p = {c['p']:.2g}; {zs}), so κ alone does not meet them at one factor. That "
+                f"mean, {_interval(c['x'], c['err_ln'])} with its error scaled by √(χ²/dof), is a compromise "
+                f"between them, not a factor that meets them.")
+    return (head + f" The crossings of {used} agree (χ² = {c['chi2']:.1f} on {c['dof']} dof, p = {c['p']:.2g}): "
+            f"κ alone meets them at one factor, {_interval(c['x'], c['err_ln'])}.")
 
 
 def machines(records: list[dict]) -> dict[float, str]:
@@ -435,7 +449,7 @@ def protocols_table(points: dict, raw: dict, names: list[str]) -> list[str]:
 
 def _value(v) -> str:
     """A config value as config.yaml writes it."""
-    return "null (the default)" if v is None else f"{v:g}" if isinstance(v, float) else str(v)
+    return "its default" if v is None else f"{v:g}" if isinstance(v, float) else str(v)
 
 
 def null_ratio_cell(a: dict, b: dict) -> str:

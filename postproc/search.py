@@ -370,6 +370,7 @@ def kappa_chi2(kpoints: list[dict], kn_paper: float) -> dict | None:
 
 
 CROSSING_SPAN = 2.0  # the κ points within this factor of the least-χ² point (kappa_chi2) give the crossings
+RESOLVED_SLOPE = 2.0  # a crossing enters the common factor only if its slope is this many errors from 0
 
 
 def independent_series(p: dict, key: str) -> tuple[float, float] | None:
@@ -396,9 +397,10 @@ def target_of(key: str) -> tuple[float, float]:
 
 def kappa_crossings(kpoints: list[dict], kn_paper: float) -> dict | None:
     """κ alone, each INDEPENDENT target met by itself: ln of it against ln(κ/κ_paper) over the κ points within
-    CROSSING_SPAN of the least-χ² point, and its crossing of the paper's value (postproc.models); then the one
-    factor of the crossings together and whether they agree (common_crossing).  None with fewer than three
-    points for a target."""
+    CROSSING_SPAN of the least-χ² point, and its crossing of the paper's value (postproc.models), marked
+    `resolved` (its slope RESOLVED_SLOPE errors from 0) and `inside` the points' span or not; then the
+    crossings whose slopes are resolved together, their weighted mean and whether they agree
+    (common_crossing; None with fewer than two).  None with fewer than three points for a target."""
     c = kappa_chi2(kpoints, kn_paper)
     if c is None:
         return None
@@ -410,7 +412,14 @@ def kappa_crossings(kpoints: list[dict], kn_paper: float) -> dict | None:
         if len(vals) < 3:
             return None
         target, target_err = target_of(key)
-        crossings[key] = crossing_of_power_law([x for x, _ in vals], [v for _, (v, _) in vals],
-                                               [e for _, (_, e) in vals], target, target_err)
-    common = common_crossing([k["x"] for k in crossings.values()], [k["err_ln"] for k in crossings.values()])
-    return {"crossings": crossings, "common": common, "names": [p["name"] for p in near], "around": x0}
+        xs = [x for x, _ in vals]
+        k = crossing_of_power_law(xs, [v for _, (v, _) in vals], [e for _, (_, e) in vals], target, target_err)
+        # a slope within RESOLVED_SLOPE errors of 0 puts no bound on the crossing that the delta method can give
+        k["resolved"] = abs(k["slope"]) >= RESOLVED_SLOPE * k["slope_err"]
+        k["inside"] = min(xs) <= k["x"] <= max(xs)  # else extrapolated beyond the points
+        k["span"] = (min(xs), max(xs))
+        crossings[key] = k
+    use = [key for key, k in crossings.items() if k["resolved"]]
+    common = (common_crossing([crossings[key]["x"] for key in use], [crossings[key]["err_ln"] for key in use])
+              if len(use) >= 2 else None)
+    return {"crossings": crossings, "common": common, "used": use, "names": [p["name"] for p in near], "around": x0}

@@ -480,7 +480,16 @@ def test_the_crossings_of_kappa_alone_find_a_known_common_factor_and_tell_crossi
     k = S.kappa_crossings(points(0.3), 4e6)
     assert "fast14" not in k["names"] and len(k["names"]) == 5  # only the points within ×2 of the least χ²
     assert [c["x"] for c in k["crossings"].values()] == pytest.approx([0.3] * 3, rel=1e-3)
-    assert k["common"]["x"] == pytest.approx(0.3, rel=1e-3) and "they agree within their errors" in res.crossings_text(k)
+    assert k["common"]["x"] == pytest.approx(0.3, rel=1e-3) and k["used"] == list(S.INDEPENDENT)
+    assert "agree (χ² = 0.0 on 2 dof" in res.crossings_text(k) and "κ alone meets them at one factor, ×0.30" in res.crossings_text(k)
     apart = S.kappa_crossings(points(0.45), 4e6)
     assert apart["crossings"]["growth"]["x"] == pytest.approx(0.45, rel=1e-3)
-    assert apart["common"]["p"] < 1e-3 and "they disagree: κ alone does not meet them at one factor" in res.crossings_text(apart)
+    text = res.crossings_text(apart)
+    assert apart["common"]["p"] < 1e-3 and "so κ alone does not meet them at one factor" in text and "a compromise" in text
+    # a growth that does not change with κ, within its errors, bounds no crossing: it is left out of the common one
+    flat = points(0.3)
+    for p in flat:
+        p["growth"] = {"value": 19.0 * (1 + 0.01 * (p["kn"] % 3e5 > 1e5)), "err_ln": 0.2}
+    f = S.kappa_crossings(flat, 4e6)
+    assert not f["crossings"]["growth"]["resolved"] and f["used"] == ["null_3.4", "null_4.4"]
+    assert "⟨s⟩(4.4) / ⟨s⟩(3.4) not bounded" in res.crossings_text(f)
