@@ -447,7 +447,7 @@ def test_a_second_knob_is_set_against_its_kappa_point_with_what_the_papers_nulls
     line = next(r for r in table if r.startswith("- "))
     a, b = pts["fast14_kn2e6_wmu1"]["nulls"][3.4], pts["fast14_kn2e6"]["nulls"][3.4]
     err = 2.0 * math.hypot(a["err"] / a["p"], b["err"] / b["p"])
-    assert line.startswith("- `fast14_kn2e6_wmu1` (`contact.wall_friction`: 1, against null (the default)) moves the "
+    assert line.startswith("- `fast14_kn2e6_wmu1` (`contact.wall_friction`: 1, against its default) moves the "
                            f"nulls of `fast14_kn2e6` at R = 3.4 ×2.00 ± {err:.2f}, ")
     assert "where the paper's 0.200 asks ×2.00 ± " in line and "R = 4.4" not in line  # 4.4 was not run
     # a base whose preset moved on is not set against
