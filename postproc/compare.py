@@ -66,6 +66,18 @@ def _boot_null(blocks, rng, n_boot: int) -> np.ndarray:
     return nulls[idx].sum(axis=1) / sizes[idx].sum(axis=1)
 
 
+def block_replicates(sub, rng, n_boot: int, block: int = 10) -> tuple[np.ndarray, np.ndarray]:
+    """(null probability, ⟨s⟩ of the non-null) of `n_boot` block-bootstrap resamples of one data set at one R,
+    both from the same resampled blocks, so that what they share is kept."""
+    blocks = _blocks(sub, block)
+    nulls = np.array([(b == 0).sum() for b in blocks], dtype=float)
+    sizes = np.array([len(b) for b in blocks], dtype=float)
+    sums = np.array([b[b > 0].sum() for b in blocks], dtype=float)
+    idx = rng.integers(0, len(blocks), size=(n_boot, len(blocks)))
+    nonnull = sizes[idx].sum(axis=1) - nulls[idx].sum(axis=1)
+    return nulls[idx].sum(axis=1) / sizes[idx].sum(axis=1), sums[idx].sum(axis=1) / np.maximum(nonnull, 1)
+
+
 def null_probability(k: int, n: int, err_block: float) -> dict:
     """k nulls in n avalanches, with the larger of the binomial and the block-bootstrap errors."""
     p = k / n

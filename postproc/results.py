@@ -289,8 +289,23 @@ def _interval(x: float, err_ln: float) -> str:
     return f"×{x:.2f} ({x * math.exp(-err_ln):.2f}–{x * math.exp(err_ln):.2f})"
 
 
-def crossings_text(k: dict | None) -> str:
-    """Each independent target met by κ alone near the least-χ² point, and the crossings together."""
+def bootstrap_text(boot: dict | None) -> str:
+    """The block bootstrap's verdict on each pair of bounded crossings."""
+    if boot is None:
+        return ""
+    labels = dict(TARGET_ROWS)
+    each = "; ".join(
+        f"{labels[q['a']]} over {labels[q['b']]} ×{math.exp(q['ln_ratio']):.2f} (68 % of the replicates "
+        f"×{math.exp(q['low']):.2f}–×{math.exp(q['high']):.2f}), which reach 1 or beyond in {100 * q['tail']:.2g} % of "
+        f"{q['replicates']} (two-sided p = {q['p']:.2g})" for q in boot["pairs"])
+    return (f" Without the delta method or independence: the points resampled in blocks of 10 consecutive avalanches "
+            f"of their runs (the nulls and the sizes at each R from the same blocks), the paper's values drawn within "
+            f"their errors and the lines refitted, {boot['n_boot']} times, gives the replicates: {each}.")
+
+
+def crossings_text(k: dict | None, boot: dict | None = None) -> str:
+    """Each independent target met by κ alone near the least-χ² point, the crossings together, and the
+    block bootstrap's test of whether they differ."""
     if k is None:
         return ""
     labels = dict(TARGET_ROWS)
@@ -313,9 +328,9 @@ def crossings_text(k: dict | None) -> str:
         return (head + f" The crossings of {used} disagree: χ² = {c['chi2']:.1f} on {c['dof']} dof about their "
                 f"weighted mean in ln κ (p = {c['p']:.2g}; {zs}), so κ alone does not meet them at one factor. That "
                 f"mean, {_interval(c['x'], c['err_ln'])} with its error scaled by √(χ²/dof), is a compromise "
-                f"between them, not a factor that meets them.")
+                f"between them, not a factor that meets them." + bootstrap_text(boot))
     return (head + f" The crossings of {used} agree (χ² = {c['chi2']:.1f} on {c['dof']} dof, p = {c['p']:.2g}): "
-            f"κ alone meets them at one factor, {_interval(c['x'], c['err_ln'])}.")
+            f"κ alone meets them at one factor, {_interval(c['x'], c['err_ln'])}." + bootstrap_text(boot))
 
 
 def machines(records: list[dict]) -> dict[float, str]:
@@ -774,9 +789,10 @@ def build(data: Path, raw: dict, engines_csv: Path | None = None) -> tuple[str, 
     near = S.nearest_point(candidates)
     kpoints = S.kappa_points(shown, raw)
     kappa = kappa_text(S.kappa_scan(kpoints, kn_paper))
+    crossings = S.kappa_crossings(kpoints, kn_paper)
     windows = " ".join(t for t in (windows_text(S.kappa_windows(kpoints, kn_paper)),
                                    chi2_text(S.kappa_chi2(kpoints, kn_paper)),
-                                   crossings_text(S.kappa_crossings(kpoints, kn_paper))) if t)
+                                   crossings_text(crossings, S.crossings_bootstrap(crossings, kpoints, kn_paper))) if t)
     verdicts = verdict(judged)
     near_name = near and near[0]["name"]
     near_best = near and any(points[n]["best"] for n in near_name.split(" + "))

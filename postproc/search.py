@@ -27,7 +27,7 @@ from decks.provenance import physics_hash, physics_record
 from settings.config import PHYSICS_SECTIONS, deep_merge, resolve, with_defaults
 
 from . import paper
-from .compare import block_mean_error, block_null_error, null_clustering, null_probability
+from .compare import block_mean_error, block_null_error, block_replicates, null_clustering, null_probability
 from .ledger import DATASET_FILE, LedgerError, dataset_record, differing_keys, load
 from .models import compare as fit_models
 from .models import common_crossing, crossing_of_power_law, paper_shape
@@ -423,3 +423,57 @@ def kappa_crossings(kpoints: list[dict], kn_paper: float) -> dict | None:
     common = (common_crossing([crossings[key]["x"] for key in use], [crossings[key]["err_ln"] for key in use])
               if len(use) >= 2 else None)
     return {"crossings": crossings, "common": common, "used": use, "names": [p["name"] for p in near], "around": x0}
+
+
+CROSSING_BOOT = 2000  # block-bootstrap replicates of the crossings
+
+
+def crossings_bootstrap(k: dict, kpoints: list[dict], kn_paper: float, n_boot: int = CROSSING_BOOT,
+                        seed: int = 1) -> dict | None:
+    """Whether the bounded crossings of kappa_crossings differ, without the delta method or independence:
+    every point of the crossings is resampled in blocks of consecutive avalanches of its runs at each R of
+    paper.GROWTH_R (the nulls and the sizes from the same blocks), each target's line refitted with the
+    points' own weights, the paper's values drawn within their errors, and the crossings found again.
+    Per pair of crossings: ln of their ratio as measured, the replicates' central 68 % of it (a line whose
+    slope a replicate makes small throws its crossing far, so no standard deviation), and the two-sided p
+    of the ratio's sign (twice the replicates' smaller tail about 1; 1/replicates at least).
+    None without two bounded crossings."""
+    if k is None or len(k["used"]) < 2:
+        return None
+    rng = np.random.default_rng(seed)
+    pts = [p for p in kpoints if p["name"] in k["names"]]
+    reps = {}
+    for p in pts:
+        for R in paper.GROWTH_R:
+            sub = p["table"][np.isclose(p["table"]["R"], R)]
+            reps[p["name"], R] = block_replicates(sub, rng, n_boot) if len(sub) else None
+    draws = {key: np.log(target_of(key)[0]) + target_of(key)[1] * rng.standard_normal(n_boot) for key in k["used"]}
+    found = {key: np.full(n_boot, np.nan) for key in k["used"]}
+    for b in range(n_boot):
+        for key in k["used"]:
+            xs, ys, es = [], [], []
+            for p in pts:
+                v = independent_series(p, key)
+                if v is None:
+                    continue
+                if key == "growth":
+                    ra, rb = reps[p["name"], paper.GROWTH_R[0]], reps[p["name"], paper.GROWTH_R[1]]
+                    y = rb[1][b] / ra[1][b]
+                else:
+                    y = reps[p["name"], float(key.removeprefix("null_"))][0][b]
+                if y > 0:
+                    xs.append(p["kn"] / kn_paper), ys.append(y), es.append(v[1])
+            if len(set(xs)) >= 2:
+                found[key][b] = math.log(crossing_of_power_law(xs, ys, es, math.exp(draws[key][b]), 0.0)["x"])
+    pairs = []
+    for i, a in enumerate(k["used"]):
+        for c in k["used"][i + 1:]:
+            d = found[a] - found[c]
+            d = d[np.isfinite(d)]
+            obs = math.log(k["crossings"][a]["x"] / k["crossings"][c]["x"])
+            tail = min(np.mean(d <= 0), np.mean(d >= 0)) if len(d) else float("nan")
+            lo, hi = np.quantile(d, [0.1587, 0.8413]) if len(d) else (float("nan"), float("nan"))
+            pairs.append({"a": a, "b": c, "ln_ratio": obs, "low": float(lo), "high": float(hi),
+                          "tail": float(tail), "p": max(2.0 * tail, 1.0 / max(len(d), 1)), "replicates": int(len(d))})
+    return {"pairs": pairs, "n_boot": n_boot}
+

@@ -493,3 +493,34 @@ def test_the_crossings_of_kappa_alone_find_a_known_common_factor_and_tell_crossi
     f = S.kappa_crossings(flat, 4e6)
     assert not f["crossings"]["growth"]["resolved"] and f["used"] == ["null_3.4", "null_4.4"]
     assert "⟨s⟩(4.4) / ⟨s⟩(3.4) not bounded" in res.crossings_text(f)
+
+
+def test_the_crossings_bootstrap_tells_crossings_that_differ_from_crossings_that_agree(monkeypatch):
+    import numpy as np
+    raw = read_raw()
+    g = paper.growth_target()["value"]
+    kns = {"fast14_kn1e6": 1e6, "fast14_kn1.2e6": 1.2e6, "fast14_kn1.3e6": 1.3e6, "fast14_kn1.6e6": 1.6e6,
+           "fast14_kn2e6": 2e6}
+
+    def points(growth_at, rng):
+        out = []
+        for name, kn in kns.items():
+            x, n = kn / 4e6, 2000
+            nulls3, nulls4 = round(n * 0.2 * (x / 0.3) ** -1.5), round(n * 0.019 * (x / 0.3) ** -1.0)
+            table = pd.concat([synthetic(40, n, nulls3, 3.4, 1, rng),
+                               synthetic(40 * g * (x / growth_at) ** -0.5, n, nulls4, 4.4, 100, rng)])
+            out.append(S.point_of(name, table, [{"core_seconds": 1.0}], resolve(raw, name)))
+        return S.kappa_points(out, raw)
+    rng = np.random.default_rng(21)
+    same, apart = points(0.3, rng), points(0.6, rng)
+    b_same = S.crossings_bootstrap(S.kappa_crossings(same, 4e6), same, 4e6, n_boot=400)
+    b_apart = S.crossings_bootstrap(S.kappa_crossings(apart, 4e6), apart, 4e6, n_boot=400)
+    pair = next(q for q in b_apart["pairs"] if (q["a"], q["b"]) == ("null_3.4", "growth"))
+    assert pair["p"] <= 0.01 and pair["low"] < math.log(0.5) < pair["high"]  # the crossings 0.3 and 0.6
+    assert all(q["p"] > 0.05 for q in b_same["pairs"])
+    assert "two-sided p = " in res.bootstrap_text(b_apart) and S.crossings_bootstrap(None, same, 4e6) is None
+    # with the paper's values exact, the spread is the points' own: 2000 avalanches per R put ~5 % on a crossing
+    exact = S.target_of
+    monkeypatch.setattr(S, "target_of", lambda key: (exact(key)[0], 0.0))
+    q = S.crossings_bootstrap(S.kappa_crossings(apart, 4e6), apart, 4e6, n_boot=400)["pairs"][0]
+    assert 0.03 < q["high"] - q["low"] < 1.0
