@@ -244,6 +244,71 @@ def verdict(points: list[dict]) -> list[str]:
     return out
 
 
+def _counts_text(p: dict) -> str:
+    """How far a point has come towards search.FULL_PER_R avalanches at each of the paper's R."""
+    have = {round(float(r.R), 2): int(r.n) for r in p["per_R"].itertuples()}
+    short = [(R, have.get(round(float(R), 2), 0)) for R in paper.R_RANGE
+             if have.get(round(float(R), 2), 0) < S.FULL_PER_R]
+    if not short:
+        return (f"{p['n']} avalanches, {min(have[round(float(R), 2)] for R in paper.R_RANGE)} or more at each of "
+                f"the paper's {len(paper.R_RANGE)} R")
+    return (f"{p['n']} avalanches, {S.FULL_PER_R} or more at {len(paper.R_RANGE) - len(short)} of the paper's "
+            f"{len(paper.R_RANGE)} R (fewer at " + ", ".join(f"{R:g}: {n}" for R, n in short)
+            + "), so this answer is not yet final")
+
+
+def _misses(p: dict) -> list[str]:
+    labels = dict(TARGET_ROWS)
+    return [f"{labels[k]} by {v:+.1f}σ" for k, v in S.deviations(p).items() if abs(v) > MET_SIGMAS]
+
+
+def answer_text(best: dict | None, candidates: list[dict], kn_paper: float, crossings: dict | None,
+                boot: dict | None, knobs: list[tuple[str, str, str]], points: dict) -> str:
+    """The search's answer in one paragraph: the best point's counts and misses, whether any point of the
+    search meets every target, what κ alone gives (its crossings) and each second knob's largest miss."""
+    if best is None:
+        return f"**The answer.** No data set has `{BEST}`'s physics yet, so the search has no answer."
+    labels = dict(TARGET_ROWS)
+    dev = S.deviations(best)
+    miss = _misses(best)
+    out = [f"**The answer.** `{BEST}` is the physics of {names_md(best['name'])}, κ d_ave/(m g) "
+           f"×{best['kn'] / kn_paper:.3g} of the paper's, with {_counts_text(best)}. It meets "
+           f"{len(dev) - len(miss)} of the {len(dev)} targets it measured within {MET_SIGMAS:g}σ"
+           + (f" and misses {', '.join(miss)}." if miss else ".")]
+    knob_names = {n for n, _, _ in knobs}
+    full = [c for c in candidates if len(S.deviations(c)) == len(S.TARGETS)]
+    meet = [c for c in full if not _misses(c)]
+    fewer = [c for c in candidates if len(S.deviations(c)) < len(S.TARGETS) and c["name"] not in knob_names]
+    out.append(f"Of the search's {len(full)} physics that measured all {len(S.TARGETS)} targets, "
+               + (f"{', '.join(names_md(c['name']) for c in meet)} meet{'s' if len(meet) == 1 else ''} them all."
+                  if meet else "none meets them all.")
+               + (" Measured in part, and so neither meeting nor missing them all: " + ", ".join(
+                   f"{names_md(c['name'])} ({len(S.deviations(c))} of {len(S.TARGETS)}"
+                   + (f"; it misses {', '.join(m)})" if (m := _misses(c)) else ", all met)") for c in fewer) + "."
+                  if fewer else ""))
+    c = crossings and crossings["common"]
+    if c:
+        used = [labels[k] for k in crossings["used"]]
+        at = " and ".join(f"{_interval(crossings['crossings'][k]['x'], crossings['crossings'][k]['err_ln'])}"
+                          for k in crossings["used"])
+        bp = [q["p"] for q in (boot or {}).get("pairs", [])]
+        tested = (f"p = {c['p']:.2g}" + ("" if not bp else f", and {bp[0]:.2g} by the block bootstrap" if len(bp) == 1
+                                         else f", and at most {max(bp):.2g} by the block bootstrap"))
+        out.append(f"κ alone, as a factor on the stiffness ratio, meets {' and '.join(used)} at {at}: "
+                   + (f"they disagree ({tested}), so no one factor meets them, and the best for both is the "
+                      f"compromise {_interval(c['x'], c['err_ln'])}." if c["p"] < 0.05 else
+                      f"they agree ({tested}), at {_interval(c['x'], c['err_ln'])}."))
+    if knobs:
+        each = []
+        for n, knob, base in knobs:
+            va, vb = (_value(S.config_value(points[k]["cfg"], knob)) for k in (n, base))
+            m = _misses(points[n])
+            each.append(f"`{knob}` {va} (against {vb}) on {names_md(base)} "
+                        + (f"misses {', '.join(m)}" if m else "meets the targets it measured"))
+        out.append("The second knobs, each at the one value tried: " + "; ".join(each) + ".")
+    return " ".join(out)
+
+
 def _windows(ws: list[tuple[float, float]]) -> str:
     if not ws:
         return "nowhere"
@@ -790,9 +855,10 @@ def build(data: Path, raw: dict, engines_csv: Path | None = None) -> tuple[str, 
     kpoints = S.kappa_points(shown, raw)
     kappa = kappa_text(S.kappa_scan(kpoints, kn_paper))
     crossings = S.kappa_crossings(kpoints, kn_paper)
+    boot = S.crossings_bootstrap(crossings, kpoints, kn_paper)
     windows = " ".join(t for t in (windows_text(S.kappa_windows(kpoints, kn_paper)),
                                    chi2_text(S.kappa_chi2(kpoints, kn_paper)),
-                                   crossings_text(crossings, S.crossings_bootstrap(crossings, kpoints, kn_paper))) if t)
+                                   crossings_text(crossings, boot)) if t)
     verdicts = verdict(judged)
     near_name = near and near[0]["name"]
     near_best = near and any(points[n]["best"] for n in near_name.split(" + "))
@@ -806,6 +872,9 @@ def build(data: Path, raw: dict, engines_csv: Path | None = None) -> tuple[str, 
     if near and (extra := clustered_text(near[0])):
         near_text += " " + extra
     knobs = second_knob_table(points, raw, search)
+    twins = [points[n] for n in search if points[n]["best"]]
+    answer = answer_text(S.pooled(twins) if twins else None, candidates, kn_paper, crossings, boot,
+                         second_knobs(points, raw, search), points)
     g_wide = paper.growth_from_fit_errors()
     page = ["# Results of the committed ledger", "", header, "",
             "## Reproducing the paper's numbers", "",
@@ -815,7 +884,7 @@ def build(data: Path, raw: dict, engines_csv: Path | None = None) -> tuple[str, 
             "have one physics, those pooled. A data set whose preset has since moved on to other physics is "
             "analysed with the physics its ledger records. Each cell: our value ± its error, its deviation from the paper's "
             "target in σ (the paper's error and ours combined), and the counts.", "",
-            *targets, "",
+            *targets, "", answer, "",
             near_text, "", *verdicts, "", kappa, "", *([windows, ""] if windows else []),
             "The paper's errors are those its \"at least 1000 avalanches\" per R imply (postproc/paper.py): "
             "binomial for the nulls (a lower bound, since its nulls come in clusters), ⟨s⟩/√1000 per R for the "
@@ -856,7 +925,7 @@ def build(data: Path, raw: dict, engines_csv: Path | None = None) -> tuple[str, 
     page += [f"![{shown[:-4]}]({shown})" for shown in figure_names().values()] + [""]
     summary = arches_summary(arch_res)
     knob_lines = [k for k in knobs if k.startswith("- ")]
-    block = [BEGIN, *targets, "", near_text, "", *verdicts, "", kappa, *(["", windows] if windows else []),
+    block = [BEGIN, *targets, "", answer, "", near_text, "", *verdicts, "", kappa, *(["", windows] if windows else []),
              *(["", "Second knobs, each against its κ point ([docs/results.md](docs/results.md#a-second-knob)):", "",
                 *knob_lines] if knob_lines else []),
              *(["", *protocols] if protocols else []),

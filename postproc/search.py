@@ -40,6 +40,7 @@ TARGETS = ("null_3.4", "null_4.4", "growth", "R_0_10", "shape")  # the targets w
 # the growth is the ratio of (over three R, R_0's slope is nearly the growth itself)
 INDEPENDENT = ("null_3.4", "null_4.4", "growth")
 MIN_AT_NULL_R = 150  # avalanches at each R of the null targets before a point can be the nearest one
+FULL_PER_R = 300     # avalanches at each of the paper's R before the answer on the best point is final
 GUARDS = {("protocol", "max_overlap"), ("protocol", "max_wall_overlap")}  # bounds that check a run, not physics
 
 

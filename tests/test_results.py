@@ -524,3 +524,42 @@ def test_the_crossings_bootstrap_tells_crossings_that_differ_from_crossings_that
     monkeypatch.setattr(S, "target_of", lambda key: (exact(key)[0], 0.0))
     q = S.crossings_bootstrap(S.kappa_crossings(apart, 4e6), apart, 4e6, n_boot=400)["pairs"][0]
     assert 0.03 < q["high"] - q["low"] < 1.0
+
+
+def test_the_answer_gives_the_best_points_counts_and_misses_and_what_kappa_alone_and_each_knob_give(monkeypatch):
+    raw = read_raw()
+    devs = {"best": {"null_3.4": -2.5, "null_4.4": 0.5, "growth": 1.0, "R_0_10": -0.3, "shape": 0.2},
+            "far": dict.fromkeys(S.TARGETS, 3.0), "part": {"null_3.4": 0.1}, "knob": {"null_3.4": -4.0}}
+    monkeypatch.setattr(S, "deviations", lambda p: devs[p["tag"]])
+
+    def pt(name, tag, per_R_n):
+        cfg = resolve(raw, name)
+        return {"name": name, "tag": tag, "cfg": cfg, "kn": cfg["contact"]["kn"], "n": sum(per_R_n),
+                "per_R": pd.DataFrame({"R": paper.R_RANGE[:len(per_R_n)], "n": per_R_n})}
+    best = pt("fast14_kn1.3e6", "best", [300] * 11 + [150])
+    knob = pt("fast14_kn2e6_wmu1", "knob", [300])
+    pts = {"fast14_kn2e6": pt("fast14_kn2e6", "far", [300] * 3), knob["name"]: knob}
+    candidates = [best, pts["fast14_kn2e6"], pt("fast14_kn4e5", "part", [300]), knob]
+    apart = {"used": ["null_3.4", "growth"], "common": {"x": 0.31, "err_ln": 0.2, "p": 0.004},
+             "crossings": {"null_3.4": {"x": 0.25, "err_ln": 0.1}, "growth": {"x": 0.46, "err_ln": 0.1}}}
+    kn_paper = resolve(raw, "fast14")["contact"]["kn"]
+    text = res.answer_text(best, candidates, kn_paper, apart, {"pairs": [{"p": 0.009}]},
+                           [(knob["name"], "contact.wall_friction", "fast14_kn2e6")], pts)
+    assert text.startswith(f"**The answer.** `{res.BEST}` is the physics of `fast14_kn1.3e6`, κ d_ave/(m g) ×0.325 ")
+    assert "3450 avalanches, 300 or more at 11 of the paper's 12 R (fewer at 4.5: 150), so this answer is not yet final" in text
+    assert "It meets 4 of the 5 targets it measured within 2σ and misses null probability at R = 3.4 by -2.5σ." in text
+    # the knob's point is in the knobs' sentence, not among the points measured in part
+    assert "Of the search's 2 physics that measured all 5 targets, none meets them all." in text
+    assert "in part, and so neither meeting nor missing them all: `fast14_kn4e5` (1 of 5, all met)." in text
+    assert "they disagree (p = 0.004, and 0.009 by the block bootstrap)" in text and "compromise ×0.31 (0.25–0.38)" in text
+    assert ("`contact.wall_friction` 1 (against its default) on `fast14_kn2e6` misses null probability at R = 3.4 "
+            "by -4.0σ.") in text
+    # once every R has its counts and the best point meets all five, the answer says so
+    devs["best"]["null_3.4"] = -1.5
+    done = pt("fast14_kn1.3e6", "best", [300] * 12)
+    agree = dict(apart, common={"x": 0.3, "err_ln": 0.1, "p": 0.5})
+    text = res.answer_text(done, [done, pts["fast14_kn2e6"]], kn_paper, agree, None, [], pts)
+    assert "3600 avalanches, 300 or more at each of the paper's 12 R." in text and "not yet final" not in text
+    assert "meets 5 of the 5 targets it measured within 2σ." in text and "`fast14_kn1.3e6` meets them all." in text
+    assert "they agree (p = 0.5), at ×0.30" in text and "second knobs" not in text
+    assert res.answer_text(None, [], kn_paper, None, None, [], {}).endswith("so the search has no answer.")
