@@ -565,6 +565,69 @@ def crossing_of_power_law(x, y, err_ln, y_target: float, target_err_ln: float) -
 
 
 
+def crossing_of_log_binomial(x, k, n, dispersion, p_target: float, target_err_ln: float,
+                             max_iter: int = 100) -> dict:
+    """Where a probability p = c x^b reaches p_target, with p fitted to counts k of n (nulls of avalanches) by
+    maximum likelihood of the binomial with a log link (ln p linear in ln x), not by least squares of ln(k/n):
+    a count of a few, or none, then enters with the weight its p gives it, not the weight its own scatter
+    gives.  `dispersion` φ ≥ 1 per point is the variance of its k over the binomial's (clustered nulls: the
+    square of the block-bootstrap error over the binomial one); a point enters as k/φ of n/φ (quasi-
+    likelihood).  Fisher scoring from the least-squares line; the covariance is the inverse Fisher
+    information, scaled by the Pearson χ²/dof where that exceeds 1 (as crossing_of_power_law scales by its
+    χ²/dof).  x* and the error of ln x* by the delta method with the target's own error, in the keys of
+    crossing_of_power_law."""
+    lx = np.log(np.asarray(x, float))
+    k, n, phi = (np.asarray(v, float) for v in (k, n, dispersion))
+    if len(lx) < 2 or np.ptp(lx) == 0:
+        raise ValueError("a crossing needs two or more distinct x")
+    if np.any(n <= 0) or np.any(k < 0) or np.any(k > n) or np.any(phi < 1.0) or not 0 < k.sum() < n.sum():
+        raise ValueError("a binomial crossing needs 0 <= k <= n, n > 0, dispersion >= 1, and some k > 0 and < n")
+    w = 1.0 / phi
+    X = np.c_[np.ones_like(lx), lx]
+    pooled = np.array([math.log(k.sum() / n.sum()), 0.0])  # one p for all: a start inside p < 1
+    pos = k > 0
+    theta = (np.linalg.lstsq(X[pos], np.log(k[pos] / n[pos]), rcond=None)[0]
+             if pos.sum() >= 2 and np.ptp(lx[pos]) > 0 else pooled)
+
+    def probs(t):
+        return np.exp(X @ t)
+
+    def loglik(t):
+        q = probs(t)
+        if np.any(q >= 1.0):
+            return -np.inf
+        return float(w @ (k * np.log(q) + (n - k) * np.log1p(-q)))
+
+    if not np.isfinite(loglik(theta)):
+        theta = pooled
+    for _ in range(max_iter):
+        q = probs(theta)
+        score = X.T @ (w * (k - n * q) / (1.0 - q))
+        info = (X * (w * n * q / (1.0 - q))[:, None]).T @ X
+        step = np.linalg.solve(info, score)
+        ll0, t = loglik(theta), 1.0
+        while loglik(theta + t * step) < ll0 - 1e-12 and t > 1e-6:
+            t /= 2.0  # halve the step until the likelihood does not fall (and p stays below 1)
+        theta = theta + t * step
+        if np.max(np.abs(t * step)) < 1e-10:
+            break
+    else:
+        raise ValueError("the binomial crossing's fit did not converge")
+    q = probs(theta)
+    info = (X * (w * n * q / (1.0 - q))[:, None]).T @ X
+    cov = np.linalg.inv(info)
+    pearson = float(np.sum(w * (k - n * q) ** 2 / (n * q * (1.0 - q))))
+    dof = len(lx) - 2
+    if dof > 0:
+        cov = cov * max(1.0, pearson / dof)
+    a, b = (float(v) for v in theta)
+    lxs = (math.log(p_target) - a) / b
+    grad = np.array([-1.0 / b, -lxs / b])
+    var = float(grad @ cov @ grad) + (target_err_ln / b) ** 2
+    return {"x": math.exp(lxs), "err_ln": math.sqrt(var), "slope": b, "slope_err": math.sqrt(cov[1, 1]),
+            "chi2_dof": pearson / dof if dof > 0 else float("nan"), "points": len(lx)}
+
+
 def common_crossing(x, err_ln) -> dict:
     """One factor for several crossings x*_t (crossing_of_power_law: x and the error of its ln): the weighted
     mean of ln x*, its error, and the χ² of the crossings about it with len - 1 dof and its p (do they agree?).

@@ -381,10 +381,11 @@ def crossings_text(k: dict | None, boot: dict | None = None) -> str:
         fit = f"slope {x['slope']:.2f} ± {x['slope_err']:.2f}, χ²/dof {x['chi2_dof']:.2f}{where}"
         each.append(f"{labels[key]} at {_interval(x['x'], x['err_ln'])} ({fit})" if x["resolved"] else
                     f"{labels[key]} not bounded ({fit}: a slope within {S.RESOLVED_SLOPE:g} errors of 0, left out)")
-    head = (f"Each of them met by κ alone, ln of it against ln κ over the κ points within ×{S.CROSSING_SPAN:g} of the "
-            f"least-χ² point ×{k['around']:.3g} ({', '.join(names_md(n) for n in k['names'])}; a power law in κ over "
-            f"that span, each crossing's ±1σ by the delta method, scaled by √(χ²/dof) of its line where that exceeds "
-            f"1): {'; '.join(each)}.")
+    head = (f"Each of them met by κ alone, as a power law in κ over the κ points within ×{S.CROSSING_SPAN:g} of the "
+            f"least-χ² point ×{k['around']:.3g} ({', '.join(names_md(n) for n in k['names'])}): the nulls by the "
+            f"binomial likelihood of their counts with a log link, each point's counts widened by its clustering "
+            f"(Pearson χ²/dof), the growth by least squares of its ln (χ²/dof); each crossing's ±1σ by the delta "
+            f"method, scaled by √(χ²/dof) where that exceeds 1: {'; '.join(each)}.")
     if c is None:
         return head + " Fewer than two crossings are bounded, so none are set against each other."
     used = " and ".join(labels[key] for key in k["used"])

@@ -30,7 +30,7 @@ from . import paper
 from .compare import block_mean_error, block_null_error, block_replicates, null_clustering, null_probability
 from .ledger import DATASET_FILE, LedgerError, dataset_record, differing_keys, load
 from .models import compare as fit_models
-from .models import common_crossing, crossing_of_power_law, paper_shape
+from .models import common_crossing, crossing_of_log_binomial, crossing_of_power_law, paper_shape
 from .statistics import per_R
 
 STATED = "fast14"  # the paper's stated physics at the campaign's time step
@@ -374,17 +374,33 @@ CROSSING_SPAN = 2.0  # the κ points within this factor of the least-χ² point 
 RESOLVED_SLOPE = 2.0  # a crossing enters the common factor only if its slope is this many errors from 0
 
 
-def independent_series(p: dict, key: str) -> tuple[float, float] | None:
-    """(value, error of its ln) of one of the INDEPENDENT targets at a point, None where it has no value
-    there (no nulls, which have no logarithm).  A null's error is no smaller than the paper's binomial one
-    at our count, as null_z takes it."""
-    if key == "growth":
-        return (p["growth"]["value"], p["growth"]["err_ln"]) if "growth" in p else None
-    R = float(key.removeprefix("null_"))
-    nl, t = p["nulls"].get(R), paper.null_target(R)
-    if not nl or nl["nulls"] == 0:
+def measured(p: dict, key: str) -> bool:
+    """Whether a point measured one of the INDEPENDENT targets (a null target with or without nulls)."""
+    return "growth" in p if key == "growth" else float(key.removeprefix("null_")) in p["nulls"]
+
+
+def null_counts(p: dict, key: str) -> tuple[int, int, float] | None:
+    """(nulls, avalanches, dispersion) of a null target at a point, None where that R was not run; the
+    dispersion is the square of the point's null error over its binomial one (clustered nulls), 1 where it
+    has no nulls (no binomial error to set the block one against)."""
+    nl = p["nulls"].get(float(key.removeprefix("null_")))
+    if not nl:
         return None
-    return nl["p"], max(nl["err"], math.sqrt(t["value"] * (1.0 - t["value"]) / nl["n"])) / nl["p"]
+    phi = (nl["err"] / nl["err_binomial"]) ** 2 if nl["err_binomial"] > 0 else 1.0
+    return nl["nulls"], nl["n"], max(1.0, phi)
+
+
+def crossing_of(key: str, xs: list[float], pts: list[dict], target: float, target_err: float,
+                nulls: list[int] | None = None, ys: list[float] | None = None) -> dict:
+    """One INDEPENDENT target's crossing over points at factors xs: the nulls by the binomial fit with a log
+    link (their counts, or the counts `nulls` of a resample), the growth by least squares of its ln
+    (its values, or `ys`)."""
+    if key == "growth":
+        return crossing_of_power_law(xs, ys if ys is not None else [p["growth"]["value"] for p in pts],
+                                     [p["growth"]["err_ln"] for p in pts], target, target_err)
+    counts = [null_counts(p, key) for p in pts]
+    return crossing_of_log_binomial(xs, nulls if nulls is not None else [k for k, _, _ in counts],
+                                    [n for _, n, _ in counts], [f for _, _, f in counts], target, target_err)
 
 
 def target_of(key: str) -> tuple[float, float]:
@@ -397,8 +413,9 @@ def target_of(key: str) -> tuple[float, float]:
 
 
 def kappa_crossings(kpoints: list[dict], kn_paper: float) -> dict | None:
-    """κ alone, each INDEPENDENT target met by itself: ln of it against ln(κ/κ_paper) over the κ points within
-    CROSSING_SPAN of the least-χ² point, and its crossing of the paper's value (postproc.models), marked
+    """κ alone, each INDEPENDENT target met by itself: a power law in κ/κ_paper over the κ points within
+    CROSSING_SPAN of the least-χ² point (crossing_of: the nulls' counts by a binomial fit with a log link, the
+    growth by least squares of its ln), and its crossing of the paper's value (postproc.models), marked
     `resolved` (its slope RESOLVED_SLOPE errors from 0) and `inside` the points' span or not; then the
     crossings whose slopes are resolved together, their weighted mean and whether they agree
     (common_crossing; None with fewer than two).  None with fewer than three points for a target."""
@@ -409,12 +426,11 @@ def kappa_crossings(kpoints: list[dict], kn_paper: float) -> dict | None:
     near = [p for p in kpoints if x0 / CROSSING_SPAN <= p["kn"] / kn_paper <= x0 * CROSSING_SPAN]
     crossings = {}
     for key in INDEPENDENT:
-        vals = [(p["kn"] / kn_paper, v) for p in near for v in [independent_series(p, key)] if v]
-        if len(vals) < 3:
+        pts = [p for p in near if measured(p, key)]
+        if len(pts) < 3:
             return None
-        target, target_err = target_of(key)
-        xs = [x for x, _ in vals]
-        k = crossing_of_power_law(xs, [v for _, (v, _) in vals], [e for _, (_, e) in vals], target, target_err)
+        xs = [p["kn"] / kn_paper for p in pts]
+        k = crossing_of(key, xs, pts, *target_of(key))
         # a slope within RESOLVED_SLOPE errors of 0 puts no bound on the crossing that the delta method can give
         k["resolved"] = abs(k["slope"]) >= RESOLVED_SLOPE * k["slope_err"]
         k["inside"] = min(xs) <= k["x"] <= max(xs)  # else extrapolated beyond the points
@@ -452,20 +468,19 @@ def crossings_bootstrap(k: dict, kpoints: list[dict], kn_paper: float, n_boot: i
     found = {key: np.full(n_boot, np.nan) for key in k["used"]}
     for b in range(n_boot):
         for key in k["used"]:
-            xs, ys, es = [], [], []
-            for p in pts:
-                v = independent_series(p, key)
-                if v is None:
-                    continue
-                if key == "growth":
-                    ra, rb = reps[p["name"], paper.GROWTH_R[0]], reps[p["name"], paper.GROWTH_R[1]]
-                    y = rb[1][b] / ra[1][b]
-                else:
-                    y = reps[p["name"], float(key.removeprefix("null_"))][0][b]
-                if y > 0:
-                    xs.append(p["kn"] / kn_paper), ys.append(y), es.append(v[1])
-            if len(set(xs)) >= 2:
-                found[key][b] = math.log(crossing_of_power_law(xs, ys, es, math.exp(draws[key][b]), 0.0)["x"])
+            if key == "growth":
+                use = [p for p in pts if measured(p, key)]
+                ys = [reps[p["name"], paper.GROWTH_R[1]][1][b] / reps[p["name"], paper.GROWTH_R[0]][1][b] for p in use]
+                kw = {"ys": ys}
+            else:
+                R = float(key.removeprefix("null_"))
+                use = [p for p in pts if measured(p, key)]
+                kw = {"nulls": [round(reps[p["name"], R][0][b] * null_counts(p, key)[1]) for p in use]}
+            try:
+                x = crossing_of(key, [p["kn"] / kn_paper for p in use], use, math.exp(draws[key][b]), 0.0, **kw)["x"]
+            except ValueError:  # a resample with no nulls at all, or a fit that does not converge
+                continue
+            found[key][b] = math.log(x)
     pairs = []
     for i, a in enumerate(k["used"]):
         for c in k["used"][i + 1:]:

@@ -203,6 +203,40 @@ def test_the_crossing_of_a_power_law_is_found_with_its_error():
 
 
 
+def test_the_binomial_crossing_finds_a_known_law_from_few_counts_and_widens_with_their_clustering():
+    from postproc.models import crossing_of_log_binomial
+    x = np.array([0.25, 0.3, 0.325, 0.4, 0.5])
+    truth = lambda x: 0.019 * (x / 0.3) ** -1.0  # noqa: E731  (0.019 at x = 0.3)
+    n = np.full(5, 10 ** 8)
+    exact = crossing_of_log_binomial(x, np.round(n * truth(x)), n, np.ones(5), 0.019, 0.0)
+    assert exact["x"] == pytest.approx(0.3, rel=1e-4) and exact["slope"] == pytest.approx(-1.0, rel=1e-4)
+    # a few nulls of 150–250 avalanches, zeros included: the fit's crossing centres on the truth and its error
+    # covers it about as often as it should (least squares of ln(k/n) would have to drop every sample with a zero)
+    rng = np.random.default_rng(5)
+    n = np.array([150, 150, 250, 125, 200])
+    lnx, pulls, zeros = [], [], 0
+    for _ in range(600):
+        k = rng.binomial(n, truth(x))
+        if k.sum() == 0:
+            continue
+        zeros += (k == 0).any()
+        o = crossing_of_log_binomial(x, k, n, np.ones(5), 0.019, 0.0)
+        lnx.append(math.log(o["x"]))
+        pulls.append((o["slope"] + 1.0) / o["slope_err"])
+    assert abs(math.exp(np.median(lnx)) - 0.3) < 0.03 and zeros > 100
+    assert 0.8 < np.std(pulls) < 1.2 and abs(np.mean(pulls)) < 0.15
+    # clustered counts (variance φ times the binomial's) enter as k/φ of n/φ: the slope's error grows by √φ
+    k = np.round(np.array([300, 300, 300, 300, 300]) * truth(x) * 10)
+    one = crossing_of_log_binomial(x, k, np.full(5, 3000), np.ones(5), 0.019, 0.0)
+    four = crossing_of_log_binomial(x, k, np.full(5, 3000), np.full(5, 4.0), 0.019, 0.0)
+    assert four["slope"] == pytest.approx(one["slope"]) and four["x"] == pytest.approx(one["x"])
+    assert one["chi2_dof"] < 1.0 and four["slope_err"] / one["slope_err"] == pytest.approx(2.0, rel=1e-6)
+    for bad in ((np.full(5, 4000), np.full(5, 3000), np.ones(5)), (k, np.full(5, 3000), np.full(5, 0.5)),
+                (np.zeros(5), np.full(5, 3000), np.ones(5))):
+        with pytest.raises(ValueError, match="binomial crossing needs"):
+            crossing_of_log_binomial(x, *bad, 0.019, 0.0)
+
+
 def test_crossings_that_agree_give_one_factor_and_crossings_that_do_not_are_told_apart():
     from postproc.models import common_crossing
     same = common_crossing([0.3, 0.3, 0.3], [0.1, 0.2, 0.4])

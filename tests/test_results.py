@@ -472,7 +472,7 @@ def test_the_crossings_of_kappa_alone_find_a_known_common_factor_and_tell_crossi
         out = []
         for name, kn in kns.items():
             x, n = kn / 4e6, 10 ** 7
-            nulls = {R: dict(p=p, err=1e-3 * p, nulls=round(p * n), n=n)
+            nulls = {R: null_probability(round(p * n), n, 0.0)
                      for R, p in ((3.4, 0.2 * (x / 0.3) ** -1.5), (4.4, 0.019 * (x / 0.3) ** -1.0))}
             out.append({"name": name, "kn": kn, "nulls": nulls, "growth": {"value": g * (x / growth_at) ** -0.5,
                                                                            "err_ln": 1e-3}})
