@@ -298,6 +298,11 @@ def answer_text(best: dict | None, candidates: list[dict], kn_paper: float, cros
                    + (f"they disagree ({tested}), so no one factor meets them, and the best for both is the "
                       f"compromise {_interval(c['x'], c['err_ln'])}." if c["p"] < 0.05 else
                       f"they agree ({tested}), at {_interval(c['x'], c['err_ln'])}."))
+        inside = [f"×{f:g}, {what}" for f, what in CONVENTIONS
+                  if c["x"] * math.exp(-c["err_ln"]) <= f <= c["x"] * math.exp(c["err_ln"])]
+        out.append("Of the conventions that would scale the stiffness ratio by a constant, as hypotheses, "
+                   + (f"{'; '.join(inside)} lies within its ±1σ." if len(inside) == 1 else
+                      f"{'; '.join(inside)} lie within its ±1σ." if inside else "none lies within its ±1σ."))
     if knobs:
         each = []
         for n, knob, base in knobs:

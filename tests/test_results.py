@@ -540,7 +540,7 @@ def test_the_answer_gives_the_best_points_counts_and_misses_and_what_kappa_alone
     knob = pt("fast14_kn2e6_wmu1", "knob", [300])
     pts = {"fast14_kn2e6": pt("fast14_kn2e6", "far", [300] * 3), knob["name"]: knob}
     candidates = [best, pts["fast14_kn2e6"], pt("fast14_kn4e5", "part", [300]), knob]
-    apart = {"used": ["null_3.4", "growth"], "common": {"x": 0.31, "err_ln": 0.2, "p": 0.004},
+    apart = {"used": ["null_3.4", "growth"], "common": {"x": 0.31, "err_ln": 0.25, "p": 0.004},
              "crossings": {"null_3.4": {"x": 0.25, "err_ln": 0.1}, "growth": {"x": 0.46, "err_ln": 0.1}}}
     kn_paper = resolve(raw, "fast14")["contact"]["kn"]
     text = res.answer_text(best, candidates, kn_paper, apart, {"pairs": [{"p": 0.009}]},
@@ -551,7 +551,8 @@ def test_the_answer_gives_the_best_points_counts_and_misses_and_what_kappa_alone
     # the knob's point is in the knobs' sentence, not among the points measured in part
     assert "Of the search's 2 physics that measured all 5 targets, none meets them all." in text
     assert "in part, and so neither meeting nor missing them all: `fast14_kn4e5` (1 of 5, all met)." in text
-    assert "they disagree (p = 0.004, and 0.009 by the block bootstrap)" in text and "compromise ×0.31 (0.25–0.38)" in text
+    assert "they disagree (p = 0.004, and 0.009 by the block bootstrap)" in text and "compromise ×0.31 (0.24–0.40)" in text
+    assert "as hypotheses, ×0.25, a mass σ π d², a diameter taken for a radius lies within its ±1σ." in text
     assert ("`contact.wall_friction` 1 (against its default) on `fast14_kn2e6` misses null probability at R = 3.4 "
             "by -4.0σ.") in text
     # once every R has its counts and the best point meets all five, the answer says so
@@ -562,4 +563,5 @@ def test_the_answer_gives_the_best_points_counts_and_misses_and_what_kappa_alone
     assert "3600 avalanches, 300 or more at each of the paper's 12 R." in text and "not yet final" not in text
     assert "meets 5 of the 5 targets it measured within 2σ." in text and "`fast14_kn1.3e6` meets them all." in text
     assert "they agree (p = 0.5), at ×0.30" in text and "second knobs" not in text
+    assert "as hypotheses, none lies within its ±1σ." in text  # ×0.27–0.33 holds none of them
     assert res.answer_text(None, [], kn_paper, None, None, [], {}).endswith("so the search has no answer.")
