@@ -541,6 +541,20 @@ def lr_bootstrap(table, fits: dict, best: str, n_sim: int = 100, seed: int = 2) 
     return out
 
 
+def _crossing(a: float, b: float, cov, y_target: float, target_err_ln: float) -> dict:
+    """Where ln y = a + b ln x reaches ln y_target: ln x* (`ln_x`, finite however flat the line), x* (inf or 0
+    beyond floating point), and the error of ln x* by the delta method over cov of (a, b) and the target's
+    own error."""
+    if b == 0.0:  # a flat line reaches no other value
+        return {"ln_x": math.copysign(math.inf, math.log(y_target) - a), "x": math.inf if math.log(y_target) > a
+                else 0.0, "err_ln": math.inf, "slope": 0.0, "slope_err": math.sqrt(cov[1, 1])}
+    lxs = (math.log(y_target) - a) / b
+    grad = np.array([-1.0 / b, -lxs / b])  # d ln x* / d(a, b)
+    var = float(grad @ cov @ grad) + (target_err_ln / b) ** 2
+    return {"ln_x": lxs, "x": math.exp(lxs) if lxs < 700.0 else math.inf, "err_ln": math.sqrt(var),
+            "slope": float(b), "slope_err": math.sqrt(cov[1, 1])}
+
+
 def crossing_of_power_law(x, y, err_ln, y_target: float, target_err_ln: float) -> dict:
     """Where y = c x^b, fitted by weighted least squares of ln y on ln x (weights 1/err_ln²), reaches
     y_target: x*, and the error of ln x* by the delta method over the fit's covariance and the target's
@@ -556,12 +570,8 @@ def crossing_of_power_law(x, y, err_ln, y_target: float, target_err_ln: float) -
     dof = len(lx) - 2
     if dof > 0:
         cov = cov * max(1.0, float(resid @ resid) / dof)
-    lt = math.log(y_target)
-    lxs = (lt - a) / b
-    grad = np.array([-1.0 / b, -lxs / b])  # d ln x* / d(a, b)
-    var = float(grad @ cov @ grad) + (target_err_ln / b) ** 2
-    return {"x": math.exp(lxs), "err_ln": math.sqrt(var), "slope": float(b), "slope_err": math.sqrt(cov[1, 1]),
-            "chi2_dof": float(resid @ resid / dof) if dof > 0 else float("nan"), "points": len(lx)}
+    return dict(_crossing(float(a), float(b), cov, y_target, target_err_ln),
+                chi2_dof=float(resid @ resid / dof) if dof > 0 else float("nan"), points=len(lx))
 
 
 
@@ -600,32 +610,44 @@ def crossing_of_log_binomial(x, k, n, dispersion, p_target: float, target_err_ln
 
     if not np.isfinite(loglik(theta)):
         theta = pooled
+
+    def information(q):
+        return (X * (w * n * q / (1.0 - q))[:, None]).T @ X
+
     for _ in range(max_iter):
         q = probs(theta)
         score = X.T @ (w * (k - n * q) / (1.0 - q))
-        info = (X * (w * n * q / (1.0 - q))[:, None]).T @ X
-        step = np.linalg.solve(info, score)
+        try:
+            step = np.linalg.solve(information(q), score)
+        except np.linalg.LinAlgError:
+            raise ValueError("the binomial crossing's information is singular (the counts separate)") from None
         ll0, t = loglik(theta), 1.0
-        while loglik(theta + t * step) < ll0 - 1e-12 and t > 1e-6:
+        while loglik(theta + t * step) < ll0 - 1e-12:
             t /= 2.0  # halve the step until the likelihood does not fall (and p stays below 1)
+            if t < 1e-8:
+                break
+        if t < 1e-8:
+            if np.max(np.abs(step)) < 1e-6:
+                break  # at the optimum to rounding: no step of the likelihood's size is left
+            raise ValueError("the binomial crossing's fit found no step up its likelihood")
         theta = theta + t * step
         if np.max(np.abs(t * step)) < 1e-10:
             break
     else:
-        raise ValueError("the binomial crossing's fit did not converge")
+        raise ValueError("the binomial crossing's fit did not converge (the counts may separate)")
     q = probs(theta)
-    info = (X * (w * n * q / (1.0 - q))[:, None]).T @ X
-    cov = np.linalg.inv(info)
+    if not np.isfinite(loglik(theta)) or np.any(q <= 0.0):
+        raise ValueError("the binomial crossing's fit left p outside (0, 1)")
+    try:
+        cov = np.linalg.inv(information(q))
+    except np.linalg.LinAlgError:
+        raise ValueError("the binomial crossing's information is singular (the counts separate)") from None
     pearson = float(np.sum(w * (k - n * q) ** 2 / (n * q * (1.0 - q))))
     dof = len(lx) - 2
     if dof > 0:
         cov = cov * max(1.0, pearson / dof)
-    a, b = (float(v) for v in theta)
-    lxs = (math.log(p_target) - a) / b
-    grad = np.array([-1.0 / b, -lxs / b])
-    var = float(grad @ cov @ grad) + (target_err_ln / b) ** 2
-    return {"x": math.exp(lxs), "err_ln": math.sqrt(var), "slope": b, "slope_err": math.sqrt(cov[1, 1]),
-            "chi2_dof": pearson / dof if dof > 0 else float("nan"), "points": len(lx)}
+    return dict(_crossing(float(theta[0]), float(theta[1]), cov, p_target, target_err_ln),
+                chi2_dof=pearson / dof if dof > 0 else float("nan"), points=len(lx))
 
 
 def common_crossing(x, err_ln) -> dict:

@@ -249,12 +249,13 @@ def _counts_text(p: dict) -> str:
     have = {round(float(r.R), 2): int(r.n) for r in p["per_R"].itertuples()}
     short = [(R, have.get(round(float(R), 2), 0)) for R in paper.R_RANGE
              if have.get(round(float(R), 2), 0) < S.FULL_PER_R]
+    bar = f"the campaign's bar for this answer (the paper had {paper.MIN_AVALANCHES})"
     if not short:
         return (f"{p['n']} avalanches, {min(have[round(float(R), 2)] for R in paper.R_RANGE)} or more at each of "
-                f"the paper's {len(paper.R_RANGE)} R")
+                f"the paper's {len(paper.R_RANGE)} R, {bar}")
     return (f"{p['n']} avalanches, {S.FULL_PER_R} or more at {len(paper.R_RANGE) - len(short)} of the paper's "
             f"{len(paper.R_RANGE)} R (fewer at " + ", ".join(f"{R:g}: {n}" for R, n in short)
-            + "), so this answer is not yet final")
+            + f"), so short of {bar} and not yet final")
 
 
 def _misses(p: dict) -> list[str]:
@@ -262,19 +263,62 @@ def _misses(p: dict) -> list[str]:
     return [f"{labels[k]} by {v:+.1f}σ" for k, v in S.deviations(p).items() if abs(v) > MET_SIGMAS]
 
 
+def _met_text(p: dict, subject: str) -> str:
+    """'<subject> meets k of the m targets it measured within 2σ and misses …', or that it measured none."""
+    dev, miss = S.deviations(p), _misses(p)
+    if not dev:
+        return f"{subject} has measured none of the targets yet"
+    if len(miss) == len(dev):
+        return (f"{subject} misses " + ("the one target" if len(dev) == 1 else f"all {len(dev)} targets")
+                + f" it measured: {', '.join(miss)}")
+    return (f"{subject} meets {len(dev) - len(miss)} of the {len(dev)} target{'s' if len(dev) > 1 else ''} it "
+            f"measured within {MET_SIGMAS:g}σ" + (f" and misses {', '.join(miss)}" if miss else ""))
+
+
+def _kappa_answer(crossings: dict | None, boot: dict | None) -> list[str]:
+    """κ alone's sentence of the answer: its bounded crossings, whether the χ² about their mean and the
+    block bootstrap find them apart (and what is open where the two tests differ), and the conventions
+    within the ±1σ of their mean."""
+    if crossings is None:
+        return []
+    c = crossings["common"]
+    if c is None:
+        return ["κ alone: fewer than two of its crossings are bounded, so none are set against each other."]
+    labels = dict(TARGET_ROWS)
+    used = [labels[k] for k in crossings["used"]]
+    at = " and ".join(_interval(x["x"], x["err_ln"]) + ("" if x["inside"] else ", extrapolated")
+                      for x in (crossings["crossings"][k] for k in crossings["used"]))
+    bp = [q["p"] for q in (boot or {}).get("pairs", []) if math.isfinite(q["p"])]
+    boot_p = (f"{bp[0]:.2g}" if len(bp) == 1 else f"at most {min(bp):.2g}") if bp else None
+    apart, boot_apart = c["p"] < 0.05, bool(bp) and min(bp) < 0.05
+    both = "both" if len(used) == 2 else "all of them"
+    head = f"κ alone, as a factor on the stiffness ratio, meets {' and '.join(used)} at {at}: "
+    mean = _interval(c["x"], c["err_ln"])
+    if bp and apart != boot_apart:
+        out = [head + f"the χ² about their mean (p = {c['p']:.2g}) and the block bootstrap (p = {boot_p}) differ on "
+               f"whether they agree, so whether one factor meets {both} is open; their weighted mean is {mean}."]
+    elif apart:
+        out = [head + f"they disagree (p = {c['p']:.2g}" + (f", and {boot_p} by the block bootstrap" if bp else "")
+               + f"), so no one factor meets them, and the best for {both} is the compromise {mean}."]
+    else:
+        out = [head + f"they agree (p = {c['p']:.2g}" + (f", and {boot_p} by the block bootstrap" if bp else "")
+               + f"), at {mean}."]
+    inside = [f"×{f:g}, {what}" for f, what in CONVENTIONS
+              if c["x"] * math.exp(-c["err_ln"]) <= f <= c["x"] * math.exp(c["err_ln"])]
+    out.append("Of the conventions that would scale the stiffness ratio by a constant, as hypotheses, "
+               + (f"{'; '.join(inside)} lies within its ±1σ." if len(inside) == 1 else
+                  f"{'; '.join(inside)} lie within its ±1σ." if inside else "none lies within its ±1σ."))
+    return out
+
+
 def answer_text(best: dict | None, candidates: list[dict], kn_paper: float, crossings: dict | None,
                 boot: dict | None, knobs: list[tuple[str, str, str]], points: dict) -> str:
     """The search's answer in one paragraph: the best point's counts and misses, whether any point of the
-    search meets every target, what κ alone gives (its crossings) and each second knob's largest miss."""
+    search meets every target, what κ alone gives (its crossings) and every miss of each second knob."""
     if best is None:
         return f"**The answer.** No data set has `{BEST}`'s physics yet, so the search has no answer."
-    labels = dict(TARGET_ROWS)
-    dev = S.deviations(best)
-    miss = _misses(best)
     out = [f"**The answer.** `{BEST}` is the physics of {names_md(best['name'])}, κ d_ave/(m g) "
-           f"×{best['kn'] / kn_paper:.3g} of the paper's, with {_counts_text(best)}. It meets "
-           f"{len(dev) - len(miss)} of the {len(dev)} targets it measured within {MET_SIGMAS:g}σ"
-           + (f" and misses {', '.join(miss)}." if miss else ".")]
+           f"×{best['kn'] / kn_paper:.3g} of the paper's, with {_counts_text(best)}. " + _met_text(best, "It") + "."]
     knob_names = {n for n, _, _ in knobs}
     full = [c for c in candidates if len(S.deviations(c)) == len(S.TARGETS)]
     meet = [c for c in full if not _misses(c)]
@@ -282,34 +326,14 @@ def answer_text(best: dict | None, candidates: list[dict], kn_paper: float, cros
     out.append(f"Of the search's {len(full)} physics that measured all {len(S.TARGETS)} targets, "
                + (f"{', '.join(names_md(c['name']) for c in meet)} meet{'s' if len(meet) == 1 else ''} them all."
                   if meet else "none meets them all.")
-               + (" Measured in part, and so neither meeting nor missing them all: " + ", ".join(
-                   f"{names_md(c['name'])} ({len(S.deviations(c))} of {len(S.TARGETS)}"
-                   + (f"; it misses {', '.join(m)})" if (m := _misses(c)) else ", all met)") for c in fewer) + "."
+               + (" Measured in part: " + "; ".join(_met_text(c, names_md(c["name"])) for c in fewer) + "."
                   if fewer else ""))
-    c = crossings and crossings["common"]
-    if c:
-        used = [labels[k] for k in crossings["used"]]
-        at = " and ".join(f"{_interval(crossings['crossings'][k]['x'], crossings['crossings'][k]['err_ln'])}"
-                          for k in crossings["used"])
-        bp = [q["p"] for q in (boot or {}).get("pairs", [])]
-        tested = (f"p = {c['p']:.2g}" + ("" if not bp else f", and {bp[0]:.2g} by the block bootstrap" if len(bp) == 1
-                                         else f", and at most {max(bp):.2g} by the block bootstrap"))
-        out.append(f"κ alone, as a factor on the stiffness ratio, meets {' and '.join(used)} at {at}: "
-                   + (f"they disagree ({tested}), so no one factor meets them, and the best for both is the "
-                      f"compromise {_interval(c['x'], c['err_ln'])}." if c["p"] < 0.05 else
-                      f"they agree ({tested}), at {_interval(c['x'], c['err_ln'])}."))
-        inside = [f"×{f:g}, {what}" for f, what in CONVENTIONS
-                  if c["x"] * math.exp(-c["err_ln"]) <= f <= c["x"] * math.exp(c["err_ln"])]
-        out.append("Of the conventions that would scale the stiffness ratio by a constant, as hypotheses, "
-                   + (f"{'; '.join(inside)} lies within its ±1σ." if len(inside) == 1 else
-                      f"{'; '.join(inside)} lie within its ±1σ." if inside else "none lies within its ±1σ."))
+    out += _kappa_answer(crossings, boot)
     if knobs:
         each = []
         for n, knob, base in knobs:
             va, vb = (_value(S.config_value(points[k]["cfg"], knob)) for k in (n, base))
-            m = _misses(points[n])
-            each.append(f"`{knob}` {va} (against {vb}) on {names_md(base)} "
-                        + (f"misses {', '.join(m)}" if m else "meets the targets it measured"))
+            each.append(_met_text(points[n], f"`{knob}` {va} (against {vb}) on {names_md(base)}"))
         out.append("The second knobs, each at the one value tried: " + "; ".join(each) + ".")
     return " ".join(out)
 
@@ -367,7 +391,10 @@ def bootstrap_text(boot: dict | None) -> str:
     each = "; ".join(
         f"{labels[q['a']]} over {labels[q['b']]} ×{math.exp(q['ln_ratio']):.2f} (68 % of the replicates "
         f"×{math.exp(q['low']):.2f}–×{math.exp(q['high']):.2f}), which reach 1 or beyond in {100 * q['tail']:.2g} % of "
-        f"{q['replicates']} (two-sided p = {q['p']:.2g})" for q in boot["pairs"])
+        f"{q['replicates']} (two-sided p = {q['p']:.2g}"
+        + (f"; {boot['n_boot'] - q['replicates']} replicates without a crossing left out" if q["replicates"] < boot["n_boot"]
+           else "") + ")" if q["replicates"] else
+        f"{labels[q['a']]} over {labels[q['b']]}: no replicate gave both crossings" for q in boot["pairs"])
     return (f" Without the delta method or independence: the points resampled in blocks of 10 consecutive avalanches "
             f"of their runs (the nulls and the sizes at each R from the same blocks), the paper's values drawn within "
             f"their errors and the lines refitted, {boot['n_boot']} times, gives the replicates: {each}.")
@@ -382,6 +409,9 @@ def crossings_text(k: dict | None, boot: dict | None = None) -> str:
     c = k["common"]
     each = []
     for key, x in k["crossings"].items():
+        if "failed" in x:
+            each.append(f"{labels[key]} not fitted ({x['failed']})")
+            continue
         where = ("" if x["inside"] else f", beyond the points' ×{x['span'][0]:.3g}–×{x['span'][1]:.3g}: extrapolated")
         fit = f"slope {x['slope']:.2f} ± {x['slope_err']:.2f}, χ²/dof {x['chi2_dof']:.2f}{where}"
         each.append(f"{labels[key]} at {_interval(x['x'], x['err_ln'])} ({fit})" if x["resolved"] else

@@ -379,28 +379,32 @@ def measured(p: dict, key: str) -> bool:
     return "growth" in p if key == "growth" else float(key.removeprefix("null_")) in p["nulls"]
 
 
-def null_counts(p: dict, key: str) -> tuple[int, int, float] | None:
+def null_counts(p: dict, key: str) -> tuple[int, int, float | None] | None:
     """(nulls, avalanches, dispersion) of a null target at a point, None where that R was not run; the
-    dispersion is the square of the point's null error over its binomial one (clustered nulls), 1 where it
-    has no nulls (no binomial error to set the block one against)."""
+    dispersion is the square of the point's null error over its binomial one (clustered nulls), at least 1,
+    and None where it has no nulls (no binomial error to set the block one against)."""
     nl = p["nulls"].get(float(key.removeprefix("null_")))
     if not nl:
         return None
-    phi = (nl["err"] / nl["err_binomial"]) ** 2 if nl["err_binomial"] > 0 else 1.0
-    return nl["nulls"], nl["n"], max(1.0, phi)
+    phi = max(1.0, (nl["err"] / nl["err_binomial"]) ** 2) if nl["err_binomial"] > 0 else None
+    return nl["nulls"], nl["n"], phi
 
 
 def crossing_of(key: str, xs: list[float], pts: list[dict], target: float, target_err: float,
-                nulls: list[int] | None = None, ys: list[float] | None = None) -> dict:
+                nulls: list[float] | None = None, ys: list[float] | None = None) -> dict:
     """One INDEPENDENT target's crossing over points at factors xs: the nulls by the binomial fit with a log
-    link (their counts, or the counts `nulls` of a resample), the growth by least squares of its ln
-    (its values, or `ys`)."""
+    link (their counts, or the counts `nulls` of a resample; a point without nulls takes the median
+    dispersion of the others, since its own cannot be measured and 1 would weight it above them), the
+    growth by least squares of its ln (its values, or `ys`).  ValueError where the fit has no crossing."""
     if key == "growth":
         return crossing_of_power_law(xs, ys if ys is not None else [p["growth"]["value"] for p in pts],
                                      [p["growth"]["err_ln"] for p in pts], target, target_err)
     counts = [null_counts(p, key) for p in pts]
+    known = [f for _, _, f in counts if f is not None]
+    fill = float(np.median(known)) if known else 1.0
     return crossing_of_log_binomial(xs, nulls if nulls is not None else [k for k, _, _ in counts],
-                                    [n for _, n, _ in counts], [f for _, _, f in counts], target, target_err)
+                                    [n for _, n, _ in counts], [fill if f is None else f for _, _, f in counts],
+                                    target, target_err)
 
 
 def target_of(key: str) -> tuple[float, float]:
@@ -430,7 +434,11 @@ def kappa_crossings(kpoints: list[dict], kn_paper: float) -> dict | None:
         if len(pts) < 3:
             return None
         xs = [p["kn"] / kn_paper for p in pts]
-        k = crossing_of(key, xs, pts, *target_of(key))
+        try:
+            k = crossing_of(key, xs, pts, *target_of(key))
+        except ValueError as e:  # counts that separate, or none at all: the target is named, not fitted
+            crossings[key] = {"failed": str(e), "resolved": False, "inside": False, "span": (min(xs), max(xs))}
+            continue
         # a slope within RESOLVED_SLOPE errors of 0 puts no bound on the crossing that the delta method can give
         k["resolved"] = abs(k["slope"]) >= RESOLVED_SLOPE * k["slope_err"]
         k["inside"] = min(xs) <= k["x"] <= max(xs)  # else extrapolated beyond the points
@@ -453,8 +461,9 @@ def crossings_bootstrap(k: dict, kpoints: list[dict], kn_paper: float, n_boot: i
     points' own weights, the paper's values drawn within their errors, and the crossings found again.
     Per pair of crossings: ln of their ratio as measured, the replicates' central 68 % of it (a line whose
     slope a replicate makes small throws its crossing far, so no standard deviation), and the two-sided p
-    of the ratio's sign (twice the replicates' smaller tail about 1; 1/replicates at least).
-    None without two bounded crossings."""
+    of the ratio's sign (twice the replicates' smaller tail about 1; 1/replicates at least).  A replicate
+    whose fit has no crossing (its counts separate) is left out: `replicates` counts those kept, and the
+    page names how many of n_boot were lost.  None without two bounded crossings."""
     if k is None or len(k["used"]) < 2:
         return None
     rng = np.random.default_rng(seed)
@@ -475,21 +484,22 @@ def crossings_bootstrap(k: dict, kpoints: list[dict], kn_paper: float, n_boot: i
             else:
                 R = float(key.removeprefix("null_"))
                 use = [p for p in pts if measured(p, key)]
-                kw = {"nulls": [round(reps[p["name"], R][0][b] * null_counts(p, key)[1]) for p in use]}
+                kw = {"nulls": [reps[p["name"], R][0][b] * null_counts(p, key)[1] for p in use]}
             try:
-                x = crossing_of(key, [p["kn"] / kn_paper for p in use], use, math.exp(draws[key][b]), 0.0, **kw)["x"]
-            except ValueError:  # a resample with no nulls at all, or a fit that does not converge
+                lx = crossing_of(key, [p["kn"] / kn_paper for p in use], use, math.exp(draws[key][b]), 0.0, **kw)["ln_x"]
+            except ValueError:  # a resample whose counts separate or hold no nulls: counted, and named on the page
                 continue
-            found[key][b] = math.log(x)
+            found[key][b] = lx
     pairs = []
     for i, a in enumerate(k["used"]):
         for c in k["used"][i + 1:]:
             d = found[a] - found[c]
             d = d[np.isfinite(d)]
-            obs = math.log(k["crossings"][a]["x"] / k["crossings"][c]["x"])
+            obs = k["crossings"][a]["ln_x"] - k["crossings"][c]["ln_x"]
             tail = min(np.mean(d <= 0), np.mean(d >= 0)) if len(d) else float("nan")
             lo, hi = np.quantile(d, [0.1587, 0.8413]) if len(d) else (float("nan"), float("nan"))
             pairs.append({"a": a, "b": c, "ln_ratio": obs, "low": float(lo), "high": float(hi),
-                          "tail": float(tail), "p": max(2.0 * tail, 1.0 / max(len(d), 1)), "replicates": int(len(d))})
+                          "tail": float(tail), "p": max(2.0 * tail, 1.0 / max(len(d), 1)) if len(d) else float("nan"),
+                          "replicates": int(len(d))})
     return {"pairs": pairs, "n_boot": n_boot}
 

@@ -235,6 +235,34 @@ def test_the_binomial_crossing_finds_a_known_law_from_few_counts_and_widens_with
                 (np.zeros(5), np.full(5, 3000), np.ones(5))):
         with pytest.raises(ValueError, match="binomial crossing needs"):
             crossing_of_log_binomial(x, *bad, 0.019, 0.0)
+    # counts that separate (nulls at one x only) have no maximum: an error, not a crossing
+    with pytest.raises(ValueError, match="binomial crossing"):
+        crossing_of_log_binomial(x, [5, 0, 0, 0, 0], np.full(5, 150), np.ones(5), 0.019, 0.0)
+    # a flat line's crossing lies beyond floating point: x* is inf or 0 and nothing overflows
+    flat = crossing_of_log_binomial(x[:3], [3, 3, 3], [150, 150, 150], np.ones(3), 0.0201, 0.0)
+    assert flat["x"] in (math.inf, 0.0) and abs(flat["slope"]) < 1e-6
+
+
+def test_the_binomial_crossings_errors_follow_least_squares_at_large_counts_and_grow_with_overdispersion():
+    from postproc.models import crossing_of_log_binomial, crossing_of_power_law
+    x = np.array([0.25, 0.3, 0.4, 0.5])
+    n = np.full(4, 10 ** 6)
+    law = 0.2 * (x / 0.3) ** -1.5
+    k = np.round(n * law * np.array([1.0, 1.01, 0.99, 1.01]))  # about 5 binomial errors off the law at each x
+    glm = crossing_of_log_binomial(x, k, n, np.ones(4), 0.2, 0.05)
+    q = k / n
+    wls = crossing_of_power_law(x, q, np.sqrt((1 - q) / (n * q)), 0.2, 0.05)
+    # with many counts ln(k/n) is Gaussian with the binomial's error: the two fits, and their errors, agree
+    assert glm["x"] == pytest.approx(wls["x"], rel=1e-3) and glm["err_ln"] == pytest.approx(wls["err_ln"], rel=0.02)
+    assert glm["chi2_dof"] == pytest.approx(wls["chi2_dof"], rel=0.05) and glm["chi2_dof"] > 10.0
+    # the scatter beyond the binomial scales the inverse Fisher information by the Pearson χ²/dof: the same
+    # counts entered as k/φ of n/φ with φ large enough to leave χ²/dof below 1 give the unscaled error × √φ
+    phi = 1000.0
+    unscaled = crossing_of_log_binomial(x, k, n, np.full(4, phi), 0.2, 0.0)
+    assert unscaled["chi2_dof"] < 1.0 and unscaled["slope"] == pytest.approx(glm["slope"], rel=1e-9)
+    assert glm["slope_err"] == pytest.approx(unscaled["slope_err"] / math.sqrt(phi) * math.sqrt(glm["chi2_dof"]), rel=1e-6)
+    exact = crossing_of_log_binomial(x, np.round(n * law), n, np.ones(4), 0.2, 0.0)
+    assert exact["chi2_dof"] < 1.0 and exact["slope_err"] < glm["slope_err"] / 3
 
 
 def test_crossings_that_agree_give_one_factor_and_crossings_that_do_not_are_told_apart():

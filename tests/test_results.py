@@ -495,6 +495,36 @@ def test_the_crossings_of_kappa_alone_find_a_known_common_factor_and_tell_crossi
     assert "⟨s⟩(4.4) / ⟨s⟩(3.4) not bounded" in res.crossings_text(f)
 
 
+def test_a_point_without_nulls_takes_the_others_median_dispersion_and_a_target_whose_counts_separate_is_named():
+    from postproc.models import crossing_of_log_binomial
+    xs = [0.25, 0.3, 0.4, 0.5]
+    k, n = [40, 30, 20, 0], [200, 200, 200, 200]
+    phis = [4.0, 2.0, 9.0]
+    pts = [{"nulls": {3.4: null_probability(kk, nn, math.sqrt(f) * null_probability(kk, nn, 0.0)["err"])}}
+           for kk, nn, f in zip(k[:3], n[:3], phis)] + [{"nulls": {3.4: null_probability(0, 200, 0.0)}}]
+    assert S.null_counts(pts[3], "null_3.4") == (0, 200, None)
+    got = S.crossing_of("null_3.4", xs, pts, 0.2, 0.0)
+    want = crossing_of_log_binomial(xs, k, n, phis + [4.0], 0.2, 0.0)  # 4.0: the median of 2, 4 and 9
+    assert got["slope_err"] == pytest.approx(want["slope_err"], rel=1e-9)
+    assert got["slope_err"] != pytest.approx(crossing_of_log_binomial(xs, k, n, phis + [1.0], 0.2, 0.0)["slope_err"],
+                                             rel=1e-3)
+    # nulls at one factor only: the binomial fit has no maximum, and the target is named, not fitted
+    raw = read_raw()
+    kns = {"fast14_kn1e6": 1e6, "fast14_kn1.2e6": 1.2e6, "fast14_kn1.3e6": 1.3e6, "fast14_kn1.6e6": 1.6e6}
+    g = paper.growth_target()["value"]
+    out = []
+    for i, (name, kn) in enumerate(kns.items()):
+        x = kn / 4e6
+        out.append({"name": name, "kn": kn, "growth": {"value": g * (x / 0.3) ** -0.5, "err_ln": 0.05},
+                    "nulls": {3.4: null_probability(round(2000 * 0.2 * (x / 0.3) ** -1.5), 2000, 0.0),
+                              4.4: null_probability(5 if i == 0 else 0, 300, 0.0)}})
+    kp = S.kappa_points(out, raw)
+    c = S.kappa_crossings(kp, 4e6)
+    assert c["crossings"]["null_4.4"]["failed"] and not c["crossings"]["null_4.4"]["resolved"]
+    assert "null_4.4" not in c["used"] and c["crossings"]["null_3.4"]["x"] == pytest.approx(0.3, rel=0.05)
+    assert "null probability at R = 4.4 not fitted (the binomial crossing" in res.crossings_text(c)
+
+
 def test_the_crossings_bootstrap_tells_crossings_that_differ_from_crossings_that_agree(monkeypatch):
     import numpy as np
     raw = read_raw()
@@ -541,27 +571,43 @@ def test_the_answer_gives_the_best_points_counts_and_misses_and_what_kappa_alone
     pts = {"fast14_kn2e6": pt("fast14_kn2e6", "far", [300] * 3), knob["name"]: knob}
     candidates = [best, pts["fast14_kn2e6"], pt("fast14_kn4e5", "part", [300]), knob]
     apart = {"used": ["null_3.4", "growth"], "common": {"x": 0.31, "err_ln": 0.25, "p": 0.004},
-             "crossings": {"null_3.4": {"x": 0.25, "err_ln": 0.1}, "growth": {"x": 0.46, "err_ln": 0.1}}}
+             "crossings": {"null_3.4": {"x": 0.25, "err_ln": 0.1, "inside": True},
+                           "growth": {"x": 0.46, "err_ln": 0.1, "inside": True}}}
     kn_paper = resolve(raw, "fast14")["contact"]["kn"]
     text = res.answer_text(best, candidates, kn_paper, apart, {"pairs": [{"p": 0.009}]},
                            [(knob["name"], "contact.wall_friction", "fast14_kn2e6")], pts)
     assert text.startswith(f"**The answer.** `{res.BEST}` is the physics of `fast14_kn1.3e6`, κ d_ave/(m g) ×0.325 ")
-    assert "3450 avalanches, 300 or more at 11 of the paper's 12 R (fewer at 4.5: 150), so this answer is not yet final" in text
+    assert ("3450 avalanches, 300 or more at 11 of the paper's 12 R (fewer at 4.5: 150), so short of the campaign's "
+            "bar for this answer (the paper had 1000) and not yet final") in text
     assert "It meets 4 of the 5 targets it measured within 2σ and misses null probability at R = 3.4 by -2.5σ." in text
     # the knob's point is in the knobs' sentence, not among the points measured in part
     assert "Of the search's 2 physics that measured all 5 targets, none meets them all." in text
-    assert "in part, and so neither meeting nor missing them all: `fast14_kn4e5` (1 of 5, all met)." in text
+    assert "Measured in part: `fast14_kn4e5` meets 1 of the 1 target it measured within 2σ." in text
     assert "they disagree (p = 0.004, and 0.009 by the block bootstrap)" in text and "compromise ×0.31 (0.24–0.40)" in text
     assert "as hypotheses, ×0.25, a mass σ π d², a diameter taken for a radius lies within its ±1σ." in text
-    assert ("`contact.wall_friction` 1 (against its default) on `fast14_kn2e6` misses null probability at R = 3.4 "
-            "by -4.0σ.") in text
+    assert ("`contact.wall_friction` 1 (against its default) on `fast14_kn2e6` misses the one target it measured: "
+            "null probability at R = 3.4 by -4.0σ.") in text
     # once every R has its counts and the best point meets all five, the answer says so
     devs["best"]["null_3.4"] = -1.5
     done = pt("fast14_kn1.3e6", "best", [300] * 12)
     agree = dict(apart, common={"x": 0.3, "err_ln": 0.1, "p": 0.5})
     text = res.answer_text(done, [done, pts["fast14_kn2e6"]], kn_paper, agree, None, [], pts)
-    assert "3600 avalanches, 300 or more at each of the paper's 12 R." in text and "not yet final" not in text
+    assert "3600 avalanches, 300 or more at each of the paper's 12 R, the campaign's bar" in text and "not yet final" not in text
     assert "meets 5 of the 5 targets it measured within 2σ." in text and "`fast14_kn1.3e6` meets them all." in text
     assert "they agree (p = 0.5), at ×0.30" in text and "second knobs" not in text
     assert "as hypotheses, none lies within its ±1σ." in text  # ×0.27–0.33 holds none of them
     assert res.answer_text(None, [], kn_paper, None, None, [], {}).endswith("so the search has no answer.")
+    # three crossings, one extrapolated, on which the χ² and the bootstrap differ: the answer leaves it open
+    three = {"used": ["null_3.4", "null_4.4", "growth"], "common": {"x": 0.3, "err_ln": 0.1, "p": 0.01},
+             "crossings": {"null_3.4": {"x": 0.25, "err_ln": 0.1, "inside": True},
+                           "null_4.4": {"x": 0.2, "err_ln": 0.3, "inside": False},
+                           "growth": {"x": 0.4, "err_ln": 0.1, "inside": True}}}
+    text = " ".join(res._kappa_answer(three, {"pairs": [{"p": 0.2}, {"p": float("nan")}, {"p": 0.3}]}))
+    assert "×0.20 (0.15–0.27), extrapolated and" in text and "(p = 0.01) and the block bootstrap (p = at most 0.2) differ" in text
+    assert "whether one factor meets all of them is open" in text and "nan" not in text
+    assert res._kappa_answer(dict(three, common=None), None) == [
+        "κ alone: fewer than two of its crossings are bounded, so none are set against each other."]
+    # a point that measured nothing is said to have measured nothing, not to meet 0 of 0
+    devs["none"] = {}
+    blank = dict(pt("fast14_kn1.3e6", "none", [300] * 12))
+    assert "It has measured none of the targets yet." in res.answer_text(blank, [], kn_paper, None, None, [], pts)
