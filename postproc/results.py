@@ -235,10 +235,10 @@ def verdict(points: list[dict]) -> list[str]:
     labels = dict(TARGET_ROWS)
     out = []
     for p in points:
-        dev = {k: abs(v) for k, v in S.deviations(p).items()}
+        dev = S.deviations(p)
         if not dev:
             continue
-        miss = [f"{labels[k]} ({dev[k]:.1f}σ)" for k in dev if dev[k] > MET_SIGMAS]
+        miss = [f"{labels[k]} ({abs(z):.1f}σ)" for k, z in S.misses(p).items()]
         out.append(f"- {column_head(p)}: {len(dev) - len(miss)} of {len(dev)} measured targets met within {MET_SIGMAS:g}σ"
                    + (f"; missed: {', '.join(miss)}." if miss else "."))
     return out
@@ -247,11 +247,11 @@ def verdict(points: list[dict]) -> list[str]:
 def _counts_text(p: dict) -> str:
     """How far a point has come towards search.FULL_PER_R avalanches at each of the paper's R."""
     have = {round(float(r.R), 2): int(r.n) for r in p["per_R"].itertuples()}
-    short = [(R, have.get(round(float(R), 2), 0)) for R in paper.R_RANGE
-             if have.get(round(float(R), 2), 0) < S.FULL_PER_R]
+    counts = [(R, have.get(round(float(R), 2), 0)) for R in paper.R_RANGE]
+    short = [(R, n) for R, n in counts if n < S.FULL_PER_R]
     bar = f"the campaign's bar for this answer (the paper had {paper.MIN_AVALANCHES})"
     if not short:
-        return (f"{p['n']} avalanches, {min(have[round(float(R), 2)] for R in paper.R_RANGE)} or more at each of "
+        return (f"{p['n']} avalanches, {min(n for _, n in counts)} or more at each of "
                 f"the paper's {len(paper.R_RANGE)} R, {bar}")
     return (f"{p['n']} avalanches, {S.FULL_PER_R} or more at {len(paper.R_RANGE) - len(short)} of the paper's "
             f"{len(paper.R_RANGE)} R (fewer at " + ", ".join(f"{R:g}: {n}" for R, n in short)
@@ -260,7 +260,7 @@ def _counts_text(p: dict) -> str:
 
 def _misses(p: dict) -> list[str]:
     labels = dict(TARGET_ROWS)
-    return [f"{labels[k]} by {v:+.1f}σ" for k, v in S.deviations(p).items() if abs(v) > MET_SIGMAS]
+    return [f"{labels[k]} by {v:+.1f}σ" for k, v in S.misses(p).items()]
 
 
 def _met_text(p: dict, subject: str) -> str:

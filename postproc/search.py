@@ -222,6 +222,11 @@ def deviations(p: dict) -> dict:
     return {k: t[k]["z"] for k in TARGETS if k in t and math.isfinite(t[k]["z"])}
 
 
+def misses(p: dict) -> dict:
+    """Target key -> signed deviation in σ of every target a point measured and missed (beyond MET_SIGMAS)."""
+    return {k: z for k, z in deviations(p).items() if abs(z) > MET_SIGMAS}
+
+
 def nearest_point(points: list[dict]) -> tuple[dict, float] | None:
     """(the point, its largest |deviation|): of the points that measured every target, with MIN_AT_NULL_R avalanches or more at each R of the null
     targets (so that a point's large errors alone do not bring it near), the one whose largest |deviation| is
@@ -475,18 +480,19 @@ def crossings_bootstrap(k: dict, kpoints: list[dict], kn_paper: float, n_boot: i
             reps[p["name"], R] = block_replicates(sub, rng, n_boot) if len(sub) else None
     draws = {key: np.log(target_of(key)[0]) + target_of(key)[1] * rng.standard_normal(n_boot) for key in k["used"]}
     found = {key: np.full(n_boot, np.nan) for key in k["used"]}
+    use = {key: [p for p in pts if measured(p, key)] for key in k["used"]}
+    xs = {key: [p["kn"] / kn_paper for p in use[key]] for key in k["used"]}
+    ns = {key: [null_counts(p, key)[1] for p in use[key]] for key in k["used"] if key != "growth"}
     for b in range(n_boot):
         for key in k["used"]:
             if key == "growth":
-                use = [p for p in pts if measured(p, key)]
-                ys = [reps[p["name"], paper.GROWTH_R[1]][1][b] / reps[p["name"], paper.GROWTH_R[0]][1][b] for p in use]
-                kw = {"ys": ys}
+                kw = {"ys": [reps[p["name"], paper.GROWTH_R[1]][1][b] / reps[p["name"], paper.GROWTH_R[0]][1][b]
+                             for p in use[key]]}
             else:
                 R = float(key.removeprefix("null_"))
-                use = [p for p in pts if measured(p, key)]
-                kw = {"nulls": [reps[p["name"], R][0][b] * null_counts(p, key)[1] for p in use]}
+                kw = {"nulls": [reps[p["name"], R][0][b] * n for p, n in zip(use[key], ns[key])]}
             try:
-                lx = crossing_of(key, [p["kn"] / kn_paper for p in use], use, math.exp(draws[key][b]), 0.0, **kw)["ln_x"]
+                lx = crossing_of(key, xs[key], use[key], math.exp(draws[key][b]), 0.0, **kw)["ln_x"]
             except ValueError:  # a resample whose counts separate or hold no nulls: counted, and named on the page
                 continue
             found[key][b] = lx
