@@ -29,7 +29,7 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 import pandas as pd
-from scipy import optimize, stats
+from scipy import optimize, special, stats
 
 from . import paper
 
@@ -603,10 +603,11 @@ def crossing_of_log_binomial(x, k, n, dispersion, p_target: float, target_err_ln
         return np.exp(X @ t)
 
     def loglik(t):
+        # xlogy: a point without nulls whose p underflows to 0 far along the line adds 0 (its limit), not nan
         q = probs(t)
         if np.any(q >= 1.0):
             return -np.inf
-        return float(w @ (k * np.log(q) + (n - k) * np.log1p(-q)))
+        return float(w @ (special.xlogy(k, q) + (n - k) * np.log1p(-q)))
 
     if not np.isfinite(loglik(theta)):
         theta = pooled
@@ -622,8 +623,8 @@ def crossing_of_log_binomial(x, k, n, dispersion, p_target: float, target_err_ln
         except np.linalg.LinAlgError:
             raise ValueError("the binomial crossing's information is singular (the counts separate)") from None
         ll0, t = loglik(theta), 1.0
-        while loglik(theta + t * step) < ll0 - 1e-12:
-            t /= 2.0  # halve the step until the likelihood does not fall (and p stays below 1)
+        while not loglik(theta + t * step) >= ll0 - 1e-12:
+            t /= 2.0  # halve the step until the likelihood does not fall (p stays below 1, above 0 where k > 0)
             if t < 1e-8:
                 break
         if t < 1e-8:
@@ -635,14 +636,12 @@ def crossing_of_log_binomial(x, k, n, dispersion, p_target: float, target_err_ln
             break
     else:
         raise ValueError("the binomial crossing's fit did not converge (the counts may separate)")
-    q = probs(theta)
-    if not np.isfinite(loglik(theta)) or np.any(q <= 0.0):
-        raise ValueError("the binomial crossing's fit left p outside (0, 1)")
+    q = probs(theta)  # the start's likelihood is finite and no step lowers it: p < 1, and p > 0 wherever k > 0
     try:
         cov = np.linalg.inv(information(q))
     except np.linalg.LinAlgError:
         raise ValueError("the binomial crossing's information is singular (the counts separate)") from None
-    pearson = float(np.sum(w * (k - n * q) ** 2 / (n * q * (1.0 - q))))
+    pearson = float(np.sum(np.where(q > 0.0, w * (k - n * q) ** 2 / (n * np.maximum(q, 1e-300) * (1.0 - q)), 0.0)))
     dof = len(lx) - 2
     if dof > 0:
         cov = cov * max(1.0, pearson / dof)

@@ -241,6 +241,11 @@ def test_the_binomial_crossing_finds_a_known_law_from_few_counts_and_widens_with
     # a flat line's crossing lies beyond floating point: x* is inf or 0 and nothing overflows
     flat = crossing_of_log_binomial(x[:3], [3, 3, 3], [150, 150, 150], np.ones(3), 0.0201, 0.0)
     assert flat["x"] in (math.inf, 0.0) and abs(flat["slope"]) < 1e-6
+    # a point without nulls so far out that its p underflows to 0 adds nothing: the crossing is the other two's
+    two = crossing_of_log_binomial([1.0, 2.0], [50, 10], [100, 100], np.ones(2), 0.2, 0.05)
+    far = crossing_of_log_binomial([1.0, 2.0, 1e300], [50, 10, 0], [100, 100, 100], np.ones(3), 0.2, 0.05)
+    assert far["x"] == pytest.approx(two["x"], rel=1e-9) and far["err_ln"] == pytest.approx(two["err_ln"], rel=1e-9)
+    assert far["slope"] == pytest.approx(math.log(0.2) / math.log(2.0), rel=1e-9) and far["chi2_dof"] < 1e-20
 
 
 def test_the_binomial_crossings_errors_follow_least_squares_at_large_counts_and_grow_with_overdispersion():
