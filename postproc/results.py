@@ -378,6 +378,28 @@ def chi2_text(c: dict | None) -> str:
             f"bound, since the paper's null errors are lower bounds (its nulls come in clusters).")
 
 
+def nearest_text(ranked: list[tuple[dict, float, float]], is_best) -> str:
+    """Which point comes nearest (search.ranked_points), the next one, its largest deviation from any target,
+    whether it is `published`'s physics, and its null deviation were the paper's nulls as clustered."""
+    if not ranked:
+        return (f"No search point has measured every target that is not a fit of the same means with "
+                f"{S.MIN_AT_NULL_R} avalanches at each R of the null targets yet.")
+    labels = dict(TARGET_ROWS)
+    (near, c2, p), dof = ranked[0], len(S.INDEPENDENT)
+    worst = max(S.deviations(near).items(), key=lambda kv: abs(kv[1]))
+    nxt = (f"; the next is {names_md(ranked[1][0]['name'])}, χ² {ranked[1][1]:.1f} (p = {ranked[1][2]:.2g})"
+           if len(ranked) > 1 else "")
+    text = (f"Of the search's points with {S.MIN_AT_NULL_R} avalanches or more at each R of the null targets (the "
+            f"data sets of one physics pooled), {names_md(near['name'])} comes nearest by the χ² of the {dof} targets "
+            f"that are not fits of the same means: {c2:.1f} on {dof} dof (p = {p:.2g}){nxt}. "
+            f"Its largest deviation from any target is {labels[worst[0]]}, {worst[1]:+.1f}σ. "
+            + (f"It is the physics of `{BEST}`." if is_best(near["name"]) else
+               f"It is not the physics of `{BEST}`, which config.yaml names the best point: that preset is behind the data."))
+    if extra := clustered_text(near):
+        text += " " + extra
+    return text
+
+
 def _interval(x: float, err_ln: float) -> str:
     """A factor and its ±1σ interval in ln."""
     return f"×{x:.2f} ({x * math.exp(-err_ln):.2f}–{x * math.exp(err_ln):.2f})"
@@ -887,7 +909,7 @@ def build(data: Path, raw: dict, engines_csv: Path | None = None) -> tuple[str, 
     judged = shown + pooled_columns([points[n] for n in search])
     targets = targets_table(judged, kn_paper)
     candidates = S.one_per_physics([points[n] for n in search])
-    near = S.nearest_point(candidates)
+    ranked = S.ranked_points(candidates)
     kpoints = S.kappa_points(shown, raw)
     kappa = kappa_text(S.kappa_scan(kpoints, kn_paper))
     crossings = S.kappa_crossings(kpoints, kn_paper)
@@ -896,17 +918,7 @@ def build(data: Path, raw: dict, engines_csv: Path | None = None) -> tuple[str, 
                                    chi2_text(S.kappa_chi2(kpoints, kn_paper)),
                                    crossings_text(crossings, boot)) if t)
     verdicts = verdict(judged)
-    near_name = near and near[0]["name"]
-    near_best = near and any(points[n]["best"] for n in near_name.split(" + "))
-    near_text = (f"Of the search's points with {S.MIN_AT_NULL_R} avalanches or more at each R of the null targets (the "
-                 f"data sets of one physics pooled), {names_md(near_name)} comes nearest: its largest deviation from a "
-                 f"target is {near[1]:.1f}σ. " + (f"It is the physics of `{BEST}`." if near_best else
-                 f"It is not the physics of `{BEST}`, which config.yaml names the best point: that preset is behind "
-                 "the data.") if near
-                 else f"No search point has measured every target with {S.MIN_AT_NULL_R} avalanches at each R of the "
-                 "null targets yet.")
-    if near and (extra := clustered_text(near[0])):
-        near_text += " " + extra
+    near_text = nearest_text(ranked, lambda name: any(points[n]["best"] for n in name.split(" + ")))
     knobs = second_knob_table(points, raw, search)
     twins = [points[n] for n in search if points[n]["best"]]
     answer = answer_text(S.pooled(twins) if twins else None, candidates, kn_paper, crossings, boot,

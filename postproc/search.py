@@ -227,17 +227,31 @@ def misses(p: dict) -> dict:
     return {k: z for k, z in deviations(p).items() if abs(z) > MET_SIGMAS}
 
 
-def nearest_point(points: list[dict]) -> tuple[dict, float] | None:
-    """(the point, its largest |deviation|): of the points that measured every target, with MIN_AT_NULL_R avalanches or more at each R of the null
-    targets (so that a point's large errors alone do not bring it near), the one whose largest |deviation| is
-    smallest."""
-    best = None
+def independent_chi2(p: dict) -> tuple[dict, float] | None:
+    """(target key -> deviation in σ of the INDEPENDENT targets, their χ² = Σ z² on as many dof: nothing is
+    fitted at a measured point), None where the point did not measure them all."""
+    d = deviations(p)
+    if not all(k in d for k in INDEPENDENT):
+        return None
+    zs = {k: d[k] for k in INDEPENDENT}
+    return zs, float(sum(v ** 2 for v in zs.values()))
+
+
+def ranked_points(points: list[dict]) -> list[tuple[dict, float, float]]:
+    """(point, its independent_chi2, that χ²'s p on len(INDEPENDENT) dof), least χ² first, of the points that measured every INDEPENDENT target with
+    MIN_AT_NULL_R avalanches or more at each R of the null targets (so that a point's large errors alone do
+    not bring it near); the first is the nearest point.  The rule kappa_chi2 ranks the κ points by.  Not the
+    largest |deviation| over all TARGETS: R_0 and the fixed power law are fits of the same means as the
+    growth, over whichever R a point ran, so their σ shrink with its R and counts, and their largest would
+    rank a point that ran fewer R (looser errors at the same value) ahead of one that ran them all."""
+    rows = []
     for p in points:
-        zs = [abs(v) for v in deviations(p).values()]
+        fit = independent_chi2(p)
         counted = all(p["nulls"].get(R, {}).get("n", 0) >= MIN_AT_NULL_R for R, _ in paper.NULL_PROB)
-        if counted and len(zs) == len(TARGETS) and (best is None or max(zs) < best[1]):
-            best = (p, max(zs))
-    return best
+        if counted and fit is not None:
+            c2 = fit[1]
+            rows.append((p, c2, float(stats.chi2.sf(c2, len(INDEPENDENT)))))
+    return sorted(rows, key=lambda r: r[1])
 
 
 # ---------------------------------------------------------------- κ alone
@@ -362,11 +376,10 @@ def kappa_chi2(kpoints: list[dict], kn_paper: float) -> dict | None:
     between which the least χ² of a finer scan would lie."""
     rows = []
     for p in kpoints:
-        d = deviations(p)
-        if all(k in d for k in INDEPENDENT):
-            c2 = float(sum(d[k] ** 2 for k in INDEPENDENT))
+        if (fit := independent_chi2(p)) is not None:
+            zs, c2 = fit
             rows.append({"name": p["name"], "factor": p["kn"] / kn_paper, "chi2": c2,
-                         "p": float(stats.chi2.sf(c2, len(INDEPENDENT))), "z": {k: d[k] for k in INDEPENDENT}})
+                         "p": float(stats.chi2.sf(c2, len(INDEPENDENT))), "z": zs})
     if len(rows) < 2:
         return None
     i = min(range(len(rows)), key=lambda j: rows[j]["chi2"])

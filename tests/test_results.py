@@ -7,6 +7,7 @@ from pathlib import Path
 
 import pandas as pd
 import pytest
+from scipy import stats
 
 from postproc import paper
 from postproc import results as res
@@ -252,14 +253,37 @@ def test_the_engines_costs_price_an_avalanche_by_the_ledgers_time_per_avalanche(
 
 
 def test_the_nearest_point_needs_its_counts_at_the_null_targets_rs(monkeypatch):
-    zs = {"few": 0.5, "many": 1.5, "partial": 0.1}
+    zs = {"few": 0.5, "few_small": 0.5, "many": 1.5, "partial": 0.1, "no_fits": 1.0}
+    lacks = {"partial": {"growth"}, "no_fits": {"R_0_10", "shape"}}
     monkeypatch.setattr(S, "targets_of", lambda p: {k: {"z": zs[p["name"]]} for k in S.TARGETS
-                                                    if p["name"] != "partial" or k != "shape"})
-    counts = {"few": (300, 40), "many": (300, 150), "partial": (300, 300)}
-    pts = [{"name": n, "nulls": {3.4: {"n": a}, 4.4: {"n": b}}} for n, (a, b) in counts.items()]
-    near, z = S.nearest_point(pts)
-    assert (near["name"], z) == ("many", 1.5)  # `few` lacks avalanches at 4.4, `partial` a target
-    assert S.nearest_point(pts[:1]) is None
+                                                    if k not in lacks.get(p["name"], ())})
+    counts = {"few": (300, 40), "few_small": (149, 300), "many": (300, 150), "partial": (300, 300), "no_fits": (150, 150)}
+    pts = [{"name": n, "nulls": {3.4: {"n": a, "err_binomial": 0.0}, 4.4: {"n": b}}} for n, (a, b) in counts.items()]
+    # `few` lacks avalanches at 4.4 and `few_small` at 3.4, `partial` an independent target; `no_fits` lacks only
+    # the fits of the same means, which the ranking does not use
+    (first, c1, _), (near, c2, p) = S.ranked_points(pts)
+    assert (first["name"], c1) == ("no_fits", pytest.approx(3.0))
+    assert near["name"] == "many" and c2 == pytest.approx(3 * 1.5 ** 2)
+    assert p == pytest.approx(stats.chi2.sf(3 * 1.5 ** 2, 3))
+    assert S.ranked_points(pts[:2]) == []
+    assert "the next" not in res.nearest_text(S.ranked_points(pts[2:3]), lambda name: True)
+    assert res.nearest_text([], lambda name: True).startswith("No search point has measured")
+
+
+def test_the_nearest_point_is_ranked_by_the_independent_targets_not_by_its_largest_deviation(monkeypatch):
+    """A point that ran every R has R_0's error halved, and so at the same R_0 a larger deviation there,
+    than one that ran half of them: it is nearer where its independent targets are, whatever R_0 says."""
+    zs = {"all_R": {"null_3.4": -2.0, "null_4.4": 1.1, "growth": 2.0, "R_0_10": -3.1, "shape": 2.5},
+          "half_R": {"null_3.4": -0.2, "null_4.4": 1.3, "growth": 2.9, "R_0_10": -1.8, "shape": 2.5},
+          "far": {"null_3.4": -4.0, "null_4.4": 0.0, "growth": 0.0, "R_0_10": 0.0, "shape": 0.0}}
+    monkeypatch.setattr(S, "targets_of", lambda p: {k: {"z": v} for k, v in zs[p["name"]].items()})
+    counted = {R: {"n": 300, "err_binomial": 0.0} for R in (3.4, 4.4)}  # no clustering sentence
+    ranked = S.ranked_points([{"name": n, "nulls": counted} for n in ("far", "half_R", "all_R")])
+    assert [(p["name"], round(c2, 2)) for p, c2, _ in ranked] == [("all_R", 9.21), ("half_R", 10.14), ("far", 16.0)]
+    text = res.nearest_text(ranked, lambda name: name == "all_R")
+    assert "`all_R` comes nearest" in text and "9.2 on 3 dof" in text and "the next is `half_R`, χ² 10.1" in text
+    assert "exponential R_0 (base 10), -3.1σ" in text and "It is the physics of `published`." in text
+    assert "behind the data" in res.nearest_text(ranked, lambda name: False)
 
 
 def _flow_points(tables: dict) -> dict:
@@ -375,8 +399,8 @@ def test_the_nearest_point_is_chosen_among_physics_not_data_sets(monkeypatch):
     counted = {3.4: {"n": 300}, 4.4: {"n": 300}}
     pts = [{"name": n, "nulls": counted, "records": [{"physics_hash": h}]} for n, h in (("a", "h1"), ("b", "h1"), ("c", "h2"))]
     assert [p["name"] for p in S.one_per_physics(pts)] == ["a + b", "c"]
-    named = [(p["name"], z) for p, z in (S.nearest_point(S.one_per_physics(pts)), S.nearest_point(pts))]
-    assert named == [("c", 1.5), ("a", 0.5)]  # what one chance per data set would have named
+    named = [(r[0][0]["name"], r[0][1]) for r in (S.ranked_points(S.one_per_physics(pts)), S.ranked_points(pts))]
+    assert named == [("c", pytest.approx(3 * 1.5 ** 2)), ("a", pytest.approx(3 * 0.5 ** 2))]  # one chance per data set
 
 
 def test_the_per_R_table_prices_each_R_by_its_runs_core_seconds_over_their_avalanches(tmp_path):
