@@ -159,7 +159,9 @@ class Campaign:
         try:  # with the code this campaign runs: templates edited for newer code may not even render
             if physics_hash(self.cfg, self.meta["liggghts_version"]) != self.meta["physics_hash"]:
                 raise PhysicsChanged(changed)
-            want = render_files(derive(self.cfg, float(R), seed))
+            # Snakemake renders results/<target>/decks/ with the target's name as the deck's preset
+            # (rules/common.smk: deck_config), P@ENGINE for an engine other than LIGGGHTS
+            want = render_files(derive(dict(self.cfg, preset=target_name(self.cfg)), float(R), seed))
         except L.LedgerError:
             raise
         except Exception as exc:  # noqa: BLE001 - any failure to render is a changed template, not a crash

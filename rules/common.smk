@@ -70,7 +70,7 @@ def deck_config(wildcards):
     cfg = preset_config(wildcards.preset)
     out = {k: cfg[k] for k in DECK_SECTIONS}
     out["sweep"] = {k: cfg["sweep"][k] for k in ("avalanches", "segment_avalanches")}
-    out["preset"] = wildcards.preset
+    out["preset"] = target_name(cfg)  # the folder results/<preset>/ (P@ENGINE): the campaign renders it so too
     return json.dumps(out, sort_keys=True)
 
 

@@ -2,6 +2,7 @@
 chosen among those whose segment fits, and a run whose next segment would end too late left for a
 later campaign while its job slot goes to a run that fits (real quick segments)."""
 
+import json
 import time
 
 import pytest
@@ -12,6 +13,16 @@ from postproc import ledger as L
 from postproc.paper import power_law_ratio
 
 from conftest import copy_project
+
+
+def with_segment_logs(text: str, work) -> str:
+    """A campaign's log, and when a segment failed the end of each segment's Snakemake log and engine log:
+    what an assertion on the log should print."""
+    if "FAILED" not in text:
+        return text
+    logs = sorted((work / "results" / "campaign").glob("*/logs/*.log")) + sorted((work / "logs" / "simulate").glob("*/*.log"))
+    tails = [f"--- {f.relative_to(work)}\n" + "\n".join(f.read_text(errors="replace").splitlines()[-40:]) for f in logs]
+    return "\n".join([text, *tails])
 
 
 def plan(R, target):
@@ -87,6 +98,41 @@ def test_a_run_whose_next_segment_is_too_long_is_left_and_its_slot_goes_to_a_run
     assert "differs in max_overlap" in log.read_text()
 
 
+def test_a_run_in_another_engine_that_snakemake_rendered_is_one_a_later_campaign_continues(tmp_path, monkeypatch):
+    """A LAMMPS run's deck lives in results/<preset>@lammps/ and records that name as its preset: the
+    campaign renders it so too, so that its own check of the deck passes and a later campaign continues
+    the run rather than starting a new one."""
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    from campaign.driver import Campaign
+    from campaign.plan import load_plan
+    from settings.config import read_raw
+
+    work = copy_project(tmp_path / "w")
+    monkeypatch.chdir(work)
+    raw = yaml.safe_load((work / "config.yaml").read_text())
+    raw["presets"]["quick_lammps"] = {"base": "quick", "engine": "lammps"}
+    raw["campaign"]["plans"]["quick_lammps"] = {"R": [2.6], "target": 10, "run_avalanches": 10, "segment_avalanches": 5}
+    (work / "config.yaml").write_text(yaml.safe_dump(raw, sort_keys=False, allow_unicode=True))
+    p, cfg = load_plan(read_raw(work / "config.yaml"), "quick_lammps")
+    log = work / "campaign.log"
+    with open(log, "w") as out:
+        c = Campaign(plan=p, cfg=cfg, workdir=work, ledger=work / "data" / "quick_lammps", jobs=1, hours=0.25, out=out)
+        deck = c.deck_dir("2.60", 7)
+        assert deck.parent.parent.parent.name == "quick_lammps@lammps"
+        made = subprocess.run([sys.executable, "-m", "snakemake", "--cores", "1", "--config", "preset=quick_lammps",
+                               "--configfile", str(c.overlay), "--", str(deck.relative_to(work))],
+                              cwd=work, capture_output=True, text=True,
+                              env=dict(os.environ, PATH=f"{Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}"))
+        assert made.returncode == 0, made.stdout[-3000:] + made.stderr[-3000:]
+        assert c.can_continue("2.60", 7, 0), log.read_text()
+        params = json.loads((deck / "params.json").read_text())
+        assert params["engine"] == "lammps" and params["preset"] == "quick_lammps@lammps"
+
+
 def test_a_run_stops_at_its_R_target_and_is_left_for_a_higher_one(tmp_path, monkeypatch):
     """Runs of 20 avalanches against a target of 10: the ledger gets 10 (two segments of 5), not 20;
     the run stays in the journal, and a campaign with the target raised to 20 continues it."""
@@ -103,16 +149,17 @@ def test_a_run_stops_at_its_R_target_and_is_left_for_a_higher_one(tmp_path, monk
                                              "segment_avalanches": 5}
         (work / "config.yaml").write_text(yaml.safe_dump(raw, sort_keys=False, allow_unicode=True))
         p, cfg = load_plan(read_raw(work / "config.yaml"), "quick")
-        with open(work / f"campaign{target}.log", "w") as out:
+        log = work / f"campaign{target}_{run_avalanches}.log"
+        with open(log, "w") as out:
             c = Campaign(plan=p, cfg=cfg, workdir=work, ledger=work / "data" / "quick", jobs=1, hours=0.25, out=out)
-            assert c.run() == 0
-        return c, (work / f"campaign{target}.log").read_text()
+            assert c.run() == 0, with_segment_logs(log.read_text(), work)
+        return c, with_segment_logs(log.read_text(), work)
 
     c, text = campaign(10)
     assert c.ended == "every target met", text
     tot = L.totals(work / "data" / "quick")
     assert tot["2.60"]["avalanches"] == 10, text
-    assert "R has its 10 avalanches; the run is left at seg 2" in text
+    assert "R has its 10 avalanches; the run is left at seg 2" in text, text
     # a plan whose runs are longer renders another deck: the run left, all of it in the ledger, is not
     # reported as one whose segments were refused, and it is not continued under the new length
     c, text = campaign(10, run_avalanches=25)
