@@ -435,10 +435,14 @@ def main(argv=None) -> int:
 
 
 def _machine() -> str:
-    import os
+    """The machine a benchmark ran on, its CPU model first: the ledger records each run's (cpu_model), and
+    costs from two CPUs are not comparable."""
     import platform
 
-    return f"{platform.machine()}, {os.cpu_count()} cores, {platform.platform()}"
+    from .provenance import machine
+
+    m = machine()
+    return f"{m['cpu_model']}, {m['arch']}, {m['cores']} cores, {platform.platform()}"
 
 
 if __name__ == "__main__":

@@ -1,5 +1,6 @@
 """The benchmark command on the tiny silo: it runs, measures and compares (correctness only)."""
 
+import json
 import subprocess
 import sys
 
@@ -8,6 +9,7 @@ import pytest
 
 from settings.config import deep_merge, load_config
 from decks.params import derive
+from decks.provenance import cpu_model
 from decks.refdem import scenes as S
 from decks.refdem.crosscheck import phase_mean_restitution
 
@@ -58,3 +60,6 @@ def test_the_engines_benchmark_prices_both_engines_against_the_straightforward_d
     assert tab.restitution_one_phase[1] == pytest.approx(tab.restitution_one_phase[0], rel=1e-9)
     md = (tmp_path / "table.md").read_text()
     assert "against the straightforward LAMMPS deck" in md and "Workflow overhead" not in md
+    # the CPU the costs were measured on, as each ledger run records its own (costs of two CPUs differ)
+    meta = json.loads((tmp_path / "meta.json").read_text())
+    assert meta["machine"].startswith(f"{cpu_model()}, ") and f"on {meta['machine']}" in md
