@@ -11,6 +11,7 @@ is computed.
 from __future__ import annotations
 
 import copy
+import functools
 from pathlib import Path
 from typing import Any
 
@@ -26,9 +27,16 @@ class ConfigError(ValueError):
     """A configuration value is missing, misspelt, of the wrong type or impossible."""
 
 
-def load_schema() -> dict:
+@functools.cache
+def _parsed_schema(mtime_ns: int) -> dict:
     with open(SCHEMA_PATH, encoding="utf-8") as fh:
         return yaml.safe_load(fh)
+
+
+def load_schema() -> dict:
+    """The config schema, parsed once per version of the file (a copy: callers may change it).  Every
+    resolved preset validates against it, and a ledger's results page resolves hundreds."""
+    return copy.deepcopy(_parsed_schema(SCHEMA_PATH.stat().st_mtime_ns))
 
 
 def _path(prefix: str, error: jsonschema.ValidationError) -> str:
