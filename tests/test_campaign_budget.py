@@ -15,6 +15,26 @@ from postproc.paper import power_law_ratio
 from conftest import copy_project
 
 
+@pytest.fixture(autouse=True)
+def reproducible_seeds(monkeypatch):
+    """New runs take their seeds from a fixed stream rather than from secrets: each campaign here runs the
+    same real segments on every machine, so that a seed whose run trips a guard (a failed segment, which
+    the campaign handles by starting another run) fails here and in CI alike, not once in thirty CI runs."""
+    import random
+
+    import campaign.driver as drv
+    from campaign.plan import SEED_RANGE
+
+    stream = random.Random(20261222)
+
+    def seed(used: set[int]) -> int:
+        while (s := stream.randrange(*SEED_RANGE)) in used:
+            pass
+        return s
+
+    monkeypatch.setattr(drv, "new_seed", seed)
+
+
 def with_segment_logs(text: str, work) -> str:
     """A campaign's log, and when a segment failed the end of each segment's Snakemake log and engine log:
     what an assertion on the log should print."""
