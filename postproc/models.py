@@ -642,7 +642,7 @@ def crossing_of_log_binomial(x, k, n, dispersion, p_target: float, target_err_ln
     except np.linalg.LinAlgError:
         raise ValueError("the binomial crossing's information is singular (the counts separate)") from None
     pearson = float(np.sum(np.where(q > 0.0, w * (k - n * q) ** 2 / (n * np.maximum(q, 1e-300) * (1.0 - q)), 0.0)))
-    dof = len(lx) - 2
+    dof = int(np.sum(q > 0.0)) - 2  # a point whose p underflowed to 0 adds nothing to the fit: not a dof
     if dof > 0:
         cov = cov * max(1.0, pearson / dof)
     return dict(_crossing(float(theta[0]), float(theta[1]), cov, p_target, target_err_ln),

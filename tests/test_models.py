@@ -245,7 +245,8 @@ def test_the_binomial_crossing_finds_a_known_law_from_few_counts_and_widens_with
     two = crossing_of_log_binomial([1.0, 2.0], [50, 10], [100, 100], np.ones(2), 0.2, 0.05)
     far = crossing_of_log_binomial([1.0, 2.0, 1e300], [50, 10, 0], [100, 100, 100], np.ones(3), 0.2, 0.05)
     assert far["x"] == pytest.approx(two["x"], rel=1e-9) and far["err_ln"] == pytest.approx(two["err_ln"], rel=1e-9)
-    assert far["slope"] == pytest.approx(math.log(0.2) / math.log(2.0), rel=1e-9) and far["chi2_dof"] < 1e-20
+    assert far["slope"] == pytest.approx(math.log(0.2) / math.log(2.0), rel=1e-9)
+    assert math.isnan(far["chi2_dof"]) and math.isnan(two["chi2_dof"])  # nor is it a degree of freedom
 
 
 def test_the_binomial_crossings_errors_follow_least_squares_at_large_counts_and_grow_with_overdispersion():
