@@ -49,6 +49,7 @@ from runfiles.names import TIMING
 
 from settings.config import REPO, deep_merge, load_config
 from .params import derive
+from .provenance import machine
 from .refdem import scenes as S
 from .refdem.crosscheck import phase_mean_restitution
 from .render import contact_tables, environment, write_deck
@@ -438,8 +439,6 @@ def _machine() -> str:
     """The machine a benchmark ran on, its CPU model first: the ledger records each run's (cpu_model), and
     costs from two CPUs are not comparable."""
     import platform
-
-    from .provenance import machine
 
     m = machine()
     return f"{m['cpu_model']}, {m['arch']}, {m['cores']} cores, {platform.platform()}"

@@ -378,21 +378,26 @@ def chi2_text(c: dict | None) -> str:
             f"bound, since the paper's null errors are lower bounds (its nulls come in clusters).")
 
 
-def nearest_text(ranked: list[tuple[dict, float, float]], is_best) -> str:
-    """Which point comes nearest (search.ranked_points), the next one, its largest deviation from any target,
-    whether it is `published`'s physics, and its null deviation were the paper's nulls as clustered."""
+def nearest_text(ranked: list[tuple[dict, dict]], is_best) -> str:
+    """Which point comes nearest (search.ranked_points), the next one, its largest deviation from the targets it
+    measured and those it did not, whether it is `published`'s physics, and its null deviation were the paper's
+    nulls as clustered."""
     if not ranked:
         return (f"No search point has measured every target that is not a fit of the same means with "
                 f"{S.MIN_AT_NULL_R} avalanches at each R of the null targets yet.")
     labels = dict(TARGET_ROWS)
-    (near, c2, p), dof = ranked[0], len(S.INDEPENDENT)
-    worst = max(S.deviations(near).items(), key=lambda kv: abs(kv[1]))
-    nxt = (f"; the next is {names_md(ranked[1][0]['name'])}, χ² {ranked[1][1]:.1f} (p = {ranked[1][2]:.2g})"
+    near, fit = ranked[0]
+    measured = S.deviations(near)
+    worst = max(measured.items(), key=lambda kv: abs(kv[1]))
+    lacks = [labels[k] for k in S.TARGETS if k not in measured]
+    nxt = (f"; the next is {names_md(ranked[1][0]['name'])}, χ² {ranked[1][1]['chi2']:.1f} (p = {ranked[1][1]['p']:.2g})"
            if len(ranked) > 1 else "")
     text = (f"Of the search's points with {S.MIN_AT_NULL_R} avalanches or more at each R of the null targets (the "
-            f"data sets of one physics pooled), {names_md(near['name'])} comes nearest by the χ² of the {dof} targets "
-            f"that are not fits of the same means: {c2:.1f} on {dof} dof (p = {p:.2g}){nxt}. "
-            f"Its largest deviation from any target is {labels[worst[0]]}, {worst[1]:+.1f}σ. "
+            f"data sets of one physics pooled), {names_md(near['name'])} comes nearest by the χ² of the {fit['dof']} "
+            f"targets that are not fits of the same means: {fit['chi2']:.1f} on {fit['dof']} dof (p = {fit['p']:.2g}){nxt}. "
+            + (f"Its largest deviation from any target is {labels[worst[0]]}, {worst[1]:+.1f}σ. " if not lacks else
+               f"Its largest deviation from the targets it measured is {labels[worst[0]]}, {worst[1]:+.1f}σ; it did not "
+               f"measure {', '.join(lacks)}. ")
             + (f"It is the physics of `{BEST}`." if is_best(near["name"]) else
                f"It is not the physics of `{BEST}`, which config.yaml names the best point: that preset is behind the data."))
     if extra := clustered_text(near):

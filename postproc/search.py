@@ -227,18 +227,20 @@ def misses(p: dict) -> dict:
     return {k: z for k, z in deviations(p).items() if abs(z) > MET_SIGMAS}
 
 
-def independent_chi2(p: dict) -> tuple[dict, float] | None:
-    """(target key -> deviation in σ of the INDEPENDENT targets, their χ² = Σ z² on as many dof: nothing is
-    fitted at a measured point), None where the point did not measure them all."""
+def independent_chi2(p: dict) -> dict | None:
+    """The χ² of a point's INDEPENDENT targets: {"z": target key -> deviation in σ, "chi2": Σ z², "dof": as
+    many as the targets (nothing is fitted at a measured point), "p": its p}; None where the point did not
+    measure them all."""
     d = deviations(p)
     if not all(k in d for k in INDEPENDENT):
         return None
     zs = {k: d[k] for k in INDEPENDENT}
-    return zs, float(sum(v ** 2 for v in zs.values()))
+    c2 = float(sum(v ** 2 for v in zs.values()))
+    return {"z": zs, "chi2": c2, "dof": len(INDEPENDENT), "p": float(stats.chi2.sf(c2, len(INDEPENDENT)))}
 
 
-def ranked_points(points: list[dict]) -> list[tuple[dict, float, float]]:
-    """(point, its independent_chi2, that χ²'s p on len(INDEPENDENT) dof), least χ² first, of the points that measured every INDEPENDENT target with
+def ranked_points(points: list[dict]) -> list[tuple[dict, dict]]:
+    """(point, its independent_chi2), least χ² first, of the points that measured every INDEPENDENT target with
     MIN_AT_NULL_R avalanches or more at each R of the null targets (so that a point's large errors alone do
     not bring it near); the first is the nearest point.  The rule kappa_chi2 ranks the κ points by.  Not the
     largest |deviation| over all TARGETS: R_0 and the fixed power law are fits of the same means as the
@@ -249,9 +251,8 @@ def ranked_points(points: list[dict]) -> list[tuple[dict, float, float]]:
         fit = independent_chi2(p)
         counted = all(p["nulls"].get(R, {}).get("n", 0) >= MIN_AT_NULL_R for R, _ in paper.NULL_PROB)
         if counted and fit is not None:
-            c2 = fit[1]
-            rows.append((p, c2, float(stats.chi2.sf(c2, len(INDEPENDENT)))))
-    return sorted(rows, key=lambda r: r[1])
+            rows.append((p, fit))
+    return sorted(rows, key=lambda r: r[1]["chi2"])
 
 
 # ---------------------------------------------------------------- κ alone
@@ -377,13 +378,11 @@ def kappa_chi2(kpoints: list[dict], kn_paper: float) -> dict | None:
     rows = []
     for p in kpoints:
         if (fit := independent_chi2(p)) is not None:
-            zs, c2 = fit
-            rows.append({"name": p["name"], "factor": p["kn"] / kn_paper, "chi2": c2,
-                         "p": float(stats.chi2.sf(c2, len(INDEPENDENT))), "z": zs})
+            rows.append({"name": p["name"], "factor": p["kn"] / kn_paper, **fit})
     if len(rows) < 2:
         return None
     i = min(range(len(rows)), key=lambda j: rows[j]["chi2"])
-    return {"points": rows, "best": rows[i], "dof": len(INDEPENDENT),
+    return {"points": rows, "best": rows[i], "dof": rows[i]["dof"],
             "below": rows[i - 1]["factor"] if i > 0 else None,
             "above": rows[i + 1]["factor"] if i + 1 < len(rows) else None}
 

@@ -261,12 +261,16 @@ def test_the_nearest_point_needs_its_counts_at_the_null_targets_rs(monkeypatch):
     pts = [{"name": n, "nulls": {3.4: {"n": a, "err_binomial": 0.0}, 4.4: {"n": b}}} for n, (a, b) in counts.items()]
     # `few` lacks avalanches at 4.4 and `few_small` at 3.4, `partial` an independent target; `no_fits` lacks only
     # the fits of the same means, which the ranking does not use
-    (first, c1, _), (near, c2, p) = S.ranked_points(pts)
-    assert (first["name"], c1) == ("no_fits", pytest.approx(3.0))
-    assert near["name"] == "many" and c2 == pytest.approx(3 * 1.5 ** 2)
-    assert p == pytest.approx(stats.chi2.sf(3 * 1.5 ** 2, 3))
+    (first, f1), (near, f2) = S.ranked_points(pts)
+    assert (first["name"], f1["chi2"]) == ("no_fits", pytest.approx(3.0))
+    assert near["name"] == "many" and f2["chi2"] == pytest.approx(3 * 1.5 ** 2) and f2["dof"] == 3
+    assert f2["p"] == pytest.approx(stats.chi2.sf(3 * 1.5 ** 2, 3))
     assert S.ranked_points(pts[:2]) == []
     assert "the next" not in res.nearest_text(S.ranked_points(pts[2:3]), lambda name: True)
+    # the nearest point that did not run the fits says so, rather than its deviation "from any target"
+    text = res.nearest_text(S.ranked_points(pts), lambda name: True)
+    assert "from any target" not in text and "it did not measure exponential R_0 (base 10)" in text, text
+    assert "from any target is" in res.nearest_text(S.ranked_points(pts)[1:], lambda name: True)
     assert res.nearest_text([], lambda name: True).startswith("No search point has measured")
 
 
@@ -279,7 +283,7 @@ def test_the_nearest_point_is_ranked_by_the_independent_targets_not_by_its_large
     monkeypatch.setattr(S, "targets_of", lambda p: {k: {"z": v} for k, v in zs[p["name"]].items()})
     counted = {R: {"n": 300, "err_binomial": 0.0} for R in (3.4, 4.4)}  # no clustering sentence
     ranked = S.ranked_points([{"name": n, "nulls": counted} for n in ("far", "half_R", "all_R")])
-    assert [(p["name"], round(c2, 2)) for p, c2, _ in ranked] == [("all_R", 9.21), ("half_R", 10.14), ("far", 16.0)]
+    assert [(p["name"], round(f["chi2"], 2)) for p, f in ranked] == [("all_R", 9.21), ("half_R", 10.14), ("far", 16.0)]
     text = res.nearest_text(ranked, lambda name: name == "all_R")
     assert "`all_R` comes nearest" in text and "9.2 on 3 dof" in text and "the next is `half_R`, χ² 10.1" in text
     assert "exponential R_0 (base 10), -3.1σ" in text and "It is the physics of `published`." in text
@@ -399,7 +403,7 @@ def test_the_nearest_point_is_chosen_among_physics_not_data_sets(monkeypatch):
     counted = {3.4: {"n": 300}, 4.4: {"n": 300}}
     pts = [{"name": n, "nulls": counted, "records": [{"physics_hash": h}]} for n, h in (("a", "h1"), ("b", "h1"), ("c", "h2"))]
     assert [p["name"] for p in S.one_per_physics(pts)] == ["a + b", "c"]
-    named = [(r[0][0]["name"], r[0][1]) for r in (S.ranked_points(S.one_per_physics(pts)), S.ranked_points(pts))]
+    named = [(r[0][0]["name"], r[0][1]["chi2"]) for r in (S.ranked_points(S.one_per_physics(pts)), S.ranked_points(pts))]
     assert named == [("c", pytest.approx(3 * 1.5 ** 2)), ("a", pytest.approx(3 * 0.5 ** 2))]  # one chance per data set
 
 
