@@ -469,18 +469,38 @@ def machines(records: list[dict]) -> dict[float, str]:
     return {R: ", ".join(f"{m} ×{cpus.count(m)}" for m in sorted(set(cpus))) for R, cpus in by_R.items()}
 
 
+RATE_NOTE = ("The campaign's rate is the core-seconds of each R's runs over their avalanches, on the machines that ran "
+             "them (each run's record names its CPU). A simulated second is the same work at one R, so the range of "
+             "its runs' core-seconds per simulated second is the spread of the machines' speeds, which a CPU's name "
+             "does not fix.")
+
+
+def speed_ranges(records: list[dict]) -> dict[float, str]:
+    """R -> the range over its runs of core-seconds (cgs: s of CPU) per simulated second ("3.41–7.74"): the
+    work of a simulated second is the physics', so the spread is the machines' (and a short run's share of
+    relaxation in its first segment)."""
+    by_R = {}
+    for rec in records:
+        if rec.get("simulated_time_s", 0) > 0:
+            by_R.setdefault(round(float(rec["R"]), 2), []).append(rec["core_seconds"] / rec["simulated_time_s"])
+    return {R: f"{min(v):.3g}" if len(v) == 1 else f"{min(v):.3g}–{max(v):.3g}" for R, v in by_R.items()}
+
+
 def per_R_table(p: dict) -> list[str]:
     """Per R: counts, nulls, ⟨s⟩ and the campaign's rate there (ledger.summary: the core-seconds of all ranks
-    of its runs over their avalanches), with the CPUs that rate was measured on."""
+    of its runs over their avalanches), with the range of its runs' cost per simulated second and the CPUs
+    those were measured on."""
     rate = {round(float(r.R), 2): r.core_s_per_avalanche for r in L.summary(p["table"], p["records"]).itertuples()}
-    cpus = machines(p["records"])
-    out = ["| R | avalanches | runs | null prob. | ⟨s⟩ ± s.e. | core-s per avalanche | CPUs (runs) |",
-           "|---|---|---|---|---|---|---|"]
+    cpus, speeds = machines(p["records"]), speed_ranges(p["records"])
+    out = ["| R | avalanches | runs | null prob. | ⟨s⟩ ± s.e. | core-s per avalanche | core-s per simulated s, "
+           "over its runs | CPUs (runs) |",
+           "|---|---|---|---|---|---|---|---|"]
     for r in p["per_R"].itertuples():
         R = round(r.R, 2)
         nl, (mean, err), cost = p["nulls"][R], p["means"][R], rate.get(R)
         out.append(f"| {r.R:.2f} | {r.n} | {r.n_runs} | {null_cell(nl)} | {mean:.1f} ± {err:.1f} | "
-                   f"{f'{cost:.2f}' if cost is not None and math.isfinite(cost) else '–'} | {cpus.get(R, '–')} |")
+                   f"{f'{cost:.2f}' if cost is not None and math.isfinite(cost) else '–'} | {speeds.get(R, '–')} | "
+                   f"{cpus.get(R, '–')} |")
     return out
 
 
@@ -491,8 +511,7 @@ def best_per_R(twins: list[dict], dataset: str) -> list[str]:
         return []
     p = S.pooled(twins)
     return [f"## `{BEST}`'s physics per R ({names_md(p['name'])})", "",
-            "The campaign's rate is the core-seconds of each R's runs over their avalanches, on the machines that "
-            "ran them (each run's record names its CPU).", "", *per_R_table(p), "",
+            RATE_NOTE, "", *per_R_table(p), "",
             f"The paper's Fig. 4 from `data/{dataset}/`, the data set that `{BEST}`'s plan fills:", "",
             f"![{Path(BEST_FIGURE).stem}]({BEST_FIGURE})", ""]
 
@@ -946,7 +965,7 @@ def build(data: Path, raw: dict, engines_csv: Path | None = None) -> tuple[str, 
             "Our errors are the larger of the binomial (or i.i.d.) and the block-bootstrap ones.", "",
             *(["### A second knob", "", *knobs, ""] if knobs else []),
             "## The ledger", "", *ledger_table([points[n] for n in names]), "",
-            f"## `{STATED}` per R", "", *per_R_table(points[STATED]), "",
+            f"## `{STATED}` per R", "", RATE_NOTE, "", *per_R_table(points[STATED]), "",
             *best_per_R([points[n] for n in search if points[n]["best"]], plan_dataset(raw, BEST)),
             "## Fits of ⟨s⟩(R)", "",
             "Weighted least squares of the per-R means, as the paper fits them; the ranking is by the AIC of the "

@@ -412,13 +412,13 @@ def test_the_per_R_table_prices_each_R_by_its_runs_core_seconds_over_their_avala
     rng = np.random.default_rng(8)
     cfg = resolve(read_raw(), "fast14")
     table = pd.concat([synthetic(40, 200, 20, 3.4, 1, rng), synthetic(400, 100, 2, 4.4, 5, rng)])
-    run = {"simulated_time_s": 1.0, "avalanches": 100}
+    run = {"simulated_time_s": 2.0, "avalanches": 100}
     records = [dict(run, R=3.4, core_seconds=300.0, cpu_model="AMD"), dict(run, R=3.4, core_seconds=100.0, cpu_model="Xeon"),
                dict(run, R=4.4, core_seconds=1750.0, cpu_model="AMD")]
     p = S.point_of("x", table, records, cfg)
     rows = res.per_R_table(p)
-    assert rows[2].startswith("| 3.40 | 200 | 2 | 0.100 ± ") and rows[2].endswith("| 2.00 | AMD ×1, Xeon ×1 |")
-    assert rows[3].endswith("| 17.50 | AMD ×1 |")
+    assert rows[2].startswith("| 3.40 | 200 | 2 | 0.100 ± ") and rows[2].endswith("| 2.00 | 50–150 | AMD ×1, Xeon ×1 |")
+    assert rows[3].endswith("| 17.50 | 875 | AMD ×1 |")
     section = res.best_per_R([p], "x_ledger")
     assert section[0] == f"## `{res.BEST}`'s physics per R (`x`)" and "`data/x_ledger/`" in "\n".join(section)
     assert res.best_per_R([], "x_ledger") == []
