@@ -10,8 +10,9 @@ ledger at the next start, which re-harvests the runs the campaign's journal list
 
 A new segment is started only while the budget lasts and only if it is expected to end within it:
 its avalanches times the cost per avalanche at its R (measured in the ledger, or predicted from the
-nearest measured R, campaign.plan.predicted_cost) times the wall seconds per core-second this
-campaign has measured (a shared machine runs slower).  A run whose next segment would end too late
+nearest measured R, campaign.plan.predicted_cost), scaled to this machine's speed once a segment
+here has measured it (the ledger's runs come from machines whose speeds differ by ×2), times the
+wall seconds per core-second this campaign has measured (a shared machine runs slower).  A run whose next segment would end too late
 is left for a later campaign (it stays in the journal and is continued then), and its job slot goes
 to a new run at an R whose first segment does fit: the R below target that is furthest from it
 among those.  Nor does a run go on once its R has its target (ledger plus running segments): it too
@@ -110,6 +111,8 @@ class Campaign:
         self.deadline = self.t0 + 3600.0 * self.hours
         self.core_seconds = 0.0
         self.wall_seconds = 0.0  # of the segments this campaign ran: with core_seconds, the machine's load
+        self.before: dict = {}  # R text -> core-seconds per avalanche in the ledger as this campaign began
+        self.here: dict = {}  # R text -> (avalanches, core-seconds) that this campaign's segments added
         self.failures = 0
         self.stopping = False
         self.ended = ""  # why run() ended: every target met, budget spent, stopped, failures
@@ -193,8 +196,28 @@ class Campaign:
         """R text -> core-seconds per avalanche in the ledger."""
         return {r: t["core_seconds"] / t["avalanches"] for r, t in tot.items() if t["avalanches"] > 0}
 
+    def machine_factor(self) -> float | None:
+        """This machine's speed against the ledger's: the core-seconds of this campaign's segments over what
+        the ledger's costs as it began (`before`) predict for their avalanches at their R.  The ledger's runs
+        were made on other machines, and those recorded under one CPU name differ by ×2 in cost.  None before
+        a segment here, or where the ledger had no cost to predict from."""
+        spent = expected = 0.0
+        for R, (n, core) in self.here.items():
+            if (c := predicted_cost(R, self.before)) is not None:
+                spent, expected = spent + core, expected + n * c
+        return spent / expected if spent > 0 and expected > 0 else None
+
     def cost_per_avalanche(self, tot: dict, R: str) -> float | None:
-        return predicted_cost(R, self.measured_costs(tot))
+        """Core-seconds per avalanche at R on this machine: once a segment here has measured the machine_factor,
+        the ledger's cost at R as the campaign began times that factor; at an R only this campaign has measured,
+        its cost there; elsewhere the prediction from the nearest R (campaign.plan.predicted_cost), from the
+        ledger as it began times the factor, or before any factor from the ledger as it is."""
+        f, measured = self.machine_factor(), self.measured_costs(tot)
+        if f is not None and R in self.before:
+            return self.before[R] * f
+        if f is None or R in measured or (c := predicted_cost(R, self.before)) is None:
+            return predicted_cost(R, measured)
+        return c * f
 
     def load_factor(self) -> float:
         """Wall seconds per core-second of this campaign's segments (at least 1; 1 before any)."""
@@ -208,11 +231,13 @@ class Campaign:
             parts.append(f"{r}:{n}/{self.plan.target[r]}")
             need = max(0, self.plan.target[r] - n)
             if need and measured:
-                left += need * predicted_cost(r, measured)
+                left += need * self.cost_per_avalanche(tot, r)
                 predicted = predicted or r not in measured
         ledger_h = sum(t["core_seconds"] for t in tot.values()) / 3600.0
+        f = self.machine_factor()
         eta = "unknown" if not measured else (f"{'~' if predicted else ''}{left / 3600.0:.1f} core-h "
-                                             f"({left / 3600.0 / self.jobs:.1f} h on {self.jobs} job(s))")
+                                             f"({left / 3600.0 / self.jobs:.1f} h on {self.jobs} job(s))"
+                                             + (f", this machine ×{f:.2f} the ledger's cost" if f is not None else ""))
         return (f"ledger {' '.join(parts)} | {self.core_seconds / 3600.0:.2f} core-h this campaign, "
                 f"{ledger_h:.2f} in the ledger | to target: {eta}")
 
@@ -329,6 +354,9 @@ class Campaign:
         self.core_seconds += core
         if core > 0:
             self.wall_seconds += wall
+            if added > 0:
+                n, c = self.here.get(slot.R, (0, 0.0))
+                self.here[slot.R] = (n + added, c + core)
         if status == 0 and rec is not None and rec["segments"] == seg + 1:
             self.failures = 0
             slot.next_segment += 1
@@ -350,6 +378,7 @@ class Campaign:
                  f"{self.jobs} job(s), budget {self.hours:g} h, runs of {self.plan.run_avalanches} avalanches in segments "
                  f"of {self.plan.segment_avalanches}; ledger {self.ledger}")
         self.waiting = self.recover()
+        self.before = self.measured_costs(L.totals(self.ledger))
         return self.waiting
 
     def offer(self, tot: dict, slots: list[Slot], now: float) -> Slot | None:

@@ -91,6 +91,7 @@ def test_a_run_whose_next_segment_is_too_long_is_left_and_its_slot_goes_to_a_run
         out.setdefault("2.60", 0.01)  # so that 2.60 is not priced from 3.40's inflated cost
         return out
     monkeypatch.setattr(Campaign, "measured_costs", staticmethod(costs))
+    monkeypatch.setattr(Campaign, "machine_factor", lambda self: None)  # priced by the inflated ledger alone
     monkeypatch.chdir(work)
     p, cfg = load_plan(read_raw(work / "config.yaml"), "quick")
     log = work / "campaign.log"
@@ -190,6 +191,48 @@ def test_a_run_stops_at_its_R_target_and_is_left_for_a_higher_one(tmp_path, monk
     assert "continuing R=2.60" in text and c.ended == "every target met", text
     tot = L.totals(work / "data" / "quick")
     assert tot["2.60"]["avalanches"] == 20 and tot["2.60"]["runs"] == 1, (tot, text)
+
+
+def test_a_ledger_made_on_a_slower_machine_is_priced_at_this_ones_speed_once_a_segment_has_run(tmp_path, monkeypatch):
+    """A ledger whose run cost 10 times what this machine takes (its record's core-seconds scaled, as a slower
+    machine's would be): the next campaign's first segment measures this machine, and from then on its costs
+    per avalanche, and so its budget and its time to target, are the ledger's scaled by that speed."""
+    import re
+
+    from campaign.driver import Campaign
+    from campaign.plan import load_plan
+    from settings.config import read_raw
+
+    work = copy_project(tmp_path / "w")
+    monkeypatch.chdir(work)
+
+    def campaign(target):
+        raw = yaml.safe_load((work / "config.yaml").read_text())
+        raw["campaign"]["plans"]["quick"] = {"R": [2.6], "target": target, "run_avalanches": 5,
+                                             "segment_avalanches": 5}
+        (work / "config.yaml").write_text(yaml.safe_dump(raw, sort_keys=False, allow_unicode=True))
+        p, cfg = load_plan(read_raw(work / "config.yaml"), "quick")
+        log = work / f"campaign{target}.log"
+        with open(log, "w") as out:
+            c = Campaign(plan=p, cfg=cfg, workdir=work, ledger=work / "data" / "quick", jobs=1, hours=0.25, out=out)
+            assert c.run() == 0, with_segment_logs(log.read_text(), work)
+        return c, with_segment_logs(log.read_text(), work)
+
+    c, text = campaign(5)
+    assert c.machine_factor() is None and "this machine" not in text, text  # nothing in the ledger to scale
+    (rec,) = (work / "data" / "quick" / "R2.60").glob("seed*.json")
+    slow = json.loads(rec.read_text())
+    slow["core_seconds"] *= 10.0
+    rec.write_text(json.dumps(slow))
+    c, text = campaign(10)
+    tot = L.totals(work / "data" / "quick")
+    assert tot["2.60"] == {"avalanches": 10, "runs": 2, "core_seconds": pytest.approx(slow["core_seconds"] + c.core_seconds)}
+    here = c.core_seconds / 5  # this campaign's one segment, on this machine
+    assert c.machine_factor() == pytest.approx(here / (slow["core_seconds"] / 5))
+    assert c.cost_per_avalanche(tot, "2.60") == pytest.approx(here)  # not the ledger's, (10 + 1)/2 times as much
+    assert c.cost_per_avalanche(tot, "3.00") == pytest.approx(here * power_law_ratio(3.0, 2.6))
+    assert c.expected_seconds("2.60", 1, tot) == pytest.approx(here * 5 * c.load_factor())
+    assert re.search(r"this machine ×0\.\d\d the ledger's cost", text), text
 
 
 def test_a_queue_stops_reading_the_ledger_of_a_campaign_with_nothing_left(tmp_path, monkeypatch):
