@@ -399,6 +399,8 @@ def main(argv=None) -> int:
     ap.add_argument("--only", nargs="*", default=None, help="names of settings to run (default: all)")
     ap.add_argument("--out", default="results/benchmark")
     ap.add_argument("--reuse", action="store_true", help="keep finished runs of an earlier invocation with the same parameters")
+    ap.add_argument("--archive", default=None, metavar="DIR",
+                    help="also keep this run's table.csv and meta.json in DIR/<date>_<digest>/ (archive_run)")
     ap.add_argument("--engines", action="store_true",
                     help="LIGGGHTS and LAMMPS at paper and fast14, and the straightforward LAMMPS deck (not --base's knobs)")
     ap.add_argument("--engine-bases", nargs=2, default=("paper", "fast14"), metavar=("PAPER", "CAMPAIGN"),
@@ -431,8 +433,25 @@ def main(argv=None) -> int:
     (out / "table.md").write_text(markdown(table, ov, meta) + "\n", encoding="utf-8")
     (out / "meta.json").write_text(json.dumps(meta, indent=2) + "\n", encoding="utf-8")
     figure(table, out / "cost_error.png")
+    if args.archive:
+        archive_run(out, Path(args.archive))
     print((out / "table.md").read_text())
     return 0
+
+
+def archive_run(out: Path, runs: Path) -> Path:
+    """Keep a benchmark's table.csv and meta.json in runs/<date>_<first 8 hex of the table's sha256>/: the
+    benchmark's committed runs, whose spread from one run to the next the results page gives beside the
+    latest run's costs.  The same table archived twice is one run."""
+    import hashlib
+
+    table = (out / "table.csv").read_bytes()
+    meta = json.loads((out / "meta.json").read_text())
+    dest = runs / f"{meta['date']}_{hashlib.sha256(table).hexdigest()[:8]}"
+    dest.mkdir(parents=True, exist_ok=True)
+    for name in ("table.csv", "meta.json"):
+        shutil.copyfile(out / name, dest / name)
+    return dest
 
 
 def _machine() -> str:

@@ -692,6 +692,38 @@ def sim_time_per_avalanche(data: Path, preset: str, R: float) -> tuple[float, fl
     return float(d.mean()), float(d.std(ddof=1) / math.sqrt(len(d))), len(d)
 
 
+def benchmark_spread(runs: Path) -> str:
+    """How far one benchmark run's costs are from another's: over the committed runs (decks.benchmark
+    archive_run: runs/<date>_<digest>/table.csv and meta.json), each setting's range of core-seconds per
+    simulated second and of its ratio to the straightforward deck's."""
+    import json
+
+    import pandas as pd
+
+    found = sorted(runs.glob("*/table.csv"))
+    if len(found) < 2:
+        return ("each cost per simulated second is one run's, and with fewer than two committed runs of the "
+                "benchmark its spread from one run to the next is not measured.")
+    metas = [json.loads((f.parent / "meta.json").read_text()) for f in found]
+    costs: dict[str, list[float]] = {}
+    ratios: dict[str, list[float]] = {}
+    for f in found:
+        tab = pd.read_csv(f, keep_default_na=False)
+        ok = {r["setting"]: float(r["core_s_per_sim_s"]) for _, r in tab.iterrows() if not r["failed"]}
+        for name, c in ok.items():
+            costs.setdefault(name, []).append(c)
+            if STRAIGHTFORWARD in ok:
+                ratios.setdefault(name, []).append(ok[STRAIGHTFORWARD] / c)
+    cpus = [m["machine"].split(",")[0] for m in metas]  # the CPU's name, where the run recorded one
+    runs_text = "; ".join(f"{m['date']} on {c if c not in ('x86_64', 'aarch64') else 'a CPU it did not name'}"
+                          for m, c in zip(metas, cpus))
+    each = ", ".join(f"{n} {min(v):.3g}–{max(v):.3g} (×{max(v) / min(v):.2f})" for n, v in costs.items() if len(v) > 1)
+    fewer = ", ".join(f"{n} {min(v):.2f}–{max(v):.2f}" for n, v in ratios.items()
+                      if len(v) > 1 and n != STRAIGHTFORWARD)
+    return (f"each cost per simulated second is one run's, and over the benchmark's {len(found)} committed runs "
+            f"({runs_text}) a setting's ranged: {each}; and its ratio to the straightforward deck's: {fewer}.")
+
+
 def engine_costs(table_csv: Path, data: Path) -> list[str]:
     """The engines' cost table from the committed benchmark (decks/benchmark.py --engines): each setting's
     core-seconds per simulated second, and per avalanche as that times the simulated time an avalanche takes
@@ -719,8 +751,7 @@ def engine_costs(table_csv: Path, data: Path) -> list[str]:
            f"{meta['jobs']} at a time (`snakemake --cores 2 benchmark_engines`; the full table: "
            "[engines/table.md](engines/table.md)). Per avalanche: the core-seconds per simulated second times the "
            "simulated time from one jam to the next in the preset's ledger at this R. The ± is that time's "
-           "standard error alone: each cost per simulated second is one run's, whose repeat on a busy machine "
-           "can differ by several per cent.", "",
+           f"standard error alone, not the timing's: {benchmark_spread(Path(table_csv).parent / 'runs')}", "",
            "| setting | dt / t_coll | core-s per simulated s | disk-steps per core-s | core-s per avalanche | "
            "fewer core-s than the straightforward deck | ⟨s⟩ ± s.e. (its avalanches) |",
            "|---|---|---|---|---|---|---|"]
@@ -1005,7 +1036,7 @@ def build(data: Path, raw: dict, engines_csv: Path | None = None) -> tuple[str, 
              *(["", *summary] if summary else []),
              *(["", *flow_lines] if (flow_lines := flow_summary(flows)) else []),
              *(["", "The cost of the engines (from [docs/engines/table.md](docs/engines/table.md)):", "",
-                *[c.replace("](engines/", "](docs/engines/") for c in costs[2:]]] if costs else []), END]
+                *[c.replace("](engines/", "](docs/engines/") for c in costs]] if costs else []), END]
     return "\n".join(page), "\n".join(block), flows
 
 

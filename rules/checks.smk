@@ -71,7 +71,8 @@ rule benchmark:
 rule benchmark_engines:
     """LIGGGHTS and LAMMPS at paper and fast14, and the straightforward LAMMPS deck, side by side (R = 3.6):
     `snakemake --cores 2 benchmark_engines`.  Copies its table, meta and figure into docs/engines/, which
-    the results page and the README's cost table are generated from (`snakemake --cores 2 docs`)."""
+    the results page and the README's cost table are generated from (`snakemake --cores 2 docs`), and keeps
+    its table and meta in docs/engines/runs/, whose spread over the runs the page gives too."""
     input:
         "config.yaml",
     output:
@@ -91,5 +92,5 @@ rule benchmark_engines:
     threads: 2
     shell:
         "(python -m decks.benchmark --config {input} --engines --R 3.6 --avalanches 6 --jobs {threads} --reuse"
-        " --out results/benchmark_engines"
+        " --out results/benchmark_engines --archive docs/engines/runs"
         " && mkdir -p docs/engines && cp {output} docs/engines/) > {log} 2>&1"

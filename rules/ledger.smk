@@ -47,6 +47,7 @@ rule docs:
         code=sorted(str(p) for d in ("postproc", "decks", "settings") for p in Path(d).glob("*.py")),
         templates=sorted(str(p) for p in Path("templates").rglob("*.j2")),
         engines="docs/engines/table.csv",  # the engines benchmark as committed (snakemake benchmark_engines)
+        engine_runs=sorted(str(p) for p in Path("docs/engines/runs").glob("*/*")),  # and its runs, for their spread
     output:
         page="docs/results.md",
         figures=expand("docs/fig{k}_fast14.png", k=(1, 2, 3, 4)),

@@ -252,6 +252,32 @@ def test_the_engines_costs_price_an_avalanche_by_the_ledgers_time_per_avalanche(
     assert any(l.startswith("| broken | failed: blew up") for l in lines)
 
 
+def test_the_benchmarks_spread_is_each_settings_range_over_its_archived_runs(tmp_path):
+    """Two archived runs of known costs (decks.benchmark.archive_run): each setting's range and ratio of
+    extremes, and its range of speed-ups on the straightforward deck; one run alone says it is unmeasured."""
+    import json
+
+    from decks.benchmark import archive_run
+
+    def run(day, machine, costs):
+        out = tmp_path / day
+        out.mkdir()
+        pd.DataFrame([{"setting": n, "core_s_per_sim_s": c, "failed": ""} for n, c in costs.items()]
+                     + [{"setting": "broken", "core_s_per_sim_s": "", "failed": "blew up"}]).to_csv(out / "table.csv", index=False)
+        (out / "meta.json").write_text(json.dumps({"date": day, "machine": machine}))
+        return out
+
+    runs = tmp_path / "runs"
+    first = archive_run(run("2026-01-01", "x86_64, 2 cores, Linux", {res.STRAIGHTFORWARD: 80.0, "fast": 4.0}), runs)
+    assert first.name.startswith("2026-01-01_") and archive_run(tmp_path / "2026-01-01", runs) == first
+    assert "not measured" in res.benchmark_spread(runs)
+    archive_run(run("2026-01-02", "AMD EPYC, x86_64, 2 cores", {res.STRAIGHTFORWARD: 60.0, "fast": 5.0}), runs)
+    text = res.benchmark_spread(runs)
+    assert "2 committed runs (2026-01-01 on a CPU it did not name; 2026-01-02 on AMD EPYC)" in text, text
+    assert "fast 4–5 (×1.25)" in text and f"{res.STRAIGHTFORWARD} 60–80 (×1.33)" in text, text
+    assert text.endswith("deck's: fast 12.00–20.00.") and "broken" not in text, text
+
+
 def test_the_nearest_point_needs_its_counts_at_the_null_targets_rs(monkeypatch):
     zs = {"few": 0.5, "few_small": 0.5, "many": 1.5, "partial": 0.1, "no_fits": 1.0}
     lacks = {"partial": {"growth"}, "no_fits": {"R_0_10", "shape"}}
