@@ -11,8 +11,9 @@ ledger at the next start, which re-harvests the runs the campaign's journal list
 A new segment is started only while the budget lasts and only if it is expected to end within it:
 its avalanches times the cost per avalanche at its R (measured in the ledger, or predicted from the
 nearest measured R, campaign.plan.predicted_cost), scaled to this machine's speed once a segment
-here has measured it (the ledger's runs come from machines whose speeds differ by ×2), times the
-wall seconds per core-second this campaign has measured (a shared machine runs slower).  A run whose next segment would end too late
+here has measured it (the ledger's runs come from machines of different speeds: the results page's
+per-R tables give each R's range), times the wall seconds per core-second this campaign has measured
+(a shared machine runs slower).  A run whose next segment would end too late
 is left for a later campaign (it stays in the journal and is continued then), and its job slot goes
 to a new run at an R whose first segment does fit: the R below target that is furthest from it
 among those.  Nor does a run go on once its R has its target (ledger plus running segments): it too
@@ -112,7 +113,7 @@ class Campaign:
         self.core_seconds = 0.0
         self.wall_seconds = 0.0  # of the segments this campaign ran: with core_seconds, the machine's load
         self.before: dict = {}  # R text -> core-seconds per avalanche in the ledger as this campaign began
-        self.here: dict = {}  # R text -> (avalanches, core-seconds) that this campaign's segments added
+        self.here: dict = {}  # R text -> (avalanches, core-seconds as of later segments) this campaign added
         self.failures = 0
         self.stopping = False
         self.ended = ""  # why run() ended: every target met, budget spent, stopped, failures
@@ -197,14 +198,15 @@ class Campaign:
         return {r: t["core_seconds"] / t["avalanches"] for r, t in tot.items() if t["avalanches"] > 0}
 
     def machine_factor(self) -> float | None:
-        """This machine's speed against the ledger's: the core-seconds of this campaign's segments over what
-        the ledger's costs as it began (`before`) predict for their avalanches at their R.  The ledger's runs
-        were made on other machines, and those recorded under one CPU name differ by ×2 in cost.  None before
-        a segment here, or where the ledger had no cost to predict from."""
+        """This machine's speed against the ledger's: the core-seconds of this campaign's segments (a first
+        segment's divided by NEW_RUN_OVERHEAD, as expected_seconds prices it) over the ledger's costs as the
+        campaign began (`before`) for their avalanches, at the R the ledger had measured (a prediction
+        elsewhere is a bound, not a measurement).  The ledger's runs were made on other machines, whose
+        speeds differ even under one CPU name.  None before such a segment here."""
         spent = expected = 0.0
         for R, (n, core) in self.here.items():
-            if (c := predicted_cost(R, self.before)) is not None:
-                spent, expected = spent + core, expected + n * c
+            if R in self.before:
+                spent, expected = spent + core, expected + n * self.before[R]
         return spent / expected if spent > 0 and expected > 0 else None
 
     def cost_per_avalanche(self, tot: dict, R: str) -> float | None:
@@ -224,20 +226,24 @@ class Campaign:
         return max(1.0, self.wall_seconds / self.core_seconds) if self.core_seconds > 0 else 1.0
 
     def progress(self, tot: dict) -> str:
-        parts, left, predicted = [], 0.0, False
+        parts, left, predicted, unpriced = [], 0.0, False, []
         measured = self.measured_costs(tot)
         for r in self.plan.R:
             n = tot.get(r, {}).get("avalanches", 0)
             parts.append(f"{r}:{n}/{self.plan.target[r]}")
             need = max(0, self.plan.target[r] - n)
             if need and measured:
-                left += need * self.cost_per_avalanche(tot, r)
+                if (c := self.cost_per_avalanche(tot, r)) is None:
+                    unpriced.append(r)  # beyond the paper's law: predicted_cost gives no bound
+                    continue
+                left += need * c
                 predicted = predicted or r not in measured
         ledger_h = sum(t["core_seconds"] for t in tot.values()) / 3600.0
         f = self.machine_factor()
         eta = "unknown" if not measured else (f"{'~' if predicted else ''}{left / 3600.0:.1f} core-h "
                                              f"({left / 3600.0 / self.jobs:.1f} h on {self.jobs} job(s))"
-                                             + (f", this machine ×{f:.2f} the ledger's cost" if f is not None else ""))
+                                             + (f", this machine ×{f:.2f} the ledger's cost" if f is not None else "")
+                                             + (f", R {' '.join(unpriced)} not priced" if unpriced else ""))
         return (f"ledger {' '.join(parts)} | {self.core_seconds / 3600.0:.2f} core-h this campaign, "
                 f"{ledger_h:.2f} in the ledger | to target: {eta}")
 
@@ -356,7 +362,7 @@ class Campaign:
             self.wall_seconds += wall
             if added > 0:
                 n, c = self.here.get(slot.R, (0, 0.0))
-                self.here[slot.R] = (n + added, c + core)
+                self.here[slot.R] = (n + added, c + core / (NEW_RUN_OVERHEAD if seg == 0 else 1.0))
         if status == 0 and rec is not None and rec["segments"] == seg + 1:
             self.failures = 0
             slot.next_segment += 1

@@ -199,7 +199,7 @@ def test_a_ledger_made_on_a_slower_machine_is_priced_at_this_ones_speed_once_a_s
     per avalanche, and so its budget and its time to target, are the ledger's scaled by that speed."""
     import re
 
-    from campaign.driver import Campaign
+    from campaign.driver import NEW_RUN_OVERHEAD, Campaign
     from campaign.plan import load_plan
     from settings.config import read_raw
 
@@ -227,12 +227,16 @@ def test_a_ledger_made_on_a_slower_machine_is_priced_at_this_ones_speed_once_a_s
     c, text = campaign(10)
     tot = L.totals(work / "data" / "quick")
     assert tot["2.60"] == {"avalanches": 10, "runs": 2, "core_seconds": pytest.approx(slow["core_seconds"] + c.core_seconds)}
-    here = c.core_seconds / 5  # this campaign's one segment, on this machine
+    # this campaign's one segment, a new run's first, on this machine: a later segment's cost per avalanche
+    here = c.core_seconds / 5 / NEW_RUN_OVERHEAD
     assert c.machine_factor() == pytest.approx(here / (slow["core_seconds"] / 5))
-    assert c.cost_per_avalanche(tot, "2.60") == pytest.approx(here)  # not the ledger's, (10 + 1)/2 times as much
+    assert c.cost_per_avalanche(tot, "2.60") == pytest.approx(here)  # not the ledger's, many times as much
     assert c.cost_per_avalanche(tot, "3.00") == pytest.approx(here * power_law_ratio(3.0, 2.6))
     assert c.expected_seconds("2.60", 1, tot) == pytest.approx(here * 5 * c.load_factor())
+    assert c.expected_seconds("2.60", 0, tot) == pytest.approx(c.core_seconds * c.load_factor())
     assert re.search(r"this machine ×0\.\d\d the ledger's cost", text), text
+    c.here = {"3.00": (5, 50.0)}  # an R the ledger never measured: its prediction is a bound, not the machine
+    assert c.machine_factor() is None
 
 
 def test_a_queue_stops_reading_the_ledger_of_a_campaign_with_nothing_left(tmp_path, monkeypatch):
