@@ -440,14 +440,19 @@ def main(argv=None) -> int:
 
 
 def archive_run(out: Path, runs: Path) -> Path:
-    """Keep a benchmark's table.csv and meta.json in runs/<date>_<first 8 hex of the table's sha256>/: the
-    benchmark's committed runs, whose spread from one run to the next the results page gives beside the
-    latest run's costs.  The same table archived twice is one run."""
+    """Keep a benchmark's table.csv and meta.json in runs/<date>_<digest>/: the benchmark's committed runs,
+    whose spread from one run to the next the results page gives beside the latest run's costs.  The digest
+    is of the settings' costs per simulated second alone, so a table remade from reused runs (--reuse) is
+    the run already kept, whatever its date, and is not kept twice."""
     import hashlib
 
-    table = (out / "table.csv").read_bytes()
+    tab = pd.read_csv(out / "table.csv", keep_default_na=False)
+    costs = "\n".join(f"{r['setting']}\t{r['core_s_per_sim_s']}" for _, r in tab.iterrows())
+    digest = hashlib.sha256(costs.encode()).hexdigest()[:8]
+    if kept := sorted(runs.glob(f"*_{digest}")):
+        return kept[0]
     meta = json.loads((out / "meta.json").read_text())
-    dest = runs / f"{meta['date']}_{hashlib.sha256(table).hexdigest()[:8]}"
+    dest = runs / f"{meta['date']}_{digest}"
     dest.mkdir(parents=True, exist_ok=True)
     for name in ("table.csv", "meta.json"):
         shutil.copyfile(out / name, dest / name)

@@ -704,6 +704,9 @@ def benchmark_spread(runs: Path) -> str:
     if len(found) < 2:
         return ("each cost per simulated second is one run's, and with fewer than two committed runs of the "
                 "benchmark its spread from one run to the next is not measured.")
+    if missing := [str(f.parent) for f in found if not (f.parent / "meta.json").is_file()]:
+        raise ValueError(f"benchmark runs without their meta.json: {', '.join(missing)} (decks.benchmark archive_run "
+                         "keeps both files)")
     metas = [json.loads((f.parent / "meta.json").read_text()) for f in found]
     costs: dict[str, list[float]] = {}
     ratios: dict[str, list[float]] = {}
@@ -720,8 +723,12 @@ def benchmark_spread(runs: Path) -> str:
     each = ", ".join(f"{n} {min(v):.3g}–{max(v):.3g} (×{max(v) / min(v):.2f})" for n, v in costs.items() if len(v) > 1)
     fewer = ", ".join(f"{n} {min(v):.2f}–{max(v):.2f}" for n, v in ratios.items()
                       if len(v) > 1 and n != STRAIGHTFORWARD)
+    if not each:
+        return (f"each cost per simulated second is one run's, and no setting is in two of the benchmark's "
+                f"{len(found)} committed runs ({runs_text}), so its spread from one run to the next is not measured.")
     return (f"each cost per simulated second is one run's, and over the benchmark's {len(found)} committed runs "
-            f"({runs_text}) a setting's ranged: {each}; and its ratio to the straightforward deck's: {fewer}.")
+            f"({runs_text}) each setting's cost ranged: {each}" + (f"; and its ratio to the straightforward deck's: "
+                                                                  f"{fewer}." if fewer else "."))
 
 
 def engine_costs(table_csv: Path, data: Path) -> list[str]:

@@ -270,12 +270,18 @@ def test_the_benchmarks_spread_is_each_settings_range_over_its_archived_runs(tmp
     runs = tmp_path / "runs"
     first = archive_run(run("2026-01-01", "x86_64, 2 cores, Linux", {res.STRAIGHTFORWARD: 80.0, "fast": 4.0}), runs)
     assert first.name.startswith("2026-01-01_") and archive_run(tmp_path / "2026-01-01", runs) == first
+    # the same costs remade on another day (--reuse) are the run already kept
+    again = run("2026-01-03", "AMD EPYC, x86_64, 2 cores", {res.STRAIGHTFORWARD: 80.0, "fast": 4.0})
+    assert archive_run(again, runs) == first and len(list(runs.iterdir())) == 1
     assert "not measured" in res.benchmark_spread(runs)
     archive_run(run("2026-01-02", "AMD EPYC, x86_64, 2 cores", {res.STRAIGHTFORWARD: 60.0, "fast": 5.0}), runs)
     text = res.benchmark_spread(runs)
     assert "2 committed runs (2026-01-01 on a CPU it did not name; 2026-01-02 on AMD EPYC)" in text, text
     assert "fast 4–5 (×1.25)" in text and f"{res.STRAIGHTFORWARD} 60–80 (×1.33)" in text, text
     assert text.endswith("deck's: fast 12.00–20.00.") and "broken" not in text, text
+    (next(runs.iterdir()) / "meta.json").unlink()
+    with pytest.raises(ValueError, match="without their meta.json"):
+        res.benchmark_spread(runs)
 
 
 def test_the_nearest_point_needs_its_counts_at_the_null_targets_rs(monkeypatch):
