@@ -45,6 +45,25 @@ def with_segment_logs(text: str, work) -> str:
     return "\n".join([text, *tails])
 
 
+def quick_campaign_at_2_6(work, target: int, run_avalanches: int):
+    """A real quick campaign in `work` at R = 2.6 (segments of 5, one job, 0.25 h) with this target and run
+    length written into its config.yaml: (the campaign, its log with the failed segments' logs)."""
+    from campaign.driver import Campaign
+    from campaign.plan import load_plan
+    from settings.config import read_raw
+
+    raw = yaml.safe_load((work / "config.yaml").read_text())
+    raw["campaign"]["plans"]["quick"] = {"R": [2.6], "target": target, "run_avalanches": run_avalanches,
+                                         "segment_avalanches": 5}
+    (work / "config.yaml").write_text(yaml.safe_dump(raw, sort_keys=False, allow_unicode=True))
+    p, cfg = load_plan(read_raw(work / "config.yaml"), "quick")
+    log = work / f"campaign{target}_{run_avalanches}.log"
+    with open(log, "w") as out:
+        c = Campaign(plan=p, cfg=cfg, workdir=work, ledger=work / "data" / "quick", jobs=1, hours=0.25, out=out)
+        assert c.run() == 0, with_segment_logs(log.read_text(), work)
+    return c, with_segment_logs(log.read_text(), work)
+
+
 def plan(R, target):
     return Plan(dataset="x", preset="x", R=tuple(R), target=dict(zip(R, target)), run_avalanches=10,
                 segment_avalanches=5, max_failures=3)
@@ -157,24 +176,11 @@ def test_a_run_in_another_engine_that_snakemake_rendered_is_one_a_later_campaign
 def test_a_run_stops_at_its_R_target_and_is_left_for_a_higher_one(tmp_path, monkeypatch):
     """Runs of 20 avalanches against a target of 10: the ledger gets 10 (two segments of 5), not 20;
     the run stays in the journal, and a campaign with the target raised to 20 continues it."""
-    from campaign.driver import Campaign
-    from campaign.plan import load_plan
-    from settings.config import read_raw
-
     work = copy_project(tmp_path / "w")
     monkeypatch.chdir(work)
 
     def campaign(target, run_avalanches=20):
-        raw = yaml.safe_load((work / "config.yaml").read_text())
-        raw["campaign"]["plans"]["quick"] = {"R": [2.6], "target": target, "run_avalanches": run_avalanches,
-                                             "segment_avalanches": 5}
-        (work / "config.yaml").write_text(yaml.safe_dump(raw, sort_keys=False, allow_unicode=True))
-        p, cfg = load_plan(read_raw(work / "config.yaml"), "quick")
-        log = work / f"campaign{target}_{run_avalanches}.log"
-        with open(log, "w") as out:
-            c = Campaign(plan=p, cfg=cfg, workdir=work, ledger=work / "data" / "quick", jobs=1, hours=0.25, out=out)
-            assert c.run() == 0, with_segment_logs(log.read_text(), work)
-        return c, with_segment_logs(log.read_text(), work)
+        return quick_campaign_at_2_6(work, target, run_avalanches)
 
     c, text = campaign(10)
     assert c.ended == "every target met", text
@@ -199,24 +205,13 @@ def test_a_ledger_made_on_a_slower_machine_is_priced_at_this_ones_speed_once_a_s
     per avalanche, and so its budget and its time to target, are the ledger's scaled by that speed."""
     import re
 
-    from campaign.driver import NEW_RUN_OVERHEAD, Campaign
-    from campaign.plan import load_plan
-    from settings.config import read_raw
+    from campaign.driver import NEW_RUN_OVERHEAD
 
     work = copy_project(tmp_path / "w")
     monkeypatch.chdir(work)
 
     def campaign(target):
-        raw = yaml.safe_load((work / "config.yaml").read_text())
-        raw["campaign"]["plans"]["quick"] = {"R": [2.6], "target": target, "run_avalanches": 5,
-                                             "segment_avalanches": 5}
-        (work / "config.yaml").write_text(yaml.safe_dump(raw, sort_keys=False, allow_unicode=True))
-        p, cfg = load_plan(read_raw(work / "config.yaml"), "quick")
-        log = work / f"campaign{target}.log"
-        with open(log, "w") as out:
-            c = Campaign(plan=p, cfg=cfg, workdir=work, ledger=work / "data" / "quick", jobs=1, hours=0.25, out=out)
-            assert c.run() == 0, with_segment_logs(log.read_text(), work)
-        return c, with_segment_logs(log.read_text(), work)
+        return quick_campaign_at_2_6(work, target, 5)
 
     c, text = campaign(5)
     assert c.machine_factor() is None and "this machine" not in text, text  # nothing in the ledger to scale
