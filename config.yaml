@@ -121,10 +121,6 @@ campaign:                # ./run campaign [--hours H] [--preset P] [--jobs J]: n
     fast14_kn2e6: {R: [3.4, 3.9, 4.4], target: [300, 150, 200], run_avalanches: 100}
     fast14_kn1.2e6: {R: [3.4, 3.9, 4.4], target: [300, 150, 150], run_avalanches: 75}
     fast14_kn1.6e6: {R: [3.4, 3.9, 4.4], target: [300, 150, 150], run_avalanches: 75}
-    fast14_kn1.3e6:      # the nearest point, at the paper's 12 R
-      R: [3.4, 3.5, 3.6, 3.7, 3.8, 3.9, 4.0, 4.1, 4.2, 4.3, 4.4, 4.5]
-      target: 300
-      run_avalanches: 100
     fast14_kn2e6_wmu1: {R: [3.4], target: 300, run_avalanches: 75}    # R = 3.4 only: the walls did not move
     fast14_kn1.6e6_wmu1: {R: [3.4], target: 300, run_avalanches: 75}  # the nulls there (docs/results.md)
     fast14_kn2e6_tapdisks: {R: [3.4, 4.4], target: [300, 150], run_avalanches: 75}
@@ -137,7 +133,6 @@ campaign:                # ./run campaign [--hours H] [--preset P] [--jobs J]: n
       target: [1000, 1000, 1000, 1000, 1000, 1000, 1000, 1000, 1000, 1000, 1000, 1000, 200, 200, 100]  # there)
       run_avalanches: 50   # an avalanche at R = 5.0 costs about 200 core-s, so a segment of 10 ends within
       segment_avalanches: 10  # a session, and a session's end loses at most one segment per job
-      dataset: fast14_kn1.3e6   # its physics' data set
     quick:
       R: [2.6, 3.0, 3.4]
       target: 60
@@ -234,14 +229,12 @@ presets:
     protocol:
       max_overlap: 0.2
       max_wall_overlap: 0.2
-  fast14_kn1.3e6:        # κ/3.08, 0.325 of the paper's stiffness ratio: between κ/3.33 and κ/2.5, where the deviations
-    base: fast14         # interpolated in ln κ meet every target, a measured point of that interpolation
-    contact: {kn: 1.3e+6}
+  published:             # the physics that reproduces the paper: fast14 at κ/3.08, 0.325 of the paper's stiffness
+    base: fast14         # ratio, the search's point between κ/3.33 and κ/2.5 where the deviations interpolated in
+    contact: {kn: 1.3e+6}  # ln κ meet every target (docs/results.md gives each point's deviations)
     protocol:
       max_overlap: 0.2
       max_wall_overlap: 0.2
-  published:             # the search's best point, κ/3.08 (docs/results.md gives each point's deviations, names the
-    base: fast14_kn1.3e6 # nearest and says whether it is this physics); its runs join data/fast14_kn1.3e6/
   # A second knob, since κ alone meets no point's every target: κ/2 and κ/2.5 miss only the nulls at
   # R = 3.4, too few (docs/results.md).  The walls' friction is the paper's silence, and at fast's κ the
   # nulls at R = 3.6 rose with it (fast_wmu0, fast_wmu0.25 against fast: the variants table) while ⟨s⟩
