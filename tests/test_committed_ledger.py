@@ -19,9 +19,7 @@ from postproc.search import dataset_config
 from conftest import REPO, copy_project
 
 LEDGERS = sorted(p.parent for p in (REPO / "data").glob("*/dataset.json"))
-RETIRED: dict[str, str] = {    # data set name -> why its preset no longer renders its physics
-    "published": "the search's best point moved from κ/3.33 to κ/3.08; its κ/3.33 runs are fast14_kn1.2e6's physics",
-}
+RETIRED: dict[str, str] = {}  # data set name -> why its preset no longer renders its physics
 
 
 def test_the_repository_holds_the_campaigns_data_sets():
@@ -53,37 +51,41 @@ def test_a_data_set_is_analysed_with_the_physics_it_recorded(ledger):
     assert physics_hash(cfg, ds["liggghts_version"]) == ds["physics_hash"]
 
 
-def test_a_plan_that_names_a_committed_data_set_renders_its_physics():
-    """A plan whose `dataset` is another preset's committed data set (published's is fast14_kn1.3e6's)
-    would be refused by the campaign on its first run if its physics were not that data set's."""
+def test_each_physics_has_one_preset_name_and_each_plan_fills_its_own_data_set():
+    """One name, one physics: no two presets of config.yaml render the same physics hash (a second name
+    would be a second data set of one physics), and no plan writes into a data set named otherwise."""
     from campaign.plan import load_plan
 
     raw = read_raw(REPO / "config.yaml")
-    named = {name: load_plan(raw, name)[0].dataset for name in raw["campaign"]["plans"]}
-    shared = {name: ds for name, ds in named.items() if ds != name and (REPO / "data" / ds).is_dir()}
-    assert shared.get("published") == "fast14_kn1.3e6", shared
-    for name, ds in shared.items():
-        rec = json.loads((REPO / "data" / ds / L.DATASET_FILE).read_text())
-        _, cfg = load_plan(raw, name)
-        assert physics_hash(cfg, rec["liggghts_version"]) == rec["physics_hash"], name
-        # and the guards, which are recorded but not hashed (open_dataset refuses other ones)
-        assert L.differing_keys(with_defaults(rec["physics"]), with_defaults(physics_record(cfg))) == [], name
+    by_hash: dict[str, list[str]] = {}
+    for name in raw["presets"]:
+        by_hash.setdefault(physics_hash(load_config(preset=name)), []).append(name)
+    twins = [names for names in by_hash.values() if len(names) > 1]
+    assert twins == [], f"presets that render one physics under several names: {twins}"
+    assert {name: load_plan(raw, name)[0].dataset for name in raw["campaign"]["plans"]} == \
+        {name: name for name in raw["campaign"]["plans"]}
 
 
 def test_a_data_set_whose_preset_moved_on_is_nobodys_variant(tmp_path):
     """`snakemake variants` sets each variant against its base by the preset its dataset.json names;
-    published's κ/3.33 runs are not a variant of the κ/3.08 that preset now is."""
+    a data set whose preset now renders other physics (here fast14_kn2e6_wmu1's, its preset's wall
+    friction moved) is not a variant of what that preset is now."""
     import shutil
     import subprocess
     import sys
 
+    import yaml
+
     work = copy_project(tmp_path / "w")
     shutil.copytree(REPO / "data", work / "data")
+    raw = read_raw(work / "config.yaml")
+    raw["presets"]["fast14_kn2e6_wmu1"]["contact"]["wall_friction"] = 0.9
+    (work / "config.yaml").write_text(yaml.safe_dump(raw, sort_keys=False), encoding="utf-8")
     out = subprocess.run([sys.executable, "-m", "snakemake", "-n", "variants"], cwd=work, capture_output=True, text=True)
     assert out.returncode == 0, out.stdout + out.stderr
     targets = set(re.findall(r"results/variants/([A-Za-z0-9_.]+)\.md", out.stdout + out.stderr))
-    assert {"fast", "fast14"} <= targets and "fast14_kn1.3e6" not in targets, targets
-    assert "data/published" not in out.stdout + out.stderr
+    assert {"fast", "fast14"} <= targets, targets
+    assert "data/fast14_kn2e6_wmu1" not in out.stdout + out.stderr
 
 
 @pytest.mark.parametrize("name", sorted(RETIRED) + ["fast14"])

@@ -1,5 +1,6 @@
 import copy
 import math
+from pathlib import Path
 
 import pytest
 import yaml
@@ -214,23 +215,34 @@ def test_a_plan_may_name_its_ledger_folder_and_the_command_line_overrides_it():
         load_plan(raw, "quick")
 
 
-def test_a_queue_of_two_plans_that_fill_one_data_set_is_refused(capsys):
+def _config_with_a_second_plan_into_published(tmp_path) -> Path:
+    """config.yaml with a plan `published_more` that fills published's data set."""
+    raw = read_raw(REPO / "config.yaml")
+    raw["presets"]["published_more"] = {"base": "published"}
+    raw["campaign"]["plans"]["published_more"] = {"R": [3.4], "target": 5, "dataset": "published"}
+    path = tmp_path / "config.yaml"
+    path.write_text(yaml.safe_dump(raw, sort_keys=False), encoding="utf-8")
+    return path
+
+
+def test_a_queue_of_two_plans_that_fill_one_data_set_is_refused(tmp_path, capsys):
     from campaign.__main__ import main
-    assert main(["--hours", "0.01", "--preset", "fast14_kn1.3e6", "published"]) == 2
-    assert "fill one data set twice (fast14_kn1.3e6)" in capsys.readouterr().err
+    cfg = _config_with_a_second_plan_into_published(tmp_path)
+    assert main(["--hours", "0.01", "--config", str(cfg), "--preset", "published_more", "published"]) == 2
+    assert "fill one data set twice (published)" in capsys.readouterr().err
 
 
 def test_a_plan_that_fills_another_presets_data_set_keeps_its_own_journal(tmp_path):
     from campaign.driver import state_dir
     from campaign.plan import load_plan
-    raw = read_raw(REPO / "config.yaml")
-    own, shared = load_plan(raw, "fast14_kn1.3e6")[0], load_plan(raw, "published")[0]
-    assert own.dataset == shared.dataset == "fast14_kn1.3e6"
-    assert state_dir(tmp_path, own) == tmp_path / "results" / "campaign" / "fast14_kn1.3e6"
-    assert state_dir(tmp_path, shared) == tmp_path / "results" / "campaign" / "fast14_kn1.3e6@published"
+    raw = read_raw(_config_with_a_second_plan_into_published(tmp_path))
+    own, shared = load_plan(raw, "published")[0], load_plan(raw, "published_more")[0]
+    assert own.dataset == shared.dataset == "published"
+    assert state_dir(tmp_path, own) == tmp_path / "results" / "campaign" / "published"
+    assert state_dir(tmp_path, shared) == tmp_path / "results" / "campaign" / "published@published_more"
     # the seeds of the other preset's journal into the same data set are not drawn again
     from campaign.driver import Campaign
-    _, cfg = load_plan(raw, "published")
+    _, cfg = load_plan(raw, "published_more")
     c = Campaign(plan=shared, cfg=cfg, workdir=tmp_path, ledger=tmp_path / "data" / shared.dataset, jobs=1, hours=0.01)
     other = state_dir(tmp_path, own) / "chains.tsv"
     other.parent.mkdir(parents=True)
