@@ -40,6 +40,19 @@ BOOKKEEPING = {
     "output": {"jam_dump_every": 1},
     "protocol": {"max_time": 1.0e4, "max_null_taps": 100, "max_relax_time": 20.0},
 }
+# The limits that end a run (protocol.max_time [s], max_null_taps, max_relax_time [s]): bookkeeping, fixed
+# for the hash and free to differ between the runs of one data set, so each run's record holds its own.
+LIMITS = tuple(f"protocol.{key}" for key in BOOKKEEPING["protocol"])
+# The guards: every key that checks or ends a run without changing what is integrated.  Besides the
+# limits, the overlap bounds [d_ave] that a jammed configuration is checked against in Python (not in the
+# deck, so not in the hash: a data set holds one value of each, postproc.ledger.open_dataset) and the speed
+# [v_0] past which the integration blew up (rendered into the deck, so in the hash).
+GUARDS = frozenset({"protocol.max_overlap", "protocol.max_wall_overlap", "protocol.max_speed", *LIMITS})
+
+
+def is_guard(key: str) -> bool:
+    """Is a dotted config key ('protocol.max_overlap') a guard, a bound that checks a run (GUARDS)?"""
+    return key in GUARDS
 HASHED_FILES = ("in.silo", "inject.in", "data.silo", "silo.stl", "lid.stl", "count.stl")
 
 
@@ -104,9 +117,19 @@ def hash_config(cfg: dict) -> dict:
 
 
 def physics_record(cfg: dict) -> dict:
-    """The physics a data set records in its dataset.json: the physics sections of `hash_config`, which
-    hold the guards that check a run (overlap bounds) besides what the hash sees."""
-    return {k: v for k, v in hash_config(cfg).items() if k in PHYSICS_SECTIONS}
+    """The physics a data set records in its dataset.json: the config's physics sections with the values its
+    runs use, the overlap guards included, and without the LIMITS, which each run's record holds instead."""
+    return without_limits({k: v for k, v in cfg.items() if k in PHYSICS_SECTIONS})
+
+
+def without_limits(physics: dict) -> dict:
+    """A copy of a physics record without the LIMITS (a dataset.json written before runs recorded their own
+    limits holds the hash's fixed values of them, not the runs')."""
+    out = copy.deepcopy(physics)
+    for dotted in LIMITS:
+        section, key = dotted.split(".")
+        out.get(section, {}).pop(key, None)
+    return out
 
 
 def physics_hash(cfg: dict, version: str | None = None) -> str:

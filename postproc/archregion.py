@@ -22,7 +22,8 @@ from pathlib import Path
 
 import numpy as np
 
-from postproc.archstats import binomial, cell
+from postproc.archstats import cell
+from postproc.binomial import binomial
 from postproc.arches import Silo, check_frame, find_arch, frame_arrays, load_params
 from runfiles.parsers import ParseError, iter_dump_frames
 from settings.config import ConfigError, load_config

@@ -32,6 +32,7 @@ import sys
 import numpy as np
 import pandas as pd
 
+from .binomial import binomial
 from .formatting import emit
 from .ledger import LedgerError, load_arches
 
@@ -46,21 +47,6 @@ def usable(table: pd.DataFrame) -> pd.DataFrame:
     t["tap_failed"] = ~t["tap_broke"].astype(bool)
     t["first_tap"] = t["size"] > 0  # the arch a flow built; after a null, the arch that survived the tap
     return t
-
-
-ONE_SIGMA_TAIL = 0.1587  # P(z > 1): the end of a central 68 % (±1σ) Clopper-Pearson interval, 0 of n: p < 1 - 0.1587^(1/n)
-
-
-def binomial(k: int, n: int) -> dict:
-    """k of n: p, its binomial error, and where k is 0 or n (error 0) the bound on p that a central 68 %
-    interval, the counterpart of ±1σ, gives instead."""
-    p = k / n if n else float("nan")
-    out = {"p": p, "err": math.sqrt(p * (1 - p) / n) if n else float("nan"), "k": int(k), "n": int(n)}
-    if n and k == 0:
-        out["upper68"] = 1.0 - ONE_SIGMA_TAIL ** (1.0 / n)
-    elif n and k == n:
-        out["lower68"] = ONE_SIGMA_TAIL ** (1.0 / n)
-    return out
 
 
 def cell(b: dict) -> str:

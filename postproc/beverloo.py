@@ -57,7 +57,6 @@ confirmed'.
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import sys
 from dataclasses import asdict, dataclass
@@ -71,7 +70,7 @@ from decks.params import derive
 from settings.config import with_defaults
 
 from .formatting import emit
-from .ledger import LedgerError, load
+from .ledger import DATASET_FILE, LedgerError, dataset_record, load
 
 BLOCK = 10          # avalanches per block of the block bootstrap (as postproc.compare)
 N_BOOT = 4000
@@ -134,11 +133,9 @@ def read_physics(ledgers) -> dict:
     """The `physics` of the data sets' dataset.json (all the same, or an error)."""
     out = None
     for folder in map(Path, ledgers):
-        path = folder / "dataset.json"
-        try:
-            physics = json.loads(path.read_text(encoding="utf-8"))["physics"]
-        except (OSError, ValueError, KeyError) as exc:
-            raise LedgerError(f"{path}: no readable `physics` ({type(exc).__name__}: {exc})") from None
+        physics = dataset_record(folder).get("physics")
+        if not isinstance(physics, dict):
+            raise LedgerError(f"{folder / DATASET_FILE}: no readable `physics`")
         if out is not None and physics != out:
             raise LedgerError(f"{path}: another physics than {ledgers[0]}: the flow rates would mix them")
         out = physics

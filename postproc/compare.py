@@ -30,6 +30,7 @@ import sys
 import numpy as np
 from scipy import stats
 
+from .binomial import binomial_error
 from .ledger import LedgerError, load
 
 Z_POWER = 1.96 + 0.8416  # two-sided 5 % test, 80 % power
@@ -81,7 +82,7 @@ def block_replicates(sub, rng, n_boot: int, block: int = 10) -> tuple[np.ndarray
 def null_probability(k: int, n: int, err_block: float) -> dict:
     """k nulls in n avalanches, with the larger of the binomial and the block-bootstrap errors."""
     p = k / n
-    binomial = math.sqrt(p * (1 - p) / n)
+    binomial = binomial_error(p, n)
     return {"p": p, "err": max(binomial, err_block), "err_binomial": binomial, "err_block_bootstrap": err_block,
             "nulls": k, "n": n}
 
@@ -130,7 +131,7 @@ def null_clustering(sub, n_boot: int = 4000, seed: int = 1) -> dict:
     s = c[idx].sum(axis=1)
     ok = (s[:, 0] > 0) & (s[:, 2] > 0)
     bp, bq = s[ok, 1] / s[ok, 0], s[ok, 3] / s[ok, 2]
-    binom_p, binom_q = math.sqrt(p * (1 - p) / tot[0]), math.sqrt(q * (1 - q) / tot[2])
+    binom_p, binom_q = binomial_error(p, tot[0]), binomial_error(q, tot[2])
     boot = (lambda x: float(np.std(x, ddof=1)) if len(x) > 1 else 0.0)
     out.update(p=p, err=max(binom_p, boot(bp)), err_binomial=binom_p, err_block_bootstrap=boot(bp),
                p_other=q, err_other=max(binom_q, boot(bq)),

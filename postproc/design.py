@@ -54,6 +54,7 @@ import numpy as np
 import pandas as pd
 
 from . import paper
+from .binomial import binomial_error
 from runfiles.atomic import write_text_atomic
 from .models import MODELS, N_PARAMS, curve, fit_suff, log_mu, start
 from .statistics import TableError, read_tables
@@ -325,7 +326,7 @@ def required_N(truths: dict, design: Design, target: float, prob: float, sims: i
         probs = simulate_at(N)
         worst = min(p["all"] for p in probs.values())
         if worst >= prob:
-            err = math.sqrt(worst * (1 - worst) / sims)
+            err = binomial_error(worst, sims)
             return {"N": N, "worst_probability": worst, "worst_probability_err": err, "probabilities": probs,
                     "asimov_median_N": {f"{t} vs {q}": v for (t, q), v in medians.items()}, "predicted_N": predicted,
                     "confirm_steps": step + 1}

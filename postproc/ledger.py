@@ -6,7 +6,9 @@
 
 A run may be the finished prefix of its chain: the record says how many segments ended.  Every
 file is written under a temporary name and renamed; a record is only ever replaced by one of the
-same run with more segments, never fewer, and never by another physics.
+same run with more segments, never fewer, and never by another physics.  A harvest writes the
+table as .seed<seed>.csv.pending, then the record (the commit point), then renames the table:
+`recover` finishes or undoes one that a kill stopped, and `check` names a committed pending table.
 
     python -m postproc.ledger check data/fast            exit 1, naming the file, on any problem
     python -m postproc.ledger table data/fast --out A.csv one table (refuses mixed physics)
@@ -14,6 +16,8 @@ same run with more segments, never fewer, and never by another physics.
     python -m postproc.ledger packing data/fast --runs results/fast/runs [DIR ...]
                                                           φ near the opening, for records harvested without it
     python -m postproc.ledger move data/fast data/other   every run of one data set into another of its physics
+    python -m postproc.ledger recover data/fast           finish or undo the harvests a kill stopped
+    python -m postproc.ledger amend-limits data/fast      drop the hash's fixed limits from an old dataset.json
 
 `check` refuses a record whose physics hash is not its data set's (or another record's), a table
 that does not match its record (avalanche or null count, R, seed, checksum), a table without a
@@ -58,6 +62,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from decks.provenance import BOOKKEEPING, LIMITS, without_limits
 from runfiles.names import TIMING
 from settings.config import with_defaults
 
@@ -128,7 +133,10 @@ def dataset_record(ledger: Path) -> dict:
     path = Path(ledger) / DATASET_FILE
     if not path.exists():
         raise LedgerError(f"{path}: missing (the data set's preset and physics hash)")
-    return _read_json(path)
+    rec = _read_json(path)
+    if isinstance(rec.get("physics"), dict):
+        rec["physics"] = without_limits(rec["physics"])  # the runs' limits are in their own records
+    return rec
 
 
 def recorded_run(ledger: Path, R: str, seed: int) -> dict | None:
@@ -138,6 +146,13 @@ def recorded_run(ledger: Path, R: str, seed: int) -> dict | None:
 
 
 # ---------------------------------------------------------------- writing
+
+def _dotted(mapping: dict, key: str):
+    """The value of a dotted key ('protocol.max_overlap') in a nested mapping, or None."""
+    for part in key.split("."):
+        mapping = mapping.get(part) if isinstance(mapping, dict) else None
+    return mapping
+
 
 def differing_keys(a: dict, b: dict, prefix: str = "") -> list[str]:
     """The dotted keys whose values differ between two nested mappings."""
@@ -167,13 +182,15 @@ def open_dataset(ledger: Path, dataset: dict) -> dict:
                 f"{dataset['preset']!r}) have {dataset['physics_hash']!r}. A change of physics starts a new data set "
                 "and the old one stays as it is: give the new one another name (a plan's dataset, ./run campaign "
                 "--dataset NAME, or a new preset in config.yaml)")
-        if have.get("preset") != dataset["preset"] and "physics" in have and "physics" in dataset:
-            # another preset joins only with the same guards as well (the overlap bounds that check a run are
-            # recorded but not hashed), so that its runs are censored as the data set's are
-            differ = differing_keys(with_defaults(have["physics"]), with_defaults(dataset["physics"]))
+        if "physics" in have and "physics" in dataset:
+            # runs join only with the data set's guards as well, whichever preset made them: the overlap bounds
+            # that check a run are recorded but not hashed, and runs censored otherwise are another data set
+            old, new = (without_limits(with_defaults(d["physics"])) for d in (have, dataset))
+            differ = differing_keys(old, new)
             if differ:
+                values = "; ".join(f"{k}: {_dotted(old, k)!r} recorded, {_dotted(new, k)!r} now" for k in differ)
                 raise LedgerError(f"{path}: the runs to add (preset {dataset['preset']!r}) have the data set's physics "
-                                  f"hash but other values of {', '.join(differ)}: give them another data set")
+                                  f"hash but other values of {', '.join(differ)} ({values}): give them another data set")
         return have
     desc = dict(dataset, created=_now())
     write_text_atomic(path, json.dumps(desc, indent=2, sort_keys=True) + "\n")
@@ -372,6 +389,18 @@ def _base_text(path: Path) -> str:
     return "".join(",".join(line.split(",")[:len(COLUMNS)]) + "\n" for line in lines)
 
 
+# The guards a run's deck used (decks.provenance.GUARDS), as its params.json holds them, by record key
+RUN_GUARDS = {"max_time_s": "max_time", "max_null_taps": "max_null_taps", "max_relax_steps": "max_relax_steps",
+              "max_overlap_cm": "max_overlap", "max_wall_overlap_cm": "max_wall_overlap", "max_speed_cm_s": "v_blowup"}
+
+
+def run_guards(params: dict) -> dict:
+    """The bounds that checked one run, from its first segment's params.json: the limits that end it (the
+    simulated time [s], the null taps in a row, the relaxation's steps) and the overlaps [cm] and the speed
+    [cm/s] past which it is an error.  A deck rendered before a bound existed has none of it."""
+    return {name: params[key] for name, key in RUN_GUARDS.items() if key in params}
+
+
 def harvest(ledger: Path, chain: Path, meta: dict) -> dict | None:
     """Write the finished prefix of one chain (results/<preset>/runs/R<R>/seed<seed>) to the ledger.
 
@@ -425,6 +454,7 @@ def harvest(ledger: Path, chain: Path, meta: dict) -> dict | None:
         "started": old["started"] if old else _now(), "date": _now(),
         "table_sha256": _text_sha256(text),
         "arches": arch_note,
+        "guards": run_guards(params),
     }
     if old and MOVED_FROM in old:  # a run moved from another data set keeps that history as it grows
         record[MOVED_FROM] = old[MOVED_FROM]
@@ -434,9 +464,37 @@ def harvest(ledger: Path, chain: Path, meta: dict) -> dict | None:
         except (ParseError, OSError, KeyError, ValueError) as exc:  # a dump without radius, x or y
             arch_note["problems"].append(f"no packing near the opening: {type(exc).__name__}: {exc}")
     record["conservation"] = run_conservation(segs, params)
-    write_text_atomic(csv_path, text)
+    # the record is the commit point: the table waits beside it under a hidden name until the record that
+    # names its checksum is written, so a kill at any moment leaves the old run or the new one (`recover`)
+    pending = pending_table(csv_path)
+    write_text_atomic(pending, text)
     write_text_atomic(rec_path, json.dumps(record, indent=2, sort_keys=True) + "\n")
+    os.replace(pending, csv_path)
     return record
+
+
+def pending_table(csv_path: Path) -> Path:
+    """Where `harvest` writes a run's table before its record: .seed<seed>.csv.pending beside it."""
+    return csv_path.with_name(f".{csv_path.name}{PENDING}")
+
+
+def recover(ledger: Path) -> list[str]:
+    """Finish or undo the harvests that a kill stopped in `ledger`.  A pending table that its run's record
+    names (by checksum) was committed: it takes its place.  Any other was cut short before its record:
+    it is removed, and the run is as it was (its chain still holds the segments for the next harvest).
+    Returns what was done, one line per table."""
+    done = []
+    for pending in sorted(Path(ledger).glob(f"R*/.seed*.csv{PENDING}")):
+        csv_path = pending.with_name(pending.name[1:-len(PENDING)])
+        rec_path = csv_path.with_suffix(".json")
+        rec = _read_json(rec_path) if rec_path.exists() else {}
+        if rec.get("table_sha256") == _sha256(pending):
+            os.replace(pending, csv_path)
+            done.append(f"{csv_path}: its record's table put in place (the harvest had stopped after the record)")
+        else:
+            pending.unlink()
+            done.append(f"{pending}: removed (the harvest had stopped before the record; the run is as it was)")
+    return done
 
 
 def run_conservation(segs, params: dict) -> dict:
@@ -583,6 +641,38 @@ def _check_table(run: Run) -> list[str]:
     return out + _check_arch_columns(path)
 
 
+PENDING = ".pending"  # the suffix of a table that `harvest` has written and its record not yet named
+AMENDED = "amended"  # dataset.json's list of the changes `amend_limits` made to it, each dated and explained
+HASHED_LIMITS = {f"protocol.{key}": value for key, value in BOOKKEEPING["protocol"].items()}
+
+
+def recorded_limits(ds: dict) -> dict:
+    """The LIMITS (dotted key -> value) that a dataset.json's physics holds; none in a record of today's."""
+    return {key: v for key in LIMITS if (v := _dotted(ds.get("physics") or {}, key)) is not None}
+
+
+def amend_limits(ledger: Path) -> dict:
+    """Remove from a data set's dataset.json the limits it recorded (the physics hash's fixed values of
+    them, not its runs'), and list the removal under AMENDED.  Refuses a value that is not the hash's fixed
+    one: that would be a real value, not a placeholder.  Returns what was removed (empty: nothing to do)."""
+    path = Path(ledger) / DATASET_FILE
+    if not path.exists():
+        raise LedgerError(f"{path}: missing (the data set's preset and physics hash)")
+    raw = _read_json(path)
+    held = recorded_limits(raw)
+    real = [f"{k} = {v!r}" for k, v in held.items() if v != HASHED_LIMITS[k]]
+    if real:
+        raise LedgerError(f"{path}: records {', '.join(real)}, not the physics hash's fixed value: left as it is")
+    if held:
+        raw = dict(raw, physics=without_limits(raw["physics"]))
+        raw.setdefault(AMENDED, []).append({
+            "date": _now(), "removed": held,
+            "why": "the physics hash's fixed values of the limits that end a run, not its runs' own; "
+                   "each run's record holds its own under `guards`"})
+        write_text_atomic(path, json.dumps(raw, indent=2, sort_keys=True) + "\n")
+    return held
+
+
 def check(ledgers) -> list[str]:
     """Every problem of one or more ledger folders, each naming its file (empty: all is well)."""
     problems, hashes = [], {}
@@ -601,8 +691,20 @@ def check(ledgers) -> list[str]:
             problems.append(f"{ds_path}: missing (the data set's preset and physics hash)")
         if ds is not None:
             hashes.setdefault(ds.get("physics_hash"), str(ds_path))
+            if recorded_limits(ds):
+                problems.append(f"{ds_path}: records {', '.join(recorded_limits(ds))}, the physics hash's fixed values, "
+                                f"not its runs' (each run records its own): python -m postproc.ledger amend-limits {ledger}")
         runs, found = _runs(ledger)
         problems += found
+        for pending in sorted(ledger.glob(f"R*/.seed*.csv{PENDING}")):
+            rec_path = pending.with_name(pending.name[1:-len(PENDING)]).with_suffix(".json")
+            try:
+                committed = rec_path.exists() and _read_json(rec_path).get("table_sha256") == _sha256(pending)
+            except LedgerError:
+                committed = False
+            if committed:
+                problems.append(f"{pending}: the table that {rec_path.name} records, left by a harvest that stopped after "
+                                f"the record: python -m postproc.ledger recover {ledger}")
         for run in runs:
             h = run.record.get("physics_hash")
             if ds is not None and h != ds.get("physics_hash"):
@@ -884,7 +986,26 @@ def main(argv=None) -> int:
     m.add_argument("dst", help="the data set folder they join (created from SRC's dataset.json if missing)")
     m.add_argument("--preset", help="name this preset in the moved records; refused unless it renders their physics")
     m.add_argument("--config", default="config.yaml", help="the config that --preset is resolved in")
+    r = sub.add_parser("recover", help="finish or undo the harvests that a kill stopped (pending tables)")
+    r.add_argument("ledgers", nargs="+")
+    a = sub.add_parser("amend-limits", help="remove the physics hash's fixed limits from dataset.json (recorded)")
+    a.add_argument("ledgers", nargs="+")
     args = ap.parse_args(argv)
+    if args.cmd == "recover":
+        for ledger in args.ledgers:
+            done = recover(Path(ledger))
+            print("\n".join(done) if done else f"{ledger}: no harvest to finish")
+        return 0
+    if args.cmd == "amend-limits":
+        try:
+            for ledger in args.ledgers:
+                held = amend_limits(Path(ledger))
+                print(f"{ledger}: " + (", ".join(f"{k} = {v:g}" for k, v in held.items()) + " removed" if held
+                                       else "nothing to amend"))
+        except LedgerError as exc:
+            print(f"error: {exc}", file=sys.stderr)
+            return 2
+        return 0
     if args.cmd == "move":
         try:
             if args.preset:

@@ -12,6 +12,8 @@ import math
 
 import numpy as np
 
+from .binomial import binomial_error
+
 R_RANGE = np.round(np.arange(3.4, 4.55, 0.1), 2)  # R = 3.4 ... 4.5 in steps of 0.1 (hole / d_ave)
 R_MAX = float(R_RANGE.max())  # the paper's largest hole: its fits are over R <= this
 POWER_LAW = {"R_c": 6.7, "R_c_err": 0.4, "gamma": 8.16, "gamma_err": 1.10, "chi2_dof": 0.41}
@@ -61,7 +63,7 @@ def null_target(R: float) -> dict:
     """The paper's null probability at R (3.4 or 4.4), with its binomial error from 1000 avalanches."""
     for r, p in NULL_PROB:
         if abs(r - R) < 1e-9:
-            return {"R": r, "value": p, "err": math.sqrt(p * (1.0 - p) / MIN_AVALANCHES)}
+            return {"R": r, "value": p, "err": binomial_error(p, MIN_AVALANCHES)}
     raise ValueError(f"the paper gives no null probability at R = {R:g} (it gives {', '.join(f'{r:g}' for r, _ in NULL_PROB)})")
 
 

@@ -26,7 +26,6 @@ with x the knob's value:
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import sys
 from pathlib import Path
@@ -34,11 +33,12 @@ from pathlib import Path
 import numpy as np
 from scipy import stats
 
+from decks.provenance import is_guard
 from settings.config import with_defaults
 
 from .compare import block_mean_error
 from .formatting import emit
-from .ledger import LedgerError, has_runs, load
+from .ledger import DATASET_FILE, LedgerError, dataset_record, has_runs, load
 from .statistics import per_R
 
 
@@ -54,15 +54,10 @@ def flatten(d: dict, prefix: str = "") -> dict:
 
 
 def physics_of(folder) -> dict:
-    path = Path(folder) / "dataset.json"
-    try:
-        return flatten(with_defaults(json.loads(path.read_text(encoding="utf-8"))["physics"]))
-    except (OSError, ValueError, KeyError, AttributeError) as exc:
-        raise LedgerError(f"{path}: no readable `physics` ({type(exc).__name__}: {exc})") from None
-
-
-def is_guard(key: str) -> bool:
-    return key.startswith("protocol.max_")
+    rec = dataset_record(folder)
+    if not isinstance(rec.get("physics"), dict):
+        raise LedgerError(f"{Path(folder) / DATASET_FILE}: no readable `physics`")
+    return flatten(with_defaults(rec["physics"]))
 
 
 def differing(a: dict, b: dict) -> list[str]:

@@ -23,10 +23,11 @@ import pandas as pd
 from scipy import stats
 
 from decks.params import wall_friction
-from decks.provenance import physics_hash, physics_record
+from decks.provenance import is_guard, physics_hash, physics_record
 from settings.config import PHYSICS_SECTIONS, deep_merge, resolve, with_defaults
 
 from . import paper
+from .binomial import binomial_error
 from .compare import block_mean_error, block_null_error, block_replicates, null_clustering, null_probability
 from .ledger import DATASET_FILE, LedgerError, dataset_record, differing_keys, load
 from .models import compare as fit_models
@@ -41,7 +42,6 @@ TARGETS = ("null_3.4", "null_4.4", "growth", "R_0_10", "shape")  # the targets w
 INDEPENDENT = ("null_3.4", "null_4.4", "growth")
 MIN_AT_NULL_R = 150  # avalanches at each R of the null targets before a point can be the nearest one
 FULL_PER_R = 300     # avalanches at each of the paper's R before the answer on the best point is final
-GUARDS = {("protocol", "max_overlap"), ("protocol", "max_wall_overlap")}  # bounds that check a run, not physics
 
 
 def unjamming(cfg: dict) -> str:
@@ -192,7 +192,7 @@ def null_z(nl: dict, t: dict, widen: float = 1.0) -> float:
     """The deviation of a null probability (compare.null_probability) from the paper's target `t`, whose
     error is multiplied by `widen`.  Our error is taken no smaller than the target's own binomial error at
     our count (a score test), so that 0 nulls of n, whose binomial error is 0, is not infinitely far."""
-    err = max(nl["err"], math.sqrt(t["value"] * (1.0 - t["value"]) / nl["n"]))
+    err = max(nl["err"], binomial_error(t["value"], nl["n"]))
     return z(nl["p"], err, t["value"], t["err"] * widen)
 
 
@@ -281,11 +281,9 @@ def ranked_points(points: list[dict]) -> list[tuple[dict, dict]]:
 # ---------------------------------------------------------------- κ alone
 
 def knobs_moved(a: dict, b: dict) -> list[str]:
-    """The dotted physics keys in which two run configs differ, the guards that bound a run (GUARDS: not
-    physics) left out (decks.provenance's hash_config fixes the bookkeeping keys)."""
-    pa, pb = physics_record(a), physics_record(b)
-    guards = {".".join(g) for g in GUARDS}
-    return [k for k in differing_keys(pa, pb) if k not in guards]
+    """The dotted physics keys in which two run configs differ, the guards that check a run
+    (decks.provenance.GUARDS: not physics) left out."""
+    return [k for k in differing_keys(physics_record(a), physics_record(b)) if not is_guard(k)]
 
 
 def config_value(cfg: dict, dotted: str):

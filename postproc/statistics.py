@@ -15,6 +15,7 @@ import numpy as np
 import pandas as pd
 
 from runfiles.atomic import write_csv_atomic
+from .binomial import binomial_error
 
 
 class TableError(ValueError):
@@ -95,7 +96,7 @@ def per_R(table: pd.DataFrame) -> pd.DataFrame:
             "n_nonnull": n_nz,
             "n_runs": grp["seed"].nunique(),
             "null_prob": (n - n_nz) / n if n else np.nan,
-            "null_prob_err": np.sqrt((n - n_nz) * n_nz / n**3) if n else np.nan,
+            "null_prob_err": binomial_error((n - n_nz) / n, n) if n else np.nan,
             "mean": nz.mean() if n_nz else np.nan,
             "sem": nz.std(ddof=1) / np.sqrt(n_nz) if n_nz > 1 else np.nan,
             "mean_all": s.mean() if n else np.nan,

@@ -52,6 +52,10 @@ def test_a_harvested_run_is_its_chains_table_with_its_provenance(ledger, chain):
     assert rec["simulated_time_s"] > table["end"].max() - 1e-9
     for key in ("physics_hash", "preset", "commit", "liggghts_version", "cpu_model", "cores", "date"):
         assert rec[key]
+    params = json.loads((chain / "seg000" / "params.json").read_text())
+    assert rec["guards"] == {"max_time_s": params["max_time"], "max_null_taps": params["max_null_taps"],
+                             "max_relax_steps": params["max_relax_steps"], "max_overlap_cm": params["max_overlap"],
+                             "max_speed_cm_s": params["v_blowup"]}  # this deck predates max_wall_overlap
     assert L.check([ledger]) == []
     out = cli("check", ledger)
     assert out.returncode == 0 and "4 avalanches" in out.stdout
@@ -93,7 +97,56 @@ def test_another_preset_of_the_same_physics_joins_the_data_set(ledger, chain):
     L.open_dataset(fresh, {**{k: twin[k] for k in keys}, "physics": physics})
     with pytest.raises(L.LedgerError, match="other values of protocol.max_overlap"):
         L.open_dataset(fresh, {**{k: twin[k] for k in keys}, "physics": {"protocol": {"max_overlap": 0.2}}})
-    L.open_dataset(fresh, {**{k: META[k] for k in keys}, "physics": {"protocol": {"max_overlap": 0.2}}})  # its own preset: guards are not physics
+
+
+def test_a_guard_moved_under_the_same_preset_is_refused_by_name(tmp_path):
+    """The overlap bounds are not in the physics hash: runs of one preset made with max_overlap moved from
+    0.2 to 0.3 would join with the hash alone, and dataset.json would misstate their guard."""
+    from decks.provenance import physics_record
+    from settings.config import load_config
+
+    cfg = load_config(preset="published")
+    keys = ("dataset", "preset", "physics_hash", "liggghts_version")
+    ds = {**{k: META[k] for k in keys}, "preset": "published"}
+    root = tmp_path / "data" / "published"
+    L.open_dataset(root, {**ds, "physics": physics_record(cfg)})
+    L.open_dataset(root, {**ds, "physics": physics_record(cfg)})  # the same guards join
+    moved = load_config(preset="published")
+    moved["protocol"]["max_overlap"] = 0.3
+    with pytest.raises(L.LedgerError, match=r"protocol\.max_overlap \(protocol\.max_overlap: 0\.2 recorded, 0\.3 now\)"):
+        L.open_dataset(root, {**ds, "physics": physics_record(moved)})
+    assert L.dataset_record(root)["physics"]["protocol"]["max_overlap"] == 0.2
+    # the limits that end a run are each run's own, so a longer max_time joins
+    longer = load_config(preset="published")
+    longer["protocol"]["max_time"] *= 2
+    L.open_dataset(root, {**ds, "physics": physics_record(longer)})
+
+
+def test_a_data_sets_record_holds_the_values_its_runs_use_and_no_placeholder(tmp_path):
+    """physics_record keeps the config's guards and leaves out the limits, which the hash fixes to
+    placeholders; an older dataset.json that holds those placeholders fails the check until amended."""
+    from decks.provenance import LIMITS, physics_record
+    from settings.config import load_config
+
+    cfg = load_config(preset="published")
+    rec = physics_record(cfg)
+    assert rec["protocol"]["max_overlap"] == cfg["protocol"]["max_overlap"] == 0.2
+    assert not L.recorded_limits({"physics": rec})
+    root = tmp_path / "data" / "old"
+    old = {**{k: META[k] for k in ("dataset", "preset", "physics_hash", "liggghts_version")},
+           "physics": {**rec, "protocol": {**rec["protocol"], **{k.split(".")[1]: v for k, v in L.HASHED_LIMITS.items()}}}}
+    L.open_dataset(root, old)
+    assert L.check([root]) and "amend-limits" in L.check([root])[0]
+    assert "max_null_taps" not in L.dataset_record(root)["physics"]["protocol"]  # the reader never shows them
+    assert set(L.amend_limits(root)) == set(LIMITS)
+    written = json.loads((root / L.DATASET_FILE).read_text())
+    assert L.check([root]) == [] and not L.recorded_limits(written)
+    assert written[L.AMENDED][0]["removed"]["protocol.max_null_taps"] == 100
+    assert L.amend_limits(root) == {}  # once
+    real = tmp_path / "data" / "real"
+    L.open_dataset(real, dict(old, physics={**rec, "protocol": {**rec["protocol"], "max_null_taps": 200}}))
+    with pytest.raises(L.LedgerError, match="max_null_taps = 200"):
+        L.amend_limits(real)
 
 
 def test_check_refuses_a_tampered_hash_by_name(ledger):
