@@ -28,6 +28,7 @@ from __future__ import annotations
 import fcntl
 import json
 import os
+import platform
 import signal
 import subprocess
 import sys
@@ -63,6 +64,33 @@ def state_dir(workdir: Path, plan: Plan) -> Path:
     that fills another preset's data set, so that two presets' campaigns never share them."""
     name = plan.dataset if plan.dataset == plan.preset else f"{plan.dataset}@{plan.preset}"
     return Path(workdir) / "results" / "campaign" / name
+
+
+def dataset_lock(workdir: Path, dataset: str) -> Path:
+    """The lock that one campaign at a time holds on a data set: results/campaign/<dataset>.lock."""
+    return Path(workdir) / "results" / "campaign" / f"{dataset}.lock"
+
+
+def hold_dataset(workdir: Path, dataset: str):
+    """Take the data set's lock for this process, or refuse naming the campaign that holds it.  The lock is
+    the kernel's (flock), so a campaign that dies, even by SIGKILL, leaves no stale lock.  Returns the open
+    file that holds it: the lock lasts until it is closed."""
+    path = dataset_lock(workdir, dataset)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fh = open(path, "a+", encoding="utf-8")
+    try:
+        fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except BlockingIOError:
+        fh.seek(0)
+        holder = fh.read().strip() or "a process that wrote nothing yet"
+        fh.close()
+        raise L.LedgerError(f"data set {dataset} is being filled by another campaign ({holder}; lock {path}): "
+                            "two campaigns would draw the same runs, so wait for it to end or stop it") from None
+    fh.seek(0)
+    fh.truncate()
+    fh.write(f"pid {os.getpid()} on {platform.node()}, since {time.strftime('%Y-%m-%d %H:%M:%S %Z')}\n")
+    fh.flush()
+    return fh
 
 
 def dataset_journals(workdir: Path, dataset: str) -> list[Path]:
@@ -127,8 +155,13 @@ class Campaign:
             "commit": project_commit(self.workdir), **machine(),
             "run_avalanches": self.plan.run_avalanches, "segment_avalanches": self.plan.segment_avalanches,
         }
-        L.open_dataset(self.ledger, {k: self.meta[k] for k in ("dataset", "preset", "physics_hash", "liggghts_version")}
-                       | {"physics": physics_record(self.cfg)})
+        self.lock = hold_dataset(self.workdir, self.plan.dataset)
+        try:
+            L.open_dataset(self.ledger, {k: self.meta[k] for k in ("dataset", "preset", "physics_hash", "liggghts_version")}
+                           | {"physics": physics_record(self.cfg)})
+        except L.LedgerError:
+            self.lock.close()
+            raise
         self.state.mkdir(parents=True, exist_ok=True)
         write_text_atomic(self.overlay, yaml.safe_dump(overlay(self.plan), sort_keys=True))
 
@@ -383,6 +416,8 @@ class Campaign:
         self.say(f"campaign {self.plan.dataset} (preset {self.plan.preset}, physics {self.meta['physics_hash'][:12]}): "
                  f"{self.jobs} job(s), budget {self.hours:g} h, runs of {self.plan.run_avalanches} avalanches in segments "
                  f"of {self.plan.segment_avalanches}; ledger {self.ledger}")
+        for line in L.recover(self.ledger):  # a harvest that a kill stopped, finished or undone first
+            self.say(line)
         self.waiting = self.recover()
         self.before = self.measured_costs(L.totals(self.ledger))
         return self.waiting
@@ -400,6 +435,7 @@ class Campaign:
                       "every target met" if next_R(self.plan, {r: t["avalanches"] for r, t in tot.items()}, {}) is None
                       else "budget spent")
         self.say(f"campaign ends ({self.ended}) | {self.progress(tot)}")
+        self.lock.close()  # the data set is free for the next campaign
 
     def run(self) -> int:
         return run_queue([lambda: self], self.jobs, self.deadline)

@@ -217,3 +217,4 @@ def test_sigterm_stops_the_campaign_and_its_liggghts_at_once(tmp_path):
     time.sleep(1)
     assert processes_in(work) == [], processes_in(work)
     assert L.check([work / "data" / "quick"]) == []
+
