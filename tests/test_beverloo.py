@@ -28,21 +28,43 @@ def _derived(physics: dict):
     return derive(cfg, 3.6, 1)
 
 
+def _deck_times(physics: dict) -> dict:
+    """The times written into the LIGGGHTS deck rendered for a data set's physics, read back from its text."""
+    import re
+
+    from decks.render import render_files
+
+    text = render_files(_derived(physics))["in.silo"]
+
+    def one(pattern):
+        found = set(re.findall(pattern, text, re.M))
+        assert len(found) == 1, (pattern, found)
+        return found.pop()
+
+    return {"dt": float(one(r"^timestep\s+(\S+)\s*$")),
+            "tap_steps": int(one(r"^variable\s+tap_left equal (\d+)\s*$")),
+            "check_steps": int(one(r"^run\s+(\d+)\b")),
+            "quiet": float(one(r'\$\{quiet\} > ([0-9.eE+-]+)"')),
+            "period": float(one(r"wiggle amplitude .* period (\S+)\s*$"))}
+
+
 @pytest.mark.parametrize("dataset", ["fast14", "fast_hyst", "fast_kn4e7", "fast_kn4e5"])
 def test_protocol_times_are_those_the_deck_runs(dataset):
-    """The protocol's times are those of the deck decks.params writes: the tap is half a period less a step,
-    the quiet window c t0 rounded up to whole checks."""
+    """The protocol's times, from the data set's physics alone, are those written into the deck LIGGGHTS runs:
+    its timestep, the tap's step count (half the wiggle's period less a step), the check interval and the
+    quiet time c t0, rounded up to whole checks."""
     physics = json.loads((REPO / "data" / dataset / "dataset.json").read_text(encoding="utf-8"))["physics"]
-    proto, p = B.Protocol.from_physics(physics, 3.6), _derived(physics)
-    assert proto.dt == p.dt
-    assert proto.tap_steps == p.tap_steps
-    assert proto.tap_time == pytest.approx(p.tap_period / 2 - p.dt, rel=1e-12)  # half a period minus one step
-    assert proto.check_time == pytest.approx(p.check_steps * p.dt, rel=1e-12)
-    assert proto.quiet_time == pytest.approx(p.jam_quiet_time, rel=1e-12)
-    assert proto.quiet_time == pytest.approx(p.jam_c * math.sqrt(p.d_ave / p.gravity), rel=1e-12)
+    proto, deck = B.Protocol.from_physics(physics, 3.6), _deck_times(physics)
+    assert proto.dt == deck["dt"]  # the deck's timestep as written, to the last digit
+    assert proto.tap_steps == deck["tap_steps"]
+    assert proto.tap_time == pytest.approx(deck["period"] / 2 - deck["dt"], rel=1e-11)  # half a period minus one step
+    assert proto.check_time == pytest.approx(deck["check_steps"] * deck["dt"], rel=1e-12)
+    assert proto.quiet_time == pytest.approx(deck["quiet"], rel=1e-11)
+    d, g = physics["disks"]["d_ave"], physics["silo"]["gravity"]
+    assert proto.quiet_time == pytest.approx(physics["protocol"]["jam_c"] * math.sqrt(d / g), rel=1e-12)
     # the strict test tnow − t_quiet0 > c t0 at checks Δ apart first passes floor(c t0 / Δ) + 1 checks on
-    assert proto.quiet_checks * p.check_steps * p.dt > p.jam_quiet_time
-    assert (proto.quiet_checks - 1) * p.check_steps * p.dt <= p.jam_quiet_time
+    assert proto.quiet_checks * proto.check_time > deck["quiet"]
+    assert (proto.quiet_checks - 1) * proto.check_time <= deck["quiet"]
     assert proto.quiet_time < proto.quiet_window <= proto.quiet_time + proto.check_time
 
 
