@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from settings.config import ConfigError, load_config
-from decks.params import derive
+from decks.params import STABLE_FRACTION, derive
 from decks.refdem import scenes as S
 from decks.render import write_deck
 from decks.run import RunError, run_deck
@@ -36,17 +36,26 @@ def test_the_time_step_bound_is_where_collisions_stop_gaining_energy(p):
     instability at 1."""
     limit = pair_limit(p)
     for engine in (S.run_liggghts, S.run_reference):
-        for frac, bounded in ((0.25, True), (0.35, True), (0.43, False), (0.7, False), (1.1, False)):
+        for frac, bounded in ((0.25, True), (STABLE_FRACTION, True), (0.43, False), (0.7, False), (1.1, False)):
             sc = S.disk_disk(p, p.v0, dt=frac * limit)
             e = S.collision_observables(engine(sc, p), sc)["restitution_n"]
             assert (e < 1.0) == bounded, (engine.__name__, frac, e)
+
+
+def test_the_config_refuses_dt_from_the_stable_fraction_on_and_keeps_it_below(p):
+    """The refusal starts at STABLE_FRACTION = 0.35 of the velocity-Verlet limit, not before: a dt just
+    below it is the dt the deck gets, a dt just above it (and one past the limit itself) is refused."""
+    assert STABLE_FRACTION == 0.35
     cfg = copy.deepcopy(load_config(REPO / "config.yaml", "paper"))
-    for frac in (0.36, 1.01):
+    for frac in (0.351, 0.36, 1.01):
         cfg["time"]["dt_over_tcoll"] = frac * p.dt_stable / p.t_coll
         with pytest.raises(ConfigError, match="stability limit"):
             derive(cfg, 3.6, 1)
-    cfg["time"]["dt_over_tcoll"] = 0.34 * p.dt_stable / p.t_coll
-    assert derive(cfg, 3.6, 1).dt < 0.35 * p.dt_stable
+    for frac in (0.1, 0.34, 0.349):
+        cfg["time"]["dt_over_tcoll"] = frac * p.dt_stable / p.t_coll
+        q = derive(cfg, 3.6, 1)
+        assert q.dt_stable == p.dt_stable
+        assert q.dt == pytest.approx(frac * p.dt_stable, rel=1e-11), frac  # as asked, to the deck's 12 digits
 
 
 def test_the_speed_bound_stops_runs_before_a_disk_could_tunnel_through_a_wall(p):
