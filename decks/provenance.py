@@ -151,10 +151,9 @@ def _imported_modules(path: Path, package: str) -> set[str]:
     return names
 
 
-def deck_code(repo: Path = REPO) -> tuple[str, ...]:
-    """The repository's Python files that the renderer imports, directly or not (repository-relative,
-    sorted): every file whose edit can change a rendered deck."""
-    seen, todo = set(), [repo / RENDERER]
+def _imported_files(repo: Path, start: Path) -> set[Path]:
+    """`start` and the repository's Python files it imports, directly or not."""
+    seen, todo = set(), [start]
     while todo:
         path = todo.pop()
         if path in seen:
@@ -165,7 +164,28 @@ def deck_code(repo: Path = REPO) -> tuple[str, ...]:
             found = _module_file(repo, name)
             if found is not None and found not in seen:
                 todo.append(found)
-    return tuple(sorted(str(p.relative_to(repo)) for p in seen))
+    return seen
+
+
+def deck_code(repo: Path = REPO) -> tuple[str, ...]:
+    """The repository's Python files that the renderer imports, directly or not (repository-relative,
+    sorted): every file whose edit can change a rendered deck."""
+    return tuple(sorted(str(p.relative_to(repo)) for p in _imported_files(repo, repo / RENDERER)))
+
+
+def module_code(module: str, repo: Path = REPO) -> tuple[str, ...]:
+    """The repository's Python files that `python -m <module>` runs (repository-relative, sorted): the
+    module's file, those of the project modules it imports, directly or not, and the __init__.py of each
+    one's packages, which Python runs first.  What a rule that runs the module depends on."""
+    start = _module_file(repo, module)
+    if start is None:
+        raise ValueError(f"{module} is not a module of the repository {repo}")
+    files = _imported_files(repo, start)
+    for path in list(files):
+        for package in path.relative_to(repo).parents:
+            if package != Path(".") and (repo / package / "__init__.py").is_file():
+                files.add(repo / package / "__init__.py")
+    return tuple(sorted(str(p.relative_to(repo)) for p in files))
 
 
 def deck_code_version(repo: Path = REPO) -> str:
