@@ -1,6 +1,6 @@
 # One analysis for a sweep and for a ledger, over an input prefix: results/<preset>/ (the sweep's
 # avalanches.csv) or results/ledger/<dataset>/ (the ledger's).  Its settings come from the prefix's
-# preset (rules/common.smk: analysis_settings).
+# preset (rules/common.smk: analysis_settings).  Each rule depends on the Python code it runs (code_of).
 
 
 localrules:
@@ -10,7 +10,8 @@ localrules:
 
 rule fit:
     input:
-        "results/{prefix}/avalanches.csv",
+        table="results/{prefix}/avalanches.csv",
+        code=code_of("postproc.fit"),
     output:
         fits="results/{prefix}/fits.json",
         stats="results/{prefix}/stats.csv",
@@ -22,7 +23,7 @@ rule fit:
         bootstrap=lambda wildcards: analysis_settings(wildcards.prefix)["bootstrap"],
         lr_sims=lambda wildcards: analysis_settings(wildcards.prefix)["lr_sims"],
     shell:
-        "python -m postproc.fit {input} --out-json {output.fits} --out-csv {output.stats}"
+        "python -m postproc.fit {input.table} --out-json {output.fits} --out-csv {output.stats}"
         " --bootstrap {params.bootstrap} --lr-sims {params.lr_sims} > {log} 2>&1"
 
 
@@ -30,6 +31,7 @@ rule figures:
     input:
         table="results/{prefix}/avalanches.csv",
         fits="results/{prefix}/fits.json",
+        code=code_of("postproc.figures"),
     output:
         report(multiext("results/{prefix}/figures/", *ANALYSIS_FIGURES), category="figures"),
     log:
@@ -50,6 +52,7 @@ rule report:
         summary=report_summary,
         figures=report_figures,
         about=report_about,
+        code=code_of("postproc.report"),
     output:
         "results/{prefix}/report.md",
     log:

@@ -6,9 +6,9 @@ import functools
 import json
 from pathlib import Path
 
-from settings.config import BEST, BEST_FIGURE, PHYSICS_SECTIONS, ConfigError, plan_dataset, resolve, target_config, target_name
+from settings.config import BEST, BEST_FIGURE, PHYSICS_SECTIONS, REPO, ConfigError, plan_dataset, resolve, target_config, target_name
 from decks.params import derive, format_R, segment_plan
-from decks.provenance import deck_code_version
+from decks.provenance import deck_code_version, module_code
 from postproc.statistics import nearest
 
 DECK_CODE = deck_code_version()
@@ -16,6 +16,20 @@ DECK_CODE = deck_code_version()
 LEDGERS = sorted(p.parent.name for p in Path("data").glob("*/dataset.json"))
 DECK_SECTIONS = (*PHYSICS_SECTIONS, "output")
 BEST_LEDGER = plan_dataset(config, BEST)  # the data set the best point's plan fills (its Fig. 4 in docs/)
+
+
+@functools.cache
+def _code_of(module):
+    cwd = Path.cwd().resolve()
+    paths = (REPO.resolve() / f for f in module_code(module, REPO))
+    return tuple(str(p.relative_to(cwd)) if p.is_relative_to(cwd) else str(p) for p in paths)
+
+
+def code_of(module):
+    """The Python files `python -m <module>` runs (decks.provenance.module_code): a rule's input, so that an
+    edit of the code that computes an output makes it again.  Paths from the working directory, or absolute
+    where the code lies outside it (a sweep run in another folder with this Snakefile)."""
+    return list(_code_of(module))
 
 
 def best_figure(wildcards):

@@ -20,7 +20,8 @@ rule ledger:
 rule ledger_table:
     """One avalanche table and the per-R cost table of a ledger; refuses mixed physics."""
     input:
-        ledger_files,
+        ledger=ledger_files,
+        code=code_of("postproc.ledger"),
     output:
         table="results/ledger/{dataset}/avalanches.csv",
         summary="results/ledger/{dataset}/summary.md",

@@ -150,7 +150,10 @@ def test_a_changed_template_re_renders_and_an_unchanged_one_does_not(sweep, tmp_
         assert out.returncode == 0, out.stdout + out.stderr
         return planned_rules(out)
 
-    assert plan() == set()
+    # the copy's Python files are written anew, after the sweep's outputs: the analysis, which depends on
+    # the code it runs, is planned again; the decks depend on what they render (the render rule's code
+    # version), and are not
+    assert plan() == {"fit", "figures", "report", "all"}
     inject = work / "templates" / "inject.in.j2"
     inject.write_text(inject.read_text() + "# an edit\n")
     assert {"render", "simulate"} <= plan()
