@@ -6,9 +6,10 @@ import functools
 import json
 from pathlib import Path
 
-from settings.config import BEST, BEST_FIGURE, PHYSICS_SECTIONS, ConfigError, plan_dataset, resolve, target_config, target_name
+from settings.config import BEST, PHYSICS_SECTIONS, ConfigError, plan_dataset, resolve, target_config, target_name
 from decks.params import derive, format_R, segment_plan
 from decks.provenance import deck_code_version
+from postproc.pages import files as results_pages
 from postproc.statistics import nearest
 
 DECK_CODE = deck_code_version()
@@ -18,12 +19,16 @@ DECK_SECTIONS = (*PHYSICS_SECTIONS, "output")
 BEST_LEDGER = plan_dataset(config, BEST)  # the data set the best point's plan fills (its Fig. 4 in docs/)
 
 
-def best_figure(wildcards):
-    """Fig. 4 of the data set the best point's plan fills, or an error naming the plan's setting."""
+RESULTS_PAGES = results_pages()  # the pages the docs rule writes under docs/
+PAPER_FIGURES = ("histogram", "cumulative", "collapse", "mean_vs_R")  # the ledger's figures of the paper's Figs. 1-4
+
+
+def best_figures(wildcards):
+    """Figs. 1-4 of the data set the best point's plan fills, or an error naming the plan's setting."""
     if BEST_LEDGER not in LEDGERS:
         raise ValueError(f"campaign.plans.{BEST} fills data/{BEST_LEDGER}/, which has no dataset.json: name a "
                          "committed data set there (its `dataset`), or run its campaign first")
-    return f"results/ledger/{BEST_LEDGER}/figures/mean_vs_R.png"
+    return [f"results/ledger/{BEST_LEDGER}/figures/{name}.png" for name in PAPER_FIGURES]
 
 
 @functools.cache

@@ -34,36 +34,37 @@ rule ledger_table:
 
 
 rule docs:
-    """docs/results.md, the README's results table, the paper's figures from fast14 (docs/fig1-4_fast14.png),
-    its flow rate (docs/flow_fast14.png) and the best point's Fig. 4 (docs/fig4_published.png, from the data
-    set published's plan fills), from the committed ledger alone: `snakemake --cores 2 docs`.
-    A test fails when the committed page or table is not what the ledger gives."""
+    """docs/results.md, the index that answers first, and its pages under docs/results/ (postproc.pages
+    names them), the README's results table, the paper's figures from fast14 and from the data set the best
+    point's plan fills (docs/fig1-4_<data set>.png), fast14's flow rate (docs/flow_fast14.png) and Fig. 4 of
+    both (docs/fig4_reproduction.png), from the committed ledger alone: `snakemake --cores 2 docs`.
+    A test fails when a committed page or the table is not what the ledger gives."""
     input:
         ledgers=[f for d in LEDGERS for f in files_of_ledger(d)],
         config="config.yaml",
-        figures=expand("results/ledger/fast14/figures/{name}.png", name=("histogram", "cumulative", "collapse", "mean_vs_R")),
-        best=best_figure,  # Fig. 4 of the data set the best point's plan fills
-        # a change to the analysis regenerates the page, and so does one to the decks and templates, whose
+        figures=expand("results/ledger/fast14/figures/{name}.png", name=PAPER_FIGURES),
+        best=best_figures,  # Figs. 1-4 of the data set the best point's plan fills
+        # a change to the analysis regenerates the pages, and so does one to the decks and templates, whose
         # physics hashes decide which data sets are the best point's physics
-        code=sorted(str(p) for d in ("postproc", "decks", "settings") for p in Path(d).glob("*.py")),
+        code=sorted(str(p) for d in ("postproc", "decks", "settings") for p in Path(d).rglob("*.py")),
         templates=sorted(str(p) for p in Path("templates").rglob("*.j2")),
         engines="docs/engines/table.csv",  # the engines benchmark as committed (snakemake benchmark_engines)
         engine_runs=sorted(str(p) for p in Path("docs/engines/runs").glob("*/*")),  # and its runs, for their spread
         beyond="docs/beyond.md",  # the verdict past the paper's range, which the README links
     output:
-        page="docs/results.md",
-        figures=expand("docs/fig{k}_fast14.png", k=(1, 2, 3, 4)),
+        pages=[f"docs/{name}" for name in RESULTS_PAGES],
+        figures=expand("docs/fig{k}_{dataset}.png", k=(1, 2, 3, 4), dataset=sorted({"fast14", BEST_LEDGER})),
         flow="docs/flow_fast14.png",
-        best=f"docs/{BEST_FIGURE}",
         reproduction="docs/fig4_reproduction.png",  # the README's figure: Fig. 4 of fast14 and of published
     log:
         "logs/docs/results.log",
     conda:
         "../envs/silo.yaml"
     shell:
-        "python -m postproc.results --data data --config {input.config} --engines {input.engines}"
-        " --out {output.page} --readme README.md --flow-figure {output.flow}"
-        " --figures results/ledger/fast14/figures --best-figure {input.best} > {log} 2>&1"
+        "python -m postproc.pages --data data --config {input.config} --engines {input.engines}"
+        " --docs docs --readme README.md --flow-figure {output.flow}"
+        " --figures fast14=results/ledger/fast14/figures --figures " + BEST_LEDGER + "=results/ledger/" + BEST_LEDGER
+        + "/figures > {log} 2>&1"
 
 
 rule beyond:

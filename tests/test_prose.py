@@ -1,16 +1,20 @@
-"""The generated prose is readable: no sentence over 40 words and no table over 7 columns.  The
-measure itself is checked on text of known breaches."""
+"""The generated prose is readable: no sentence over 40 words and no table over 7 columns, on every page
+the docs rule generates and in the README's block.  The measure itself is checked on text of known breaches."""
 
 from pathlib import Path
 
-from postproc import results as res
+import pytest
+
+from postproc import pages
+from postproc.pages import assemble
 from prose import MAX_COLUMNS, MAX_WORDS, breaches
 
 REPO = Path(__file__).resolve().parent.parent
+GENERATED = pages.files()
 
 
 def _block(readme: str) -> str:
-    return readme.split(res.BEGIN, 1)[1].split(res.END, 1)[0]
+    return readme.split(assemble.BEGIN, 1)[1].split(assemble.END, 1)[0]
 
 
 def test_the_readmes_results_block_is_short_and_readable():
@@ -21,10 +25,22 @@ def test_the_readmes_results_block_is_short_and_readable():
     assert widths and max(widths) <= 4
 
 
-def test_the_answer_section_of_the_results_page_is_readable():
-    page = (REPO / "docs" / "results.md").read_text(encoding="utf-8")
-    section = page.split("## The answer", 1)[1].split("\n## ", 1)[0]
-    assert breaches(section, "docs/results.md (The answer)") == []
+@pytest.mark.parametrize("name", GENERATED)
+def test_every_generated_page_is_readable(name):
+    found = breaches((REPO / "docs" / name).read_text(encoding="utf-8"), f"docs/{name}")
+    assert not found, f"{len(found)} breaches, the first: {found[0]}"
+
+
+@pytest.mark.parametrize("name", GENERATED)
+def test_every_generated_page_is_short(name):
+    n = len((REPO / "docs" / name).read_text(encoding="utf-8").splitlines())
+    limit = pages.MAX_INDEX_LINES if name == pages.INDEX else pages.MAX_PAGE_LINES
+    assert n <= limit, f"docs/{name} has {n} lines, more than {limit}"
+
+
+def test_the_index_answers_first():
+    page = (REPO / "docs" / pages.INDEX).read_text(encoding="utf-8")
+    assert page.split("\n## ", 1)[1].startswith("The answer")
 
 
 def test_the_readme_is_at_most_200_lines():

@@ -1,5 +1,5 @@
-"""docs/results.md and the README's results table are what the committed ledger generates, and every
-relative link of the documentation resolves."""
+"""docs/results.md, its pages under docs/results/ and the README's results table are what the committed
+ledger generates, and every relative link of the documentation resolves."""
 
 import math
 import re
@@ -9,41 +9,51 @@ import pandas as pd
 import pytest
 from scipy import stats
 
-from postproc import paper
+from postproc import pages, paper
 from postproc import results as res
+from postproc.pages import assemble
+from postproc.pages import tables as T
+from postproc.pages.__main__ import main as pages_main
 from postproc import search as S
 from postproc.compare import null_probability
 from settings.config import read_raw, resolve
 
 REPO = Path(__file__).resolve().parent.parent
-DOCS = [REPO / "README.md"] + sorted((REPO / "docs").glob("*.md"))
+DOCS = [REPO / "README.md"] + sorted((REPO / "docs").glob("*.md")) + sorted((REPO / "docs" / "results").glob("*.md"))
 
 
 @pytest.fixture(scope="module")
 def generated():
-    return res.build(REPO / "data", read_raw(REPO / "config.yaml"), REPO / "docs" / "engines" / "table.csv")
+    return assemble.build(REPO / "data", read_raw(REPO / "config.yaml"), REPO / "docs" / "engines" / "table.csv")
 
 
-def test_the_committed_results_page_is_what_the_ledger_generates(generated):
-    page, _, _, _ = generated
-    committed = (REPO / "docs" / "results.md").read_text(encoding="utf-8")
+@pytest.mark.parametrize("name", pages.files())
+def test_each_committed_results_page_is_what_the_ledger_generates(generated, name):
+    page = generated[0][name]
+    committed = (REPO / "docs" / name).read_text(encoding="utf-8")
     # the ledger digest binds the page to the data; the commit that last changed data/ is left out of the
     # comparison, since a checkout without history, or a landing that rewrites commits, names another
     unhashed = lambda text: re.sub(r"last data commit [^)]*\)", "last data commit …)", text)  # noqa: E731
-    assert unhashed(committed) == unhashed(page + "\n"), "docs/results.md is stale: run `snakemake --cores 2 docs` and commit it"
+    assert unhashed(committed) == unhashed(page), f"docs/{name} is stale: run `snakemake --cores 2 docs` and commit it"
+
+
+def test_the_generator_writes_exactly_the_pages_the_docs_rule_declares(generated):
+    assert sorted(generated[0]) == sorted(pages.files())
+    rule = (REPO / "rules" / "ledger.smk").read_text(encoding="utf-8")
+    assert "RESULTS_PAGES" in rule.split("rule docs:", 1)[1].split("rule ", 1)[0]
 
 
 def test_the_readmes_results_table_is_what_the_ledger_generates(generated):
     _, block, _, _ = generated
     readme = (REPO / "README.md").read_text(encoding="utf-8")
-    assert res.replace_block(readme, block) == readme, "README's results block is stale: run `snakemake --cores 2 docs`"
+    assert assemble.replace_block(readme, block) == readme, "README's results block is stale: run `snakemake --cores 2 docs`"
 
 
 def test_a_readme_without_its_markers_is_refused():
     with pytest.raises(ValueError, match="results markers|needs one"):
-        res.replace_block("# no markers here\n", "x")
+        assemble.replace_block("# no markers here\n", "x")
     with pytest.raises(ValueError):
-        res.replace_block(f"{res.END}\n{res.BEGIN}\n", "x")
+        assemble.replace_block(f"{assemble.END}\n{assemble.BEGIN}\n", "x")
 
 
 def test_a_point_at_the_papers_numbers_is_within_its_errors_and_one_far_from_them_is_not():
@@ -111,10 +121,10 @@ def test_the_protocols_table_sets_the_kick_against_the_tap_where_both_were_run()
     points = {"kick": {"R": [3.6, 4.2], "table": kick, "unjamming": "local kick", "cfg": resolve(raw, "kick")},
               "fast14": {"R": [3.4, 3.6], "table": tap, "unjamming": "tap (silo)", "cfg": resolve(raw, "fast14")}}
     rows = [r for r in res.protocols_table(points, raw, ["fast14", "kick"]) if r.startswith("| 3") or r.startswith("| 4")]
-    assert len(rows) == 1 and rows[0].startswith("| 3.60 | `kick` / `fast14` | local kick / tap (silo) | 400 / 800 |")
-    ratio = float(rows[0].split("|")[5].split("±")[0])
+    assert len(rows) == 2 and rows[0].startswith("| 3.60 | `kick` | `fast14` | 400 | 800 |")  # the sizes, the nulls
+    ratio = float(rows[0].split("|")[6].split("±")[0])
     assert ratio == pytest.approx(2.0, rel=0.15)  # the means' truth is 60 / 30
-    assert "< 0.005 / 0.050" in rows[0]  # no nulls of 400 (its 68 % bound) against 40 of 800
+    assert rows[1].startswith("| 3.60 | `kick` | < 0.005 | 0.050 ± ")  # no nulls of 400 (its 68 % bound) against 40 of 800
     assert res.protocols_table({"fast14": points["fast14"]}, raw, ["fast14"]) == []
     assert res.engines_table(points, raw, ["fast14", "kick"]) == []  # a kick is not another engine
 
@@ -129,8 +139,8 @@ def test_the_engines_table_sets_a_lammps_data_set_against_its_liggghts_base():
     points = {"other": {"R": [3.6], "table": lmp, "unjamming": "tap (silo)", "cfg": resolve(raw, "other")},
               "fast14": {"R": [3.6], "table": lig, "unjamming": "tap (silo)", "cfg": resolve(raw, "fast14")}}
     rows = [r for r in res.engines_table(points, raw, ["fast14", "other"]) if r.startswith("| 3")]
-    assert len(rows) == 1 and rows[0].startswith("| 3.60 | `other` / `fast14` | tap (silo) / tap (silo) | 1000 / 1000 |")
-    ratio, sigmas = rows[0].split("|")[5].split("(")
+    assert len(rows) == 2 and rows[0].startswith("| 3.60 | `other` | `fast14` | 1000 | 1000 |")
+    ratio, sigmas = rows[0].split("|")[6].split("<br>(")
     assert abs(float(sigmas.rstrip("σ) "))) < 3 and float(ratio.split("±")[0]) == pytest.approx(1.0, abs=0.15)
 
 
@@ -243,12 +253,12 @@ def test_the_engines_costs_price_an_avalanche_by_the_ledgers_time_per_avalanche(
     t_paper, e_paper, n_paper = res.sim_time_per_avalanche(REPO / "data", "paper", 3.6)
     t_f14, e_f14, _ = res.sim_time_per_avalanche(REPO / "data", "fast14", 3.6)
     assert n_paper > 100 and 0.3 < t_paper < 1.5 and e_paper < 0.1 * t_paper
-    row = next(l for l in lines if l.startswith("| LIGGGHTS fast14 |"))
+    row = [l for l in lines if l.startswith("| LIGGGHTS fast14 |")][1]  # the per-avalanche table
     want = 100.0 * t_paper / (5.0 * t_f14)
-    assert f"{want:.2f} ± " in row and "20.00 per simulated s" in row
-    assert f"{5.0 * t_f14:.3g} ± " in row and "in `fast14`" in row
-    lmp = next(l for l in lines if l.startswith("| LAMMPS fast14 |"))
-    assert "| – |" in lmp and "10.00 per simulated s" in lmp  # no ledger to price its avalanche
+    assert f"| {want:.2f} ± " in row and row.endswith("| 20.00 |")
+    assert f"| {5.0 * t_f14:.3g} ± " in row and "| `fast14` |" in row
+    lmp = [l for l in lines if l.startswith("| LAMMPS fast14 |")][1]
+    assert lmp == "| LAMMPS fast14 | – | – | – | – | 10.00 |"  # no ledger to price its avalanche
     assert any(l.startswith("| broken | failed: blew up") for l in lines)
 
 
@@ -277,8 +287,8 @@ def test_the_benchmarks_spread_is_each_settings_range_over_its_archived_runs(tmp
     archive_run(run("2026-01-02", "AMD EPYC, x86_64, 2 cores", {res.STRAIGHTFORWARD: 60.0, "fast": 5.0}), runs)
     text = res.benchmark_spread(runs)
     assert "2 committed runs (2026-01-01 on a CPU it did not name; 2026-01-02 on AMD EPYC)" in text, text
-    assert "fast 4–5 (×1.25)" in text and f"{res.STRAIGHTFORWARD} 60–80 (×1.33)" in text, text
-    assert text.endswith("deck's: fast 12.00–20.00.") and "broken" not in text, text
+    assert "| fast | 4–5 | ×1.25 | 12.00–20.00 |" in text and f"| {res.STRAIGHTFORWARD} | 60–80 | ×1.33 | – |" in text, text
+    assert "broken" not in text, text
     (next(runs.iterdir()) / "meta.json").unlink()
     with pytest.raises(ValueError, match="without their meta.json"):
         res.benchmark_spread(runs)
@@ -301,7 +311,7 @@ def test_the_nearest_point_needs_its_counts_at_the_null_targets_rs(monkeypatch):
     assert "the next" not in res.nearest_text(S.ranked_points(pts[2:3]), lambda name: True)
     # the nearest point that did not run the fits says so, rather than its deviation "from any target"
     text = res.nearest_text(S.ranked_points(pts), lambda name: True)
-    assert "from any target" not in text and "it did not measure exponential R_0 (base 10)" in text, text
+    assert "from any target" not in text and "It did not measure R_0" in text, text
     assert "from any target is" in res.nearest_text(S.ranked_points(pts)[1:], lambda name: True)
     assert res.nearest_text([], lambda name: True).startswith("No search point has measured")
 
@@ -317,8 +327,8 @@ def test_the_nearest_point_is_ranked_by_the_independent_targets_not_by_its_large
     ranked = S.ranked_points([{"name": n, "nulls": counted} for n in ("far", "half_R", "all_R")])
     assert [(p["name"], round(f["chi2"], 2)) for p, f in ranked] == [("all_R", 9.21), ("half_R", 10.14), ("far", 16.0)]
     text = res.nearest_text(ranked, lambda name: name == "all_R")
-    assert "`all_R` comes nearest" in text and "9.2 on 3 dof" in text and "the next is `half_R`, χ² 10.1" in text
-    assert "exponential R_0 (base 10), -3.1σ" in text and "It is the physics of `published`." in text
+    assert "`all_R` comes nearest" in text and "9.2 on 3 dof" in text and "The next is `half_R`, χ² 10.1" in text
+    assert "is R_0, -3.1σ" in text and "It is the physics of `published`." in text
     assert "behind the data" in res.nearest_text(ranked, lambda name: False)
 
 
@@ -328,8 +338,8 @@ def _flow_points(tables: dict) -> dict:
 
 def _fit_cells(row: str) -> tuple[float, float, float, float]:
     cells = row.split("|")
-    C, C_err = (float(v) for v in cells[5].split("±"))
-    k, k_err = (float(v) for v in cells[6].split("±"))
+    C, C_err = (float(v) for v in cells[3].split("±"))
+    k, k_err = (float(v) for v in cells[4].split("±"))
     return C, C_err, k, k_err
 
 
@@ -355,21 +365,23 @@ def test_the_flow_rates_fit_each_data_set_of_enough_hole_sizes_of_flow(monkeypat
     assert flows["exact"]["all_null"] == [] and flows["nulls"]["all_null"] == [(grid[0], int((with_null_R["R"] == grid[0]).sum()))]
     assert [r["R"] for r in flows["nulls"]["per_R"]] == list(grid[1:])
     lines = res.flow_summary(flows)
-    rows = [r for r in lines if r.startswith("| `")]
-    assert [(r.split("|")[1].strip(), r.split("|")[4].strip()) for r in rows] == [
+    counts = [r.split("|")[1:5] for r in lines if r.startswith("| `")]
+    assert [c.strip() for c in counts[0]] == ["`exact`", f"{grid[0]:.1f}–{grid[n_R - 1]:.1f} ({n_R})", str(len(exact)),
+                                               str(int((exact["size"] > 0).sum()))]
+    fitted = {n: r for n, r in flows.items() if not isinstance(r, str)}
+    rows = [r for r in T.flow_fits(fitted) if r.startswith("| `")][:4]  # the first table: C and k
+    assert [(r.split("|")[1].strip(), r.split("|")[2].strip()) for r in rows] == [
         ("`exact`", "W = Σs/Στ"), ("`exact`", "W_slope"), ("`nulls`", "W = Σs/Στ"), ("`nulls`", "W_slope")]
-    assert rows[0].split("|")[2].strip() == f"{grid[0]:.1f}–{grid[n_R - 1]:.1f} ({n_R})"
-    assert rows[0].split("|")[3].strip() == f"{len(exact)} ({int((exact['size'] > 0).sum())})"
     for row in rows[:2]:  # both estimates: no overhead is left in the synthetic durations
         C, C_err, k, k_err = _fit_cells(row)
         assert abs(C - FT.C_TRUE) < 3 * C_err and abs(k - FT.K_TRUE) < 3 * k_err, row
     text = "\n".join(lines)
-    assert "`exact`: the two estimates' k differ by" in text and "they agree within 2σ" in text.split("`exact`: ")[1].split("\n")[0]
+    assert "`exact`: the two estimates' k differ by" in text and "They agree within 2σ" in text.split("`exact`: ")[1].split("\n")[0]
     assert f"R = {grid[0]:.2f} is left out: its" in text
-    page = res.flow_sections(flows)
-    assert "### The flow rate of `few`" not in page and "### The flow rate of `exact`" in page
+    page = assemble.flow(flows)
+    assert "## `few`" not in page and "## `exact`" in page
     assert any(line.startswith("No fit: ") for line in page)
-    assert sum(line.startswith("Published") for line in page) == 1  # the published values once, below every data set
+    assert sum(line.startswith("## Published") for line in page) == 1  # the published values once, below every data set
     assert res.flow_summary({"short": flows["short"]}) == []
 
 
@@ -384,7 +396,7 @@ def test_a_settling_time_left_in_the_durations_is_named_as_what_raises_the_first
     assert k["sigmas"] > 2 and "and so raises its k" in line
     lo, hi = res.B.residual_overhead(flows["kept"])
     assert 0.03 < lo <= hi < 0.07  # the 0.05 s left in, within the intercepts' scatter
-    first, slope = (_fit_cells(r) for r in res.flow_summary(flows) if r.startswith("| `"))
+    first, slope = (_fit_cells(r) for r in T.flow_fits(flows)[2:4])
     assert first[2] > FT.K_TRUE + 3 * first[3]  # Σs/Στ's k raised by the time left in
     assert abs(slope[0] - FT.C_TRUE) < 3 * slope[1] and abs(slope[2] - FT.K_TRUE) < 3 * slope[3]  # 1/slope's is not
 
@@ -392,7 +404,7 @@ def test_a_settling_time_left_in_the_durations_is_named_as_what_raises_the_first
 def test_the_published_sentence_quotes_a_bound_as_a_bound_and_counts_the_rest_by_why():
     flows = {"x": {"fit": {"k": 1.9}, "fit_slope": {"k": 1.3}}}
     text = res.published_text(flows)
-    assert "k_max ∼ 3.5" in text and "our k (1.30–1.90 over the data sets and estimates) is below that limit" in text
+    assert "k_max ∼ 3.5" in text and "Our k (1.30–1.90 over the data sets and estimates) is below that limit" in text
     none = sum(all(s[c] == res.B.NONE for c in ("C", "k")) for s in res.B.PUBLISHED)
     assert f"{none} {'has' if none == 1 else 'have'} no such law" in text and none >= 1
     assert "is not below that limit" in res.published_text({"x": {"fit": {"k": 3.6}, "fit_slope": {"k": 1.3}}})
@@ -448,15 +460,13 @@ def test_the_per_R_table_prices_each_R_by_its_runs_core_seconds_over_their_avala
     records = [dict(run, R=3.4, core_seconds=300.0, cpu_model="AMD"), dict(run, R=3.4, core_seconds=100.0, cpu_model="Xeon"),
                dict(run, R=4.4, core_seconds=1750.0, cpu_model="AMD")]
     p = S.point_of("x", table, records, cfg)
-    rows = res.per_R_table(p)
-    assert rows[2].startswith("| 3.40 | 200 | 2 | 0.100 ± ") and rows[2].endswith("| 2.00 | 50–150 | AMD ×1, Xeon ×1 |")
-    assert rows[3].endswith("| 17.50 | 875 | AMD ×1 |")
-    section = res.best_per_R([p], "x_ledger")
-    assert section[0] == f"## `{res.BEST}`'s physics per R (`x`)" and "`data/x_ledger/`" in "\n".join(section)
-    assert res.best_per_R([], "x_ledger") == []
-    # a --best-figure that is not there fails before the page is written
-    out = tmp_path / "results.md"
-    assert res.main(["--out", str(out), "--best-figure", str(tmp_path / "none.png")]) == 1 and not out.exists()
+    rows = T.per_R_counts(p)
+    assert rows[2].startswith("| 3.40 | 200 | 2 | 0.100 ± ")
+    costs = res.per_R_costs(p)
+    assert costs[2] == "| 3.40 | 2.00 | 50–150 | AMD ×1, Xeon ×1 |" and costs[3] == "| 4.40 | 17.50 | 875 | AMD ×1 |"
+    # a figure that is not there fails before any page is written
+    docs = tmp_path / "docs"
+    assert pages_main(["--docs", str(docs), "--figures", f"x={tmp_path / 'none'}"]) == 1 and not docs.exists()
 
 def test_the_clustering_sensitivity_widens_the_papers_null_error_by_the_points_own_factor():
     t = paper.null_target(paper.CLUSTERING_R)
@@ -480,8 +490,8 @@ def test_the_targets_table_names_each_points_wall_friction_the_disks_mu_where_th
     rec = {"core_seconds": 1.0, "physics_hash": "h"}
     pts = [S.point_of(n, synthetic(40, 100, 10, 3.4, 1, rng), [rec], resolve(raw, n))
            for n in ("fast14_kn2e6", "fast14_kn2e6_wmu1")]
-    row = [r for r in res.targets_table(pts, resolve(raw, "fast14")["contact"]["kn"]) if r.startswith("| disk-wall")]
-    assert row == ["| disk-wall friction | not given | 0.5 | 1 |"]
+    rows = T.settings(pts, res.column_head, resolve(raw, "fast14")["contact"]["kn"])
+    assert [r.split("|")[3].strip() for r in rows[2:]] == ["not given", "0.5", "1"]
 
 
 def test_a_second_knob_is_set_against_its_kappa_point_with_what_the_papers_nulls_ask_of_that_point():
@@ -496,20 +506,18 @@ def test_a_second_knob_is_set_against_its_kappa_point_with_what_the_papers_nulls
         p = S.point_of(name, synthetic(40, 200, nulls, 3.4, 1, rng), [rec], resolve(raw, preset or name))
         return dict(p, preset=preset or name, moved_on=moved_on)
     pts = {p["name"]: p for p in (
-        pt("fast14", 10), pt("fast14_kn2e6", 20), pt("fast14_kn2e6_wmu1", 40), pt("fast14_kn1.3e6", 30),
-        pt("published", 30), pt("old", 40, preset="fast14_kn2e6_wmu1", moved_on=True),
+        pt("fast14", 10), pt("fast14_kn2e6", 20), pt("fast14_kn2e6_wmu1", 40), pt("published", 30), pt("old", 40, preset="fast14_kn2e6_wmu1", moved_on=True),
         pt("fast14_local", 100), pt("fast14_localspread", 100))}
     names = list(pts)
     # κ-only points, moved-on data sets, knobs on the stated physics and knobs on a base that is no κ point are not
     assert res.second_knobs(pts, raw, names) == [("fast14_kn2e6_wmu1", "contact.wall_friction", "fast14_kn2e6")]
     table = res.second_knob_table(pts, raw, names)
-    assert sum(r.startswith("| 3.40 | `fast14_kn2e6_wmu1` / `fast14_kn2e6` |") for r in table) == 1
-    line = next(r for r in table if r.startswith("- "))
+    assert sum(r.startswith("| 3.40 | `fast14_kn2e6_wmu1` | `fast14_kn2e6` |") for r in table) == 1
+    knob = [r for r in table if r.startswith("| `fast14_kn2e6_wmu1` | `contact.wall_friction`")]
     a, b = pts["fast14_kn2e6_wmu1"]["nulls"][3.4], pts["fast14_kn2e6"]["nulls"][3.4]
     err = 2.0 * math.hypot(a["err"] / a["p"], b["err"] / b["p"])
-    assert line.startswith("- `fast14_kn2e6_wmu1` (`contact.wall_friction`: 1, against its default) moves the "
-                           f"nulls of `fast14_kn2e6` at R = 3.4 ×2.00 ± {err:.2f}, ")
-    assert "where the paper's 0.200 asks ×2.00 ± " in line and "R = 4.4" not in line  # 4.4 was not run
+    assert len(knob) == 1  # 4.4 was not run
+    assert knob[0].startswith(f"| `fast14_kn2e6_wmu1` | `contact.wall_friction`: 1, against its default | 3.4 | ×2.00 ± {err:.2f} | ×2.00 ± ")
     # a base whose preset moved on is not set against
     moved = dict(pts, fast14_kn2e6=dict(pts["fast14_kn2e6"], moved_on=True))
     assert res.second_knobs(moved, raw, names) == [] and res.second_knob_table(moved, raw, names) == []
@@ -524,7 +532,7 @@ def test_a_null_ratio_with_no_nulls_above_is_a_bound_and_with_none_below_is_none
 
 def test_the_crossings_of_kappa_alone_find_a_known_common_factor_and_tell_crossings_apart():
     raw = read_raw()
-    kns = {"fast14_kn1e6": 1e6, "fast14_kn1.2e6": 1.2e6, "fast14_kn1.3e6": 1.3e6, "fast14_kn1.6e6": 1.6e6,
+    kns = {"fast14_kn1e6": 1e6, "fast14_kn1.2e6": 1.2e6, "published": 1.3e6, "fast14_kn1.6e6": 1.6e6,
            "fast14_kn2e6": 2e6, "fast14": 4e6}
     g = paper.growth_target()["value"]
 
@@ -545,14 +553,14 @@ def test_the_crossings_of_kappa_alone_find_a_known_common_factor_and_tell_crossi
     apart = S.kappa_crossings(points(0.45), 4e6)
     assert apart["crossings"]["growth"]["x"] == pytest.approx(0.45, rel=1e-3)
     text = res.crossings_text(apart)
-    assert apart["common"]["p"] < 1e-3 and "so κ alone does not meet them at one factor" in text and "a compromise" in text
+    assert apart["common"]["p"] < 1e-3 and "So κ alone does not meet them at one factor" in text and "a compromise" in text
     # a growth that does not change with κ, within its errors, bounds no crossing: it is left out of the common one
     flat = points(0.3)
     for p in flat:
         p["growth"] = {"value": 19.0 * (1 + 0.01 * (p["kn"] % 3e5 > 1e5)), "err_ln": 0.2}
     f = S.kappa_crossings(flat, 4e6)
     assert not f["crossings"]["growth"]["resolved"] and f["used"] == ["null_3.4", "null_4.4"]
-    assert "⟨s⟩(4.4) / ⟨s⟩(3.4) not bounded" in res.crossings_text(f)
+    assert "| the growth | not bounded |" in res.crossings_text(f)
 
 
 def test_a_point_without_nulls_takes_the_others_median_dispersion_and_a_target_whose_counts_separate_is_named():
@@ -570,7 +578,7 @@ def test_a_point_without_nulls_takes_the_others_median_dispersion_and_a_target_w
                                              rel=1e-3)
     # nulls at one factor only: the binomial fit has no maximum, and the target is named, not fitted
     raw = read_raw()
-    kns = {"fast14_kn1e6": 1e6, "fast14_kn1.2e6": 1.2e6, "fast14_kn1.3e6": 1.3e6, "fast14_kn1.6e6": 1.6e6}
+    kns = {"fast14_kn1e6": 1e6, "fast14_kn1.2e6": 1.2e6, "published": 1.3e6, "fast14_kn1.6e6": 1.6e6}
     g = paper.growth_target()["value"]
     out = []
     for i, (name, kn) in enumerate(kns.items()):
@@ -582,14 +590,14 @@ def test_a_point_without_nulls_takes_the_others_median_dispersion_and_a_target_w
     c = S.kappa_crossings(kp, 4e6)
     assert c["crossings"]["null_4.4"]["failed"] and not c["crossings"]["null_4.4"]["resolved"]
     assert "null_4.4" not in c["used"] and c["crossings"]["null_3.4"]["x"] == pytest.approx(0.3, rel=0.05)
-    assert "null probability at R = 4.4 not fitted (the binomial crossing" in res.crossings_text(c)
+    assert "| the nulls at R = 4.4 | not fitted (the binomial crossing" in res.crossings_text(c)
 
 
 def test_the_crossings_bootstrap_tells_crossings_that_differ_from_crossings_that_agree(monkeypatch):
     import numpy as np
     raw = read_raw()
     g = paper.growth_target()["value"]
-    kns = {"fast14_kn1e6": 1e6, "fast14_kn1.2e6": 1.2e6, "fast14_kn1.3e6": 1.3e6, "fast14_kn1.6e6": 1.6e6,
+    kns = {"fast14_kn1e6": 1e6, "fast14_kn1.2e6": 1.2e6, "published": 1.3e6, "fast14_kn1.6e6": 1.6e6,
            "fast14_kn2e6": 2e6}
 
     def points(growth_at, rng):
@@ -608,7 +616,7 @@ def test_the_crossings_bootstrap_tells_crossings_that_differ_from_crossings_that
     pair = next(q for q in b_apart["pairs"] if (q["a"], q["b"]) == ("null_3.4", "growth"))
     assert pair["p"] <= 0.01 and pair["low"] < math.log(0.5) < pair["high"]  # the crossings 0.3 and 0.6
     assert all(q["p"] > 0.05 for q in b_same["pairs"])
-    assert "two-sided p = " in res.bootstrap_text(b_apart) and S.crossings_bootstrap(None, same, 4e6) is None
+    assert "| two-sided p |" in res.bootstrap_text(b_apart) and S.crossings_bootstrap(None, same, 4e6) is None
     # with the paper's values exact, the spread is the points' own: 2000 avalanches per R put ~5 % on a crossing
     exact = S.target_of
     monkeypatch.setattr(S, "target_of", lambda key: (exact(key)[0], 0.0))
@@ -626,7 +634,7 @@ def test_the_answer_gives_the_best_points_counts_and_misses_and_what_kappa_alone
         cfg = resolve(raw, name)
         return {"name": name, "tag": tag, "cfg": cfg, "kn": cfg["contact"]["kn"], "n": sum(per_R_n),
                 "per_R": pd.DataFrame({"R": paper.R_RANGE[:len(per_R_n)], "n": per_R_n})}
-    best = pt("fast14_kn1.3e6", "best", [300] * 11 + [150])
+    best = pt("published", "best", [300] * 11 + [150])
     knob = pt("fast14_kn2e6_wmu1", "knob", [300])
     pts = {"fast14_kn2e6": pt("fast14_kn2e6", "far", [300] * 3), knob["name"]: knob}
     candidates = [best, pts["fast14_kn2e6"], pt("fast14_kn4e5", "part", [300]), knob]
@@ -636,26 +644,25 @@ def test_the_answer_gives_the_best_points_counts_and_misses_and_what_kappa_alone
     kn_paper = resolve(raw, "fast14")["contact"]["kn"]
     text = res.answer_text(best, candidates, kn_paper, apart, {"pairs": [{"p": 0.009}]},
                            [(knob["name"], "contact.wall_friction", "fast14_kn2e6")], pts)
-    assert text.startswith(f"**The answer.** `{res.BEST}` is the physics of `fast14_kn1.3e6`, κ d_ave/(m g) ×0.325 ")
-    assert ("3450 avalanches, 300 or more at 11 of the paper's 12 R (fewer at 4.5: 150), so short of the campaign's "
-            "bar for this answer (the paper had 1000) and not yet final") in text
-    assert "It meets 4 of the 5 targets it measured within 2σ and misses null probability at R = 3.4 by -2.5σ." in text
-    # the knob's point is in the knobs' sentence, not among the points measured in part
+    assert text.startswith(f"**The answer.** `{res.BEST}` is κ d_ave/(m g) ×0.325 of the paper's.")
+    assert ("It has 3450 avalanches, 300 or more at 11 of the paper's 12 R. It is short of the campaign's bar at "
+            "R = 4.5 (150), so it is not yet final.") in text
+    assert "It meets 4 of the 5 targets it measured within 2σ." in text  # its misses are in the verdict's table
     assert "Of the search's 2 physics that measured all 5 targets, none meets them all." in text
-    assert "Measured in part: `fast14_kn4e5` meets 1 of the 1 target it measured within 2σ." in text
-    assert "they disagree (p = 0.004, and 0.009 by the block bootstrap)" in text and "compromise ×0.31 (0.24–0.40)" in text
-    assert "as hypotheses, ×0.25, a mass σ π d², a diameter taken for a radius lies within its ±1σ." in text
-    assert ("`contact.wall_friction` 1 (against its default) on `fast14_kn2e6` misses the one target it measured: "
-            "null probability at R = 3.4 by -4.0σ.") in text
+    assert "They disagree (p = 0.004; the block bootstrap: p = 0.009)" in text and "compromise is ×0.31 (0.24–0.40)" in text
+    assert "lies within its ±1σ: ×0.25, a mass σ π d², a diameter taken for a radius." in text
+    assert ("The second knob `contact.wall_friction` at 1 (against its default) on `fast14_kn2e6` misses the one "
+            "target it measured.") in text
     # once every R has its counts and the best point meets all five, the answer says so
     devs["best"]["null_3.4"] = -1.5
-    done = pt("fast14_kn1.3e6", "best", [300] * 12)
+    done = pt("published", "best", [300] * 12)
     agree = dict(apart, common={"x": 0.3, "err_ln": 0.1, "p": 0.5})
     text = res.answer_text(done, [done, pts["fast14_kn2e6"]], kn_paper, agree, None, [], pts)
-    assert "3600 avalanches, 300 or more at each of the paper's 12 R, the campaign's bar" in text and "not yet final" not in text
-    assert "meets 5 of the 5 targets it measured within 2σ." in text and "`fast14_kn1.3e6` meets them all." in text
-    assert "they agree (p = 0.5), at ×0.30" in text and "second knobs" not in text
-    assert "as hypotheses, none lies within its ±1σ." in text  # ×0.27–0.33 holds none of them
+    assert "It has 3600 avalanches, 300 or more at each of the paper's 12 R. That is the campaign's bar" in text
+    assert "not yet final" not in text
+    assert "meets 5 of the 5 targets it measured within 2σ." in text and "`published` meets them all." in text
+    assert "They agree (p = 0.5), at ×0.30" in text and "second knob" not in text
+    assert "No convention that would scale the stiffness ratio by a constant lies within its ±1σ." in text  # ×0.27–0.33
     assert res.answer_text(None, [], kn_paper, None, None, [], {}).endswith("so the search has no answer.")
     # three crossings, one extrapolated, on which the χ² and the bootstrap differ: the answer leaves it open
     three = {"used": ["null_3.4", "null_4.4", "growth"], "common": {"x": 0.3, "err_ln": 0.1, "p": 0.01},
@@ -669,5 +676,5 @@ def test_the_answer_gives_the_best_points_counts_and_misses_and_what_kappa_alone
         "κ alone: fewer than two of its crossings are bounded, so none are set against each other."]
     # a point that measured nothing is said to have measured nothing, not to meet 0 of 0
     devs["none"] = {}
-    blank = dict(pt("fast14_kn1.3e6", "none", [300] * 12))
+    blank = dict(pt("published", "none", [300] * 12))
     assert "It has measured none of the targets yet." in res.answer_text(blank, [], kn_paper, None, None, [], pts)

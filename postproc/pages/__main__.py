@@ -1,0 +1,75 @@
+"""Write the results pages, their figures and the README's block from the committed ledger:
+
+    python -m postproc.pages [--data data] [--config config.yaml] [--docs docs] [--readme README.md]
+        [--engines docs/engines/table.csv] [--flow-figure docs/flow_fast14.png]
+        [--figures fast14=results/ledger/fast14/figures ...]
+
+Every input is read and every page built before anything is written; each file is then written whole
+(runfiles.atomic), so that a failure leaves the old files, not a mixed set of half-written ones.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from runfiles.atomic import write_bytes_atomic, write_text_atomic
+from settings.config import read_raw
+
+from .. import beverloo as B
+from .. import figures as F
+from ..ledger import LedgerError
+from ..search import STATED
+from .assemble import REPRO_FIGURE, build, figure_names, replace_block
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--data", default="data", help="folder of the ledgers (default data/)")
+    ap.add_argument("--config", default="config.yaml")
+    ap.add_argument("--docs", help="write the pages under this folder (docs/)")
+    ap.add_argument("--readme", help="replace this README's results block")
+    ap.add_argument("--engines", help="the committed engines benchmark's table.csv (docs/engines/table.csv)")
+    ap.add_argument("--flow-figure", help=f"write {STATED}'s flow rate against R with its fits here")
+    ap.add_argument("--figures", action="append", default=[], metavar="DATASET=FOLDER",
+                    help="copy a data set's ledger figures (results/ledger/<it>/figures) into --docs as the paper's "
+                         "Figs. 1-4 (fig1_<it>.png ...)")
+    args = ap.parse_args(argv)
+    try:
+        copies = {}  # every figure is read before anything is written
+        for spec in args.figures:
+            dataset, sep, folder = spec.partition("=")
+            if not sep:
+                raise ValueError(f"--figures {spec}: expected DATASET=FOLDER")
+            for src, shown in figure_names(dataset).items():
+                copies[shown] = (Path(folder) / src).read_bytes()
+        pages, block, flows, repro = build(Path(args.data), read_raw(args.config),
+                                           Path(args.engines) if args.engines else None)
+        if args.readme:
+            readme = replace_block(Path(args.readme).read_text(encoding="utf-8"), block)
+        if args.flow_figure:
+            if not isinstance(flows.get(STATED), dict):
+                raise LedgerError(f"--flow-figure: {STATED} has no flow-rate fit ({flows.get(STATED, 'too few hole sizes')})")
+            B.figure(flows[STATED], args.flow_figure)
+        if args.docs:
+            docs = Path(args.docs)
+            if repro is not None:
+                F.reproduction_figure(*repro, docs / REPRO_FIGURE)
+            for shown, data in copies.items():
+                write_bytes_atomic(docs / shown, data)
+            for name, text in pages.items():
+                write_text_atomic(docs / name, text)
+        if args.readme:
+            write_text_atomic(args.readme, readme)
+    except (LedgerError, ValueError, OSError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 1
+    if not args.docs and not args.readme:
+        for name, text in pages.items():
+            print(f"<!-- {name} -->\n{text}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
