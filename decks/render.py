@@ -99,13 +99,16 @@ def render_data(env, title, n_types, box, density, atoms) -> str:
     return env.get_template("data.j2").render(title=title, n_types=n_types, box=box, density=density, atoms=atoms)
 
 
-def render_files(p: RunParams) -> dict[str, str]:
-    """File name -> text of every file of the deck folder."""
+def render_files(p: RunParams, profile: bool = False) -> dict[str, str]:
+    """File name -> text of every file of the deck folder.  `profile` makes the engine write its log
+    (engine.log) with the timing breakdown of every run (decks/profile.py); it is not physics, and the
+    decks of every run, and the physics hash, render without it."""
     env = environment()
     packing = geometry.initial_packing(p)
     mesh = env.get_template("mesh.stl.j2")
     return {
-        "in.silo": env.get_template("in.silo.j2").render(p=p, ct=contact_tables(p), blocks=geometry.wall_blocks(p)),
+        "in.silo": env.get_template("in.silo.j2").render(p=p, ct=contact_tables(p), blocks=geometry.wall_blocks(p),
+                                                             profile=profile),
         "inject.in": env.get_template("inject.in.j2").render(p=p),
         "data.silo": render_data(env, f"R = {fmt_number(p.R)}, seed = {p.seed}, {p.n} disks on a grid", p.n_types,
                                  p.box, p.density, packing_atoms(packing)),
@@ -116,12 +119,12 @@ def render_files(p: RunParams) -> dict[str, str]:
     }
 
 
-def write_deck(p: RunParams, out: Path) -> Path:
+def write_deck(p: RunParams, out: Path, profile: bool = False) -> Path:
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
     try:
-        for name, text in render_files(p).items():
+        for name, text in render_files(p, profile).items():
             (tmp / name).write_text(text, encoding="utf-8")
         if out.exists():
             shutil.rmtree(out)
