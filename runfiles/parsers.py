@@ -8,6 +8,9 @@
 - `read_reinjections(path)`: `reinjected.txt` -> DataFrame (exits, time, x, y, mass).
 - `iter_dump_frames(path)`: frames of a LIGGGHTS custom dump -> `DumpFrame`s.
 - `read_params(run_dir)`: the run's `params.json` (derived parameters, cgs).
+- `read_engine_log(path)`: the timing an engine's log prints at the end of each `run`
+  (LIGGGHTS 3.8 and LAMMPS) -> `EngineLog` (one row per run: loop time [s], steps,
+  atoms, the breakdown's section times [s]).
 
 Malformed input raises a subclass of `ParseError` whose message names the
 file and the line.
@@ -17,6 +20,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Iterator
@@ -50,6 +54,10 @@ class ReinjectionFormatError(ParseError):
 
 
 class DumpFormatError(ParseError):
+    pass
+
+
+class EngineLogFormatError(ParseError):
     pass
 
 
@@ -287,3 +295,124 @@ def read_params(run_dir) -> dict:
         raise ParseError(path, None, "file does not exist: not a rendered deck or run folder") from None
     except json.JSONDecodeError as exc:
         raise ParseError(path, exc.lineno, f"invalid JSON: {exc.msg}") from None
+
+
+# the sections of the timing breakdown, by the names the engines print: LIGGGHTS 3.8 prints Pair, Neigh,
+# Comm, Outpt and Other (its fixes, walls and integration are in Other); LAMMPS prints Modify for the fixes
+# and Other for the rest.  Bond and Kspace appear only in decks that have them.
+LOG_SECTIONS = {"Pair": "pair", "Bond": "bond", "Kspace": "kspace", "Neigh": "neigh", "Comm": "comm",
+                "Outpt": "output", "Output": "output", "Modify": "modify", "Other": "other"}
+RUN_COLUMNS = ["line", "loop_s", "procs", "steps", "atoms", "cpu_use"] + list(dict.fromkeys(LOG_SECTIONS.values()))
+_LOOP = re.compile(r"Loop time of (\S+) on (\d+) procs for (\d+) steps with (\d+) atoms(?:,.*)?")
+_LIGGGHTS_SECTION = re.compile(r"(\w+)\s+time \(%\) = (\S+) \((\S+)\)")
+_CPU_USE = re.compile(r"(\S+)% CPU use with .*")
+
+
+@dataclass(frozen=True)
+class EngineLog:
+    """The timing of every `run` of an engine's log.  `runs` has one row per run, in RUN_COLUMNS: the
+    line of its 'Loop time' line, the loop's wall seconds, MPI ranks, steps, atoms at its end, the share
+    of a core the loop had by LAMMPS' own count (cpu_use, 0-1; NaN in LIGGGHTS, which does not print
+    it), and the wall seconds of each section of the breakdown (NaN for a section the engine did not
+    print, and for every section of a run without a breakdown: `run ... post no`)."""
+
+    path: str
+    runs: pd.DataFrame
+
+
+def read_engine_log(path) -> EngineLog:
+    """The timing the engine prints after each `run` of a LIGGGHTS or LAMMPS log.
+
+    Each run prints 'Loop time of T on P procs for S steps with N atoms'; with `post yes` a breakdown
+    follows it, one line per section in LIGGGHTS ('Pair  time (%) = t (pct)') and a table in LAMMPS
+    ('Section | min time | avg time | max time | %varavg | %total', whose avg is taken).  A breakdown
+    ends at its Other line; one cut short, one without its run, a second one for a run, or a section
+    name not in LOG_SECTIONS is an error naming the line."""
+    rows: list[dict] = []
+    table = None  # the run whose breakdown is being read: (line where it began, "liggghts" | "lammps")
+    lammps_rows = False  # inside a LAMMPS table, past its header and its line of dashes
+
+    def number(no, token, what):
+        value = _number(path, no, token, EngineLogFormatError, what)
+        if value < 0:
+            raise EngineLogFormatError(path, no, f"{what} {token!r} is negative")
+        return value
+
+    def section(no, name, seconds):
+        if name not in LOG_SECTIONS:
+            raise EngineLogFormatError(path, no, f"unknown section {name!r} of the timing breakdown "
+                                                 f"(expected one of {', '.join(LOG_SECTIONS)})")
+        run = rows[-1]
+        key = LOG_SECTIONS[name]
+        if not math.isnan(run[key]):
+            raise EngineLogFormatError(path, no, f"section {name!r} twice in the breakdown of the run at line {run['line']}")
+        run[key] = seconds
+
+    for no, line in _lines(path, EngineLogFormatError):
+        text = line.strip()
+        if table is not None:
+            began, kind = table
+            if kind == "liggghts":
+                m = _LIGGGHTS_SECTION.fullmatch(text)
+                if not m:
+                    raise EngineLogFormatError(path, no, f"the timing breakdown begun at line {began} is cut short: "
+                                                         f"expected a 'NAME time (%) = t (pct)' line, found {text[:60]!r}")
+                section(no, m.group(1), number(no, m.group(2), f"{m.group(1)} time"))
+                if m.group(1) == "Other":
+                    table = None
+                continue
+            if not lammps_rows:
+                if text.startswith("Section |"):
+                    continue
+                if text and set(text) == {"-"}:
+                    lammps_rows = True
+                    continue
+                raise EngineLogFormatError(path, no, f"the timing breakdown begun at line {began} has no "
+                                                     f"'Section |' header and line of dashes, found {text[:60]!r}")
+            fields = [f.strip() for f in text.split("|")]
+            if len(fields) != 6:
+                raise EngineLogFormatError(path, no, f"the timing breakdown begun at line {began} is cut short: "
+                                                     f"expected a row 'NAME | min | avg | max | %varavg | %total', found {text[:60]!r}")
+            section(no, fields[0], number(no, fields[2], f"{fields[0]} avg time"))
+            if fields[0] == "Other":
+                table, lammps_rows = None, False
+            continue
+        if text.startswith("Loop time of"):
+            m = _LOOP.fullmatch(text)
+            if not m:
+                raise EngineLogFormatError(path, no, f"malformed loop line {text[:80]!r} (expected 'Loop time of T on P "
+                                                     f"procs for S steps with N atoms')")
+            rows.append({"line": no, "loop_s": number(no, m.group(1), "loop time"),
+                         "procs": _number(path, no, m.group(2), EngineLogFormatError, "procs", integer=True),
+                         "steps": _number(path, no, m.group(3), EngineLogFormatError, "steps", integer=True),
+                         "atoms": _number(path, no, m.group(4), EngineLogFormatError, "atoms", integer=True),
+                         "cpu_use": math.nan, **{k: math.nan for k in RUN_COLUMNS[6:]}})
+            continue
+        begins = None
+        if _LIGGGHTS_SECTION.fullmatch(text):
+            begins = "liggghts"
+        elif text == "MPI task timing breakdown:":
+            begins = "lammps"
+        elif m := _CPU_USE.fullmatch(text):
+            if not rows:
+                raise EngineLogFormatError(path, no, "a '% CPU use' line before any 'Loop time' line")
+            rows[-1]["cpu_use"] = number(no, m.group(1), "CPU use") / 100.0
+            continue
+        if begins is None:
+            continue
+        if not rows:
+            raise EngineLogFormatError(path, no, "a timing breakdown before any 'Loop time' line")
+        if any(not math.isnan(rows[-1][k]) for k in RUN_COLUMNS[6:]):
+            raise EngineLogFormatError(path, no, f"a second timing breakdown for the run at line {rows[-1]['line']}")
+        table = (no, begins)
+        if begins == "liggghts":
+            m = _LIGGGHTS_SECTION.fullmatch(text)
+            section(no, m.group(1), number(no, m.group(2), f"{m.group(1)} time"))
+            if m.group(1) == "Other":
+                table = None
+    if table is not None:
+        raise EngineLogFormatError(path, table[0], "the file ends inside the timing breakdown that begins here: truncated")
+    runs = pd.DataFrame(rows, columns=RUN_COLUMNS)
+    for col in ("line", "procs", "steps", "atoms"):
+        runs[col] = runs[col].astype(np.int64)
+    return EngineLog(path=str(path), runs=runs)
