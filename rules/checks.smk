@@ -94,3 +94,28 @@ rule benchmark_engines:
         "(python -m decks.benchmark --config {input} --engines --R 3.6 --avalanches 6 --jobs {threads} --reuse"
         " --out results/benchmark_engines --archive docs/engines/runs"
         " && mkdir -p docs/engines && cp {output} docs/engines/) > {log} 2>&1"
+
+
+rule profile:
+    """Where the time goes: each engine's own timing breakdown of a short `published` segment at R = 3.6 and
+    4.5, and its wall time outside the `run` commands: `snakemake --cores 2 profile`.  Copies its table
+    and meta into docs/engines/ (profile.csv, profile_meta.json) and writes the speed page's generated
+    section from them.  PROFILE_NOTE, if set, is what else ran on the machine meanwhile (the page says it)."""
+    input:
+        "config.yaml",
+    output:
+        multiext("results/profile/", "table.md", "table.csv", "meta.json"),
+    log:
+        "logs/profile/profile.log",
+    benchmark:
+        "benchmarks/profile/profile.tsv"
+    conda:
+        "../envs/silo.yaml"
+    threads: 2
+    shell:
+        "(python -m decks.profile run --config {input} --preset published --R 3.6 4.5 --jobs {threads}"
+        " --note \"${{PROFILE_NOTE:-}}\" --out results/profile"
+        " && mkdir -p docs/engines && cp results/profile/table.csv docs/engines/profile.csv"
+        " && cp results/profile/meta.json docs/engines/profile_meta.json"
+        " && python -m decks.profile page --table docs/engines/profile.csv --meta docs/engines/profile_meta.json"
+        " --page docs/speed.md) > {log} 2>&1"
