@@ -1,6 +1,7 @@
-"""The profile (decks/profile.py): its render option leaves every normal deck alone, and a tiny silo profiles
-end to end in both engines."""
+"""The profile (decks/profile.py): its render option leaves every normal deck alone, the speed page's
+generated section is what the committed table gives, and a tiny silo profiles end to end in both engines."""
 
+import json
 import math
 
 import pandas as pd
@@ -10,6 +11,7 @@ from conftest import REPO, TINY_CONFIG
 from decks import profile as P
 from decks.params import derive
 from decks.render import render_files
+from prose import breaches
 from settings.config import load_config
 
 
@@ -20,6 +22,16 @@ def test_the_profile_option_only_turns_the_log_and_the_breakdowns_on():
     a, b = plain["in.silo"].splitlines(), profiled["in.silo"].splitlines()
     assert "log             engine.log" in b and not any(line.startswith("log ") for line in a)
     assert [line for line in b if line != "log             engine.log"] == [line.replace("post no", "post yes") for line in a]
+
+
+def test_the_speed_page_shows_the_committed_profile_table():
+    table = pd.read_csv(REPO / "docs" / "engines" / "profile.csv")
+    meta = json.loads((REPO / "docs" / "engines" / "profile_meta.json").read_text())
+    block = P.page_block(table, meta)
+    page = (REPO / "docs" / "speed.md").read_text(encoding="utf-8")
+    assert block in page, "docs/speed.md's profile section is not what docs/engines/profile.csv gives (snakemake --cores 2 profile)"
+    assert breaches(block, "docs/speed.md (profile)") == []
+    assert set(zip(table.engine, table.R)) == {(e, R) for e in ("LIGGGHTS", "LAMMPS") for R in (3.6, 4.5)}
 
 
 def test_the_profile_of_a_tiny_silo_in_both_engines(tmp_path):
