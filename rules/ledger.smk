@@ -57,15 +57,16 @@ rule docs:
         figures=expand("docs/fig{k}_{dataset}.png", k=(1, 2, 3, 4), dataset=sorted({"fast14", BEST_LEDGER})),
         flow="docs/flow_fast14.png",
         reproduction="docs/fig4_reproduction.png",  # the README's figure: Fig. 4 of fast14 and of published
+    params:
+        # each data set whose Figs. 1-4 the pages show, with the folder of its ledger's figures
+        figures=" ".join(f"--figures {d}=results/ledger/{d}/figures" for d in sorted({"fast14", BEST_LEDGER})),
     log:
         "logs/docs/results.log",
     conda:
         "../envs/silo.yaml"
     shell:
         "python -m postproc.pages --data data --config {input.config} --engines {input.engines}"
-        " --docs docs --readme README.md --flow-figure {output.flow}"
-        " --figures fast14=results/ledger/fast14/figures --figures " + BEST_LEDGER + "=results/ledger/" + BEST_LEDGER
-        + "/figures > {log} 2>&1"
+        " --docs docs --readme README.md --flow-figure {output.flow} {params.figures} > {log} 2>&1"
 
 
 rule beyond:
