@@ -313,8 +313,10 @@ def nearest_text(ranked: list[tuple[dict, dict]], is_best) -> str:
     text += (f" Its largest deviation from any target is {SHORT[worst[0]]}, {worst[1]:+.1f}σ." if not lacks else
              f" Its largest deviation from the targets it measured is {SHORT[worst[0]]}, {worst[1]:+.1f}σ. It did not "
              f"measure {', '.join(lacks)}.")
-    text += (f" It is the physics of `{BEST}`." if is_best(near["name"]) else
-             f" It is not the physics of `{BEST}`, which config.yaml names the best point: that preset is behind the data.")
+    if not is_best(near["name"]):
+        text += f" It is not the physics of `{BEST}`, which config.yaml names the best point: that preset is behind the data."
+    elif near["name"] != BEST:
+        text += f" It is the physics of `{BEST}`."
     if len(ranked) > 1:
         text += f" The next is {names_md(ranked[1][0]['name'])}, χ² {ranked[1][1]['chi2']:.1f} (p = {ranked[1][1]['p']:.2g})."
     if extra := clustered_text(near):

@@ -330,6 +330,9 @@ def test_the_nearest_point_is_ranked_by_the_independent_targets_not_by_its_large
     assert "`all_R` comes nearest" in text and "9.2 on 3 dof" in text and "The next is `half_R`, χ² 10.1" in text
     assert "is R_0, -3.1σ" in text and "It is the physics of `published`." in text
     assert "behind the data" in res.nearest_text(ranked, lambda name: False)
+    zs[res.BEST] = zs["all_R"]  # the best point itself comes nearest: no sentence names it twice
+    own = res.nearest_text([(dict(ranked[0][0], name=res.BEST), ranked[0][1])] + ranked[1:], lambda name: True)
+    assert f"`{res.BEST}` comes nearest" in own and "It is the physics of" not in own
 
 
 def _flow_points(tables: dict) -> dict:
