@@ -3,6 +3,7 @@ what they cost.
 
     python -m postproc.design DATA... [--json] [--target-delta-aic 10] [--prob 0.95] [--R-max 5.0]
                               [--truth data|paper] [--sims 100] [--plan-yaml F] [--question TRUTH:RIVAL ...]
+                              [--at R ... [--N 25 50 ...]]
 
 DATA are ledger folders (data/<dataset>, whose records give the cost) or avalanche CSVs.
 
@@ -36,6 +37,10 @@ cost but do not inform the fit, at the probability the data measure at that R or
 paper's, log-linear between 0.20 at R = 3.4 and 0.019 at 4.4.  The cheapest deciding design is
 printed with its per-R totals in the form of config.yaml's campaign plans (`--plan-yaml`).
 
+`--at R [R ...]` prices avalanches added at those R past the paper's alone, N per R for each N of
+--N: the probability that the power law beats exp_R2 and the exponential, and each of them the power
+law, and the lower bound on R_c that the data give should exp_R2 be the truth (`design_at`).
+
 `--question TRUTH:RIVAL` (repeatable) prices narrower questions instead: that truth beating that
 one rival, on the grids to R = 4.5 and to --R-max (`exp_R2:exponential`, say: does ln⟨s⟩ bend
 like R²?).
@@ -56,7 +61,7 @@ import pandas as pd
 from . import paper
 from .binomial import binomial_error
 from runfiles.atomic import write_text_atomic
-from .models import MODELS, N_PARAMS, curve, fit_suff, log_mu, start
+from .models import MODELS, N_PARAMS, curve, fit_suff, log_mu, rc_lower_bound, start
 from .statistics import TableError, read_tables
 
 PAPER_R = paper.R_RANGE
@@ -429,6 +434,79 @@ def price_questions(data: Data, truth_mode: str, questions, target: float, prob:
             "cost": {"R": data.cost_R, "core_s_per_avalanche": data.core_s_per_avalanche}, "questions": rows}
 
 
+# ---------------------------------------------------------------- avalanches added at chosen R only
+
+AT_N = (25, 50, 100, 200, 400)  # non-null avalanches added at each chosen R, the ladder `design_at` prices
+# the questions past the paper's range (truth, rivals): does the power law beat the laws that never
+# diverge, and does either of them beat the power law
+AT_QUESTIONS = (("power_law", ("exp_R2", "exponential")), ("exp_R2", ("power_law",)), ("exponential", ("power_law",)))
+
+
+def design_at(data: Data, at, target: float, sims: int, ns=AT_N, seed: int = 11) -> dict:
+    """The price of adding N non-null avalanches at each R of `at` alone, for each N of `ns`: with the
+    maximum-likelihood fits of the data as truths, the probability that each truth of AT_QUESTIONS beats
+    its rivals by ΔAIC ≥ target, and, should the power law lose (exp_R2 the truth), the one-sided 95 %
+    lower bound on R_c [d_ave] that the data then give (models.rc_lower_bound: median over the
+    simulations, and half the 16-84 % range as its spread).  Cost as `cost_of`."""
+    _need_cost(data)
+    at = np.round(np.asarray(sorted(at), dtype=float), 2)
+    if (at <= PAPER_R[-1]).any():
+        raise DesignError(f"--at {', '.join(f'{r:g}' for r in at)}: give R past the paper's {PAPER_R[-1]:g}")
+    truths, ref, truth_mode, note = truths_and_reference(data, "data")
+    if truth_mode != "data":
+        raise DesignError(f"--at needs data at 3 or more R to fit the models ({note})")
+    R = np.unique(np.r_[data.R, at])
+    base = np.array([data.n[data.at(r)] if data.at(r) is not None else 0.0 for r in R])
+    d = Design("at", float(at.max()), R, base, np.isin(np.round(R, 2), at).astype(float))
+    rng = np.random.default_rng(seed)
+    rows = []
+    for N in ns:
+        n = d.counts(N)
+        won = {}
+        for t, rivals in AT_QUESTIONS:
+            p = decision_probability(truths, t, d.R, n, target, sims, seed, list(rivals))
+            won.update({f"{t} beats {q}": v for q, v in p["per_rival"].items()})
+        keep = n > 0
+        mu = curve("exp_R2", truths["exp_R2"], d.R)[keep]
+        bounds = []
+        for S in simulate_sums(rng, n[keep], mu, sims):
+            theta, _ = fit_suff("power_law", d.R[keep], n[keep], S, truths["power_law"])
+            bounds.append(rc_lower_bound(d.R[keep], n[keep], S, theta, polish=False)["bound"])
+        lo, med, hi = np.percentile(bounds, [16, 50, 84])
+        rows.append({"N": int(N), "won": won, "won_err": binomial_error(0.5, sims),
+                     "rc_bound_if_exp_R2": float(med), "rc_bound_spread": float((hi - lo) / 2),
+                     "cost": cost_of(d, N, data, truths[ref], ref)})
+    return {"at": [float(r) for r in at], "truths": {m: list(map(float, th)) for m, th in truths.items()},
+            "reference_model": ref, "target_delta_aic": target, "sims": sims, "rows": rows, "preset": data.preset,
+            "cost": {"R": data.cost_R, "core_s_per_avalanche": data.core_s_per_avalanche}}
+
+
+def chosen_at(res: dict, prob: float) -> dict | None:
+    """The smallest N of a `design_at` ladder with which every question is decided with probability ≥ prob."""
+    return next((r for r in res["rows"] if min(r["won"].values()) >= prob), None)
+
+
+def at_text(res: dict, prob: float) -> str:
+    keys = list(res["rows"][0]["won"]) if res["rows"] else []
+    lines = [f"N non-null avalanches added at each of R = {', '.join(f'{r:g}' for r in res['at'])} alone; "
+             f"truths: the data's maximum-likelihood fits; ΔAIC ≥ {res['target_delta_aic']:g}; "
+             f"{res['sims']} simulations per N (P ± {res['rows'][0]['won_err'] if res['rows'] else 0:.2f} at most); "
+             f"cost scaled with ⟨s⟩ of {res['reference_model']}", "",
+             "   N  core-h  " + "  ".join(f"P({k})" for k in keys) + "  R_c bound if exp_R2"]
+    for r in res["rows"]:
+        lines.append(f"{r['N']:>4}  {r['cost']['core_hours']:>6.1f}  "
+                     + "  ".join(f"{r['won'][k]:>{len(k) + 3}.2f}" for k in keys)
+                     + f"  {r['rc_bound_if_exp_R2']:.2f} ± {r['rc_bound_spread']:.2f}")
+    best = chosen_at(res, prob)
+    if best is None:
+        lines += ["", f"no N of the ladder decides every question with probability ≥ {prob:g}"]
+    else:
+        lines += ["", f"chosen: N = {best['N']} (every question decided with probability ≥ {prob:g}), "
+                      f"{best['cost']['core_hours']:.1f} core-hours; as a campaign plan:",
+                  plan_yaml({"family": "at", "R_hi": max(res["at"]), "cost": best["cost"]}, res["preset"]).rstrip()]
+    return "\n".join(lines)
+
+
 def truth_line(res: dict) -> str:
     return f"truths: {res['truth']}" + (f" ({res['note']})" if res["note"] else "")
 
@@ -497,6 +575,9 @@ def main(argv=None) -> int:
     ap.add_argument("--plan-yaml", help="write the cheapest design as a campaign plan entry here")
     ap.add_argument("--question", action="append", default=[], metavar="TRUTH:RIVAL",
                     help="price only this pair (repeatable), on the grids to R = 4.5 and to --R-max")
+    ap.add_argument("--at", type=float, nargs="+", metavar="R",
+                    help="price N avalanches added at these R past the paper's alone (N of --N)")
+    ap.add_argument("--N", type=int, nargs="+", default=list(AT_N), help="the ladder of N per R that --at prices")
     args = ap.parse_args(argv)
     if not 0 < args.prob < 1 or args.sims < 20:
         print("error: --prob must lie in (0, 1) and --sims be at least 20", file=sys.stderr)
@@ -505,6 +586,14 @@ def main(argv=None) -> int:
         questions = [parse_question(q) for q in args.question]
         data = load(args.data, args.cost_per_avalanche, args.cost_R)
         with np.errstate(all="ignore"):
+            if args.at:
+                res = design_at(data, args.at, args.target_delta_aic, args.sims, args.N)
+                best = chosen_at(res, args.prob)
+                if args.plan_yaml and best:
+                    write_text_atomic(args.plan_yaml, plan_yaml({"family": "at", "R_hi": max(res["at"]),
+                                                                 "cost": best["cost"]}, res["preset"]))
+                print(json.dumps(res, indent=2, default=float) if args.json else at_text(res, args.prob))
+                return 0
             if questions:
                 res = price_questions(data, args.truth, questions, args.target_delta_aic, args.prob, args.R_max,
                                       args.sims, args.n_max)

@@ -314,6 +314,36 @@ def sufficient(R_each, sizes) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
             np.array([sizes[R_each == r].sum() for r in Rs]))
 
 
+ONE_SIDED_95 = 2.705543  # 2 Δln L of a one-sided 95 % bound on one parameter (χ²₁ at 90 %)
+
+
+def rc_lower_bound(Rs, n_R, sum_R, theta, level: float = ONE_SIDED_95, polish: bool = True) -> dict:
+    """The power law's R_c [d_ave] below which 2 [ln L(best) − ln L(R_c)] exceeds `level` (one-sided 95 %),
+    from sufficient statistics, with (ln s0, γ) refitted within their bounds at each R_c (fit_suff with R_c
+    fixed), starting from the maximum-likelihood θ: {bound, mle, at_top}.  at_top: the profile does not rise
+    that far even just above the largest R, so the data give no bound.  `polish`: each profile fit ends with
+    Nelder–Mead (fit_suff), slower and surer; without it, only where the scaled gradient is not yet small."""
+    from scipy import optimize
+
+    Rs, n_R, sum_R = (np.asarray(a, dtype=float) for a in (Rs, n_R, sum_R))
+    theta = np.asarray(theta, dtype=float)
+    best = [fit_suff("power_law", Rs, n_R, sum_R, theta)[1]]
+
+    def rise(Rc: float) -> float:
+        th0 = theta.copy()
+        th0[1] = Rc
+        th0[0] = theta[0] + theta[2] * math.log((Rc - Rs).mean() / (theta[1] - Rs).mean())
+        nll = fit_suff("power_law", Rs, n_R, sum_R, th0, polish=polish, fixed={1: Rc})[1]
+        best[0] = min(best[0], nll)
+        return 2.0 * (nll - best[0]) - level
+
+    lo = float(Rs.max()) + 1e-3
+    if rise(lo) <= 0:
+        return {"bound": lo, "mle": float(theta[1]), "at_top": True}
+    return {"bound": float(optimize.brentq(rise, lo, float(theta[1]), xtol=1e-4)), "mle": float(theta[1]),
+            "at_top": False}
+
+
 def fit_mle(model: str, R_each, sizes, per_R_stats=None, theta0=None, polish: bool = True) -> ModelFit:
     """Maximum likelihood of the non-null sizes (R_each: the R of each), geometric with mean μ(R; θ)."""
     R_each, sizes = np.asarray(R_each, dtype=float), np.asarray(sizes, dtype=float)

@@ -23,7 +23,6 @@ import sys
 from pathlib import Path
 
 import numpy as np
-from scipy import optimize
 
 from runfiles.atomic import write_text_atomic
 
@@ -37,7 +36,6 @@ from .statistics import per_R
 SHOWN = {"power_law": ("R_c", "gamma"), "essential": ("R_c", "b"), "exp_R2": ("a",), "exponential": ("R_0_10",)}
 MIN_NONNULL = 25     # non-null avalanches at an R before its ⟨s⟩ is set against a prediction in σ
 MIN_RUNS_SIGMA = 2   # ... and runs: the block bootstrap's error needs more than one run's blocks
-ONE_SIDED_95 = 2.705543  # 2 Δln L of a one-sided 95 % bound on one parameter (χ²₁ at 90 %)
 N_BOOT = 200
 SEED = 5
 LITERATURE = (
@@ -103,27 +101,11 @@ def ranking_wrong(table, fitted: dict, n_boot: int = N_BOOT, seed: int = SEED) -
 
 
 def rc_lower_bound(table, fit) -> dict:
-    """The power law's R_c below which 2 [ln L(best) − ln L(R_c)] exceeds ONE_SIDED_95, with (ln s0, γ)
-    refitted within their bounds at each R_c (models.fit_suff with R_c fixed): {bound, mle, at_top}.
-    at_top: the profile does not rise that far even just above the largest R, so there is no bound."""
+    """The power law's one-sided 95 % lower bound on R_c from the non-null sizes of `table`, starting at
+    its maximum-likelihood fit `fit` (models.rc_lower_bound): {bound, mle, at_top}."""
     nz = table[table["size"] > 0]
     Rs, n, S = models.sufficient(nz["R"], nz["size"])
-    theta = np.array(fit.extra["theta"], dtype=float)
-    best = [models.fit_suff("power_law", Rs, n, S, theta)[1]]
-
-    def rise(Rc: float) -> float:
-        th0 = theta.copy()
-        th0[1] = Rc
-        th0[0] = theta[0] + theta[2] * math.log((Rc - Rs).mean() / (theta[1] - Rs).mean())
-        nll = models.fit_suff("power_law", Rs, n, S, th0, polish=True, fixed={1: Rc})[1]
-        best[0] = min(best[0], nll)
-        return 2.0 * (nll - best[0]) - ONE_SIDED_95
-
-    lo = float(Rs.max()) + 1e-3
-    if rise(lo) <= 0:
-        return {"bound": lo, "mle": float(theta[1]), "at_top": True}
-    return {"bound": float(optimize.brentq(rise, lo, float(theta[1]), xtol=1e-4)), "mle": float(theta[1]),
-            "at_top": False}
+    return models.rc_lower_bound(Rs, n, S, np.array(fit.extra["theta"], dtype=float))
 
 
 def _pm(v: float, e: float) -> str:

@@ -145,3 +145,32 @@ def test_a_question_on_fewer_than_three_R_takes_the_paper_truths_as_the_whole_de
     res = D.price_questions(D.load([table], cost=3.8, cost_R=3.6), "data", [("power_law", "exponential")],
                             10.0, 0.95, 5.0, 20)
     assert res["truth"] == "paper" and res["truths"]["power_law"][1:] == pytest.approx([6.7, 8.16])
+
+
+def test_avalanches_at_chosen_R_past_the_papers_tell_a_power_law_from_the_laws_that_never_diverge(tmp_path):
+    """Synthetic data of known truth: means of a power law with R_c = 6.5 over the paper's 12 R.  Added at
+    R = 4.75 and 5.0 alone, more avalanches make the power law beat exp_R2 and the exponential more often,
+    and the R_c bound should exp_R2 be the truth lies above the largest R; the cost grows with N."""
+    from postproc import design as D
+    from postproc.models import curve
+
+    R = np.round(np.arange(3.4, 4.55, 0.1), 2)
+    mu = curve("power_law", [np.log(2.0e7), 6.5, 8.0], R)
+    n = np.full(len(R), 300.0)
+    data = D.Data(R=R, n=n, S=n * mu, total=n / 0.9, null_prob=np.full(len(R), 0.1), cost_R=4.0,
+                  core_s_per_avalanche=10.0, preset="synthetic")
+    with np.errstate(all="ignore"):
+        res = D.design_at(data, [4.75, 5.0], 10.0, 10, ns=(10, 400))
+    few, many = res["rows"]
+    assert set(few["won"]) == {"power_law beats exp_R2", "power_law beats exponential", "exp_R2 beats power_law",
+                               "exponential beats power_law"}
+    assert many["won"]["power_law beats exponential"] >= few["won"]["power_law beats exponential"]
+    assert many["won"]["power_law beats exp_R2"] > few["won"]["power_law beats exp_R2"]
+    assert many["won"]["power_law beats exponential"] >= 0.9
+    assert many["rc_bound_if_exp_R2"] > 5.0 and many["rc_bound_spread"] >= 0
+    assert many["cost"]["core_hours"] > few["cost"]["core_hours"] > 0
+    added = dict(zip(many["cost"]["R"], many["cost"]["added_avalanches"]))
+    assert added[4.75] > 0 and added[5.0] > 0 and added[4.0] == 0  # only at the chosen R
+    assert D.chosen_at(res, 0.0) is few and D.chosen_at(res, 1.01) is None
+    with pytest.raises(D.DesignError, match="past the paper's"):
+        D.design_at(data, [4.4, 5.0], 10.0, 20)
