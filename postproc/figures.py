@@ -24,6 +24,7 @@ from matplotlib.collections import PatchCollection  # noqa: E402
 from matplotlib.patches import Circle  # noqa: E402
 
 from . import statistics as st  # noqa: E402
+from .arches import Silo, find_arch, frame_arrays  # noqa: E402
 from runfiles.atomic import replace_with  # noqa: E402
 from .models import MODELS, RANK_METHOD, curve, geometric_below, log_mu, theta_of  # noqa: E402
 from runfiles.parsers import iter_dump_frames, read_params  # noqa: E402
@@ -250,9 +251,32 @@ def plot_jammed(ax, frame, params: dict, height_d: float = 12.0):
     ax.set_aspect("equal")
     ax.set_xlabel("x [cm]")
     ax.set_ylabel("y [cm]")
-    ax.set_title(f"Jammed configuration, R = {params['R']:.2f}, max speed {speed.max():.2g} cm/s "
-                 f"(threshold v0/c = {params['v_jam']:.2g})")
+    arch = draw_arch(ax, frame, params)
+    what = (f"arch of {arch.n_disks} disks, largest angle {arch.max_angle:.0f}°" if arch.max_angle is not None else
+            f"arch of {arch.n_disks} disks" if arch.ids else f"no blocking arch ({arch.reason})")
+    ax.set_title(f"Jammed configuration, R = {params['R']:.2f}: {what}\n"
+                 f"max speed {speed.max():.2g} cm/s (threshold v0/c = {params['v_jam']:.2g})", fontsize=9)
     return coll
+
+
+def draw_arch(ax, frame, params: dict):
+    """The blocking arch that postproc.arches finds in a jammed frame: its disks outlined in red, the chain
+    of their centres, and its largest angle marked at its disk.  Returns the Arch."""
+    xy, radius, _, ids = frame_arrays(frame, "jammed frame", 0)
+    arch = find_arch(xy, radius, ids, Silo.from_params(params))
+    if not arch.ids:
+        return arch
+    where = {int(i): k for k, i in enumerate(np.asarray(ids))}
+    chain = [where[i] for i in arch.ids]
+    for k in chain:
+        ax.add_patch(Circle(tuple(xy[k]), radius[k], fill=False, edgecolor="red", linewidth=1.6))
+    ax.plot(xy[chain, 0], xy[chain, 1], "r-", lw=0.8)
+    if arch.angles:
+        k = chain[1 + int(np.argmax(arch.angles))]  # the angles are at the chain's inner disks
+        ax.annotate(f"{arch.max_angle:.0f}°", xy=tuple(xy[k]), xytext=(0, 24), textcoords="offset points",
+                    ha="center", color="red", fontsize=9, arrowprops={"arrowstyle": "-", "color": "red"},
+                    bbox={"fc": "white", "ec": "red", "lw": 0.5, "alpha": 0.9})
+    return arch
 
 
 def _save(fig, path):
