@@ -82,6 +82,12 @@ analysis:
   variant_scans: [contact.kn, disks.n]  # ... and ⟨s⟩ against each of these knobs (κ [dyn/cm], N) over the variants
                          # that change only it: local exponents and a power law (postproc.scan)
 
+roles:                   # the presets the results pages (snakemake docs) and the engines benchmark are built around
+  stated: fast14         # the paper's stated physics at the campaign's time step
+  validation: paper      # the paper's own time step, against which `stated` is validated
+  variants_base: fast    # the base of the modelling-choice variants
+  best: published        # the search's best point, the physics that reproduces the paper
+
 campaign:                # ./run campaign [--hours H] [--preset P] [--jobs J]: new runs (fresh seeds) whose
                          # avalanches accumulate in the committed ledger data/<preset>/, segment by segment
   preset: fast14         # what a plain `./run campaign` runs: validated against paper at R = 3.6 (2026-12-15)

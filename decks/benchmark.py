@@ -21,8 +21,8 @@ under the same load in one invocation. For each setting:
 - the workflow's overhead: disk-steps per second of a silo segment against a bare LIGGGHTS
   run (contacts, walls, gravity, integration only) from the same restart file.
 
-With --engines the settings are instead LIGGGHTS and LAMMPS at `paper` and at `fast14`, and the deck
-a user of LAMMPS would write straightforwardly from the paper (STRAIGHTFORWARD: one damping for all
+With --engines the settings are instead LIGGGHTS and LAMMPS at config.yaml's roles.validation and
+roles.stated (`paper` and `fast14`), and the deck a user of LAMMPS would write straightforwardly from the paper (STRAIGHTFORWARD: one damping for all
 pairs, the paper's dt, no calibration); the reference is LIGGGHTS at `paper`, and each setting's cost
 is also given as a ratio to the straightforward deck's.
 
@@ -47,7 +47,7 @@ import pandas as pd
 from runfiles.atomic import replace_with
 from runfiles.names import TIMING
 
-from settings.config import REPO, deep_merge, load_config
+from settings.config import REPO, STATED, VALIDATION, deep_merge, load_config
 from .params import derive
 from .provenance import machine
 from .refdem import scenes as S
@@ -80,13 +80,15 @@ SETTINGS = [
 ]
 # --engines: both engines at the paper's and the campaign's settings, and the deck a LAMMPS user would write
 # straightforwardly from the paper (one damping for all pairs: one size class; the paper's dt; no calibration)
-STRAIGHTFORWARD = "LAMMPS paper, one damping for all pairs"
+# (setting, the role of its base: the paper's or the campaign's settings, overrides); the bases are
+# config.yaml's roles.validation and roles.stated unless --engine-bases names others
+STRAIGHTFORWARD = f"LAMMPS {VALIDATION}, one damping for all pairs"
 ENGINE_SETTINGS = [
-    ("LIGGGHTS paper", "paper", {}),
-    ("LAMMPS paper", "paper", {"engine": "lammps"}),
+    (f"LIGGGHTS {VALIDATION}", "paper", {}),
+    (f"LAMMPS {VALIDATION}", "paper", {"engine": "lammps"}),
     (STRAIGHTFORWARD, "paper", {"engine": "lammps", "disks": {"size_classes": 1}}),
-    ("LIGGGHTS fast14", "fast14", {}),
-    ("LAMMPS fast14", "fast14", {"engine": "lammps"}),
+    (f"LIGGGHTS {STATED}", "campaign", {}),
+    (f"LAMMPS {STATED}", "campaign", {"engine": "lammps"}),
 ]
 OVERHEAD_REPEATS = 3
 BAND_D = (2.0, 12.0)  # packing fraction measured in this band above the bottom, in d_ave
@@ -402,15 +404,16 @@ def main(argv=None) -> int:
     ap.add_argument("--archive", default=None, metavar="DIR",
                     help="also keep this run's table.csv and meta.json in DIR/<date>_<digest>/ (archive_run)")
     ap.add_argument("--engines", action="store_true",
-                    help="LIGGGHTS and LAMMPS at paper and fast14, and the straightforward LAMMPS deck (not --base's knobs)")
-    ap.add_argument("--engine-bases", nargs=2, default=("paper", "fast14"), metavar=("PAPER", "CAMPAIGN"),
+                    help="LIGGGHTS and LAMMPS at the paper's and the campaign's settings, and the straightforward "
+                         "LAMMPS deck (not --base's knobs)")
+    ap.add_argument("--engine-bases", nargs=2, default=(VALIDATION, STATED), metavar=("PAPER", "CAMPAIGN"),
                     help="with --engines: the presets that stand for the paper's settings and the campaign's")
     args = ap.parse_args(argv)
     base = None if args.engines else load_config(args.config, args.base)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     if args.engines:
-        bases = dict(zip(("paper", "fast14"), args.engine_bases))
+        bases = dict(zip(("paper", "campaign"), args.engine_bases))
         cfgs = [(n, setting_config(load_config(args.config, bases[b]), o, args.avalanches)) for n, b, o in ENGINE_SETTINGS]
     else:
         settings = [(n, o) for n, o in SETTINGS if args.only is None or n in args.only or n == "reference"]

@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from decks.benchmark import STRAIGHTFORWARD
-from settings.config import BEST, plan_dataset, resolve
+from settings.config import BEST, VARIANTS_BASE, plan_dataset, resolve
 
 from . import archstats, paper
 from . import beverloo as B
@@ -37,7 +37,6 @@ from .ledger import load, load_arches
 from .models import small_s
 from .search import MET_SIGMAS, STATED
 
-VARIANTS_BASE = "fast"   # the base of the modelling-choice variants
 
 
 # ---------------------------------------------------------------- what the ledger holds

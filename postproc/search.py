@@ -24,7 +24,7 @@ from scipy import stats
 
 from decks.params import wall_friction
 from decks.provenance import is_guard, physics_hash, physics_record
-from settings.config import PHYSICS_SECTIONS, deep_merge, resolve, with_defaults
+from settings.config import PHYSICS_SECTIONS, STATED, deep_merge, resolve, with_defaults
 
 from . import paper
 from .binomial import binomial_error
@@ -34,7 +34,6 @@ from .models import compare as fit_models
 from .models import common_crossing, crossing_of_log_binomial, crossing_of_power_law, paper_shape
 from .statistics import per_R
 
-STATED = "fast14"  # the paper's stated physics at the campaign's time step
 MET_SIGMAS = 2.0   # a target is met within 2σ (the paper's error and ours combined)
 TARGETS = ("null_3.4", "null_4.4", "growth", "R_0_10", "shape")  # the targets with a deviation in σ
 # the targets that are not fits of the same per-R means: R_0 and the shape are fitted to the ⟨s⟩(R) that

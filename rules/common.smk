@@ -6,7 +6,7 @@ import functools
 import json
 from pathlib import Path
 
-from settings.config import BEST, PHYSICS_SECTIONS, REPO, ConfigError, plan_dataset, resolve, target_config, target_name
+from settings.config import BEST, PHYSICS_SECTIONS, STATED, REPO, ConfigError, plan_dataset, resolve, target_config, target_name
 from decks.params import derive, format_R, segment_plan
 from decks.provenance import deck_code_version, module_code
 from postproc.pages import files as results_pages

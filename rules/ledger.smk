@@ -36,14 +36,15 @@ rule ledger_table:
 
 rule docs:
     """docs/results.md, the index that answers first, and its pages under docs/results/ (postproc.pages
-    names them), the README's results table, the paper's figures from fast14 and from the data set the best
-    point's plan fills (docs/fig1-4_<data set>.png), fast14's flow rate (docs/flow_fast14.png) and Fig. 4 of
-    both (docs/fig4_reproduction.png), from the committed ledger alone: `snakemake --cores 2 docs`.
+    names them), the README's results table, the paper's figures from the stated physics (config.yaml's
+    roles.stated) and from the data set the best point's plan fills (docs/fig1-4_<data set>.png), the stated
+    physics' flow rate (docs/flow_<stated>.png) and Fig. 4 of both (docs/fig4_reproduction.png), from the
+    committed ledger alone: `snakemake --cores 2 docs`.
     A test fails when a committed page or the table is not what the ledger gives."""
     input:
         ledgers=[f for d in LEDGERS for f in files_of_ledger(d)],
         config="config.yaml",
-        figures=expand("results/ledger/fast14/figures/{name}.png", name=PAPER_FIGURES),
+        figures=expand("results/ledger/{stated}/figures/{name}.png", stated=STATED, name=PAPER_FIGURES),
         best=best_figures,  # Figs. 1-4 of the data set the best point's plan fills
         # a change to the analysis regenerates the pages, and so does one to the decks and templates, whose
         # physics hashes decide which data sets are the best point's physics
@@ -54,12 +55,12 @@ rule docs:
         beyond="docs/beyond.md",  # the verdict past the paper's range, which the README links
     output:
         pages=[f"docs/{name}" for name in RESULTS_PAGES],
-        figures=expand("docs/fig{k}_{dataset}.png", k=(1, 2, 3, 4), dataset=sorted({"fast14", BEST_LEDGER})),
-        flow="docs/flow_fast14.png",
-        reproduction="docs/fig4_reproduction.png",  # the README's figure: Fig. 4 of fast14 and of published
+        figures=expand("docs/fig{k}_{dataset}.png", k=(1, 2, 3, 4), dataset=sorted({STATED, BEST_LEDGER})),
+        flow=f"docs/flow_{STATED}.png",
+        reproduction="docs/fig4_reproduction.png",  # the README's figure: Fig. 4 of the stated and the best physics
     params:
         # each data set whose Figs. 1-4 the pages show, with the folder of its ledger's figures
-        figures=" ".join(f"--figures {d}=results/ledger/{d}/figures" for d in sorted({"fast14", BEST_LEDGER})),
+        figures=" ".join(f"--figures {d}=results/ledger/{d}/figures" for d in sorted({STATED, BEST_LEDGER})),
     log:
         "logs/docs/results.log",
     conda:

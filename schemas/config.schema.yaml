@@ -109,6 +109,15 @@ properties:
       lr_sims: {type: integer, minimum: 0, default: 100, description: "Parametric-bootstrap simulations of the likelihood ratio per rival model (0: none)."}
       variants_R: {type: number, exclusiveMinimum: 0, default: 3.6, description: "R at which the variant data sets are set against their base (snakemake variants)."}
       variant_scans: {type: array, items: {type: string, pattern: "^[a-z_]+\\.[a-z_0-9]+$"}, default: [contact.kn, disks.n], description: "Physics keys (section.key) scanned by snakemake variants: ⟨s⟩ against each over the variants that change only it (postproc.scan)."}
+  roles:
+    type: object
+    additionalProperties: false
+    description: "The presets that the results pages, the docs rule and the engines benchmark are built around."
+    properties:
+      stated: {type: string, default: fast14, description: "The paper's stated physics at the campaign's time step: the search's base and the README's second column."}
+      validation: {type: string, default: paper, description: "The paper's own time step, against which `stated` is validated."}
+      variants_base: {type: string, default: fast, description: "The base of the modelling-choice variants."}
+      best: {type: string, default: published, description: "The search's best point: the physics that reproduces the paper."}
   campaign:
     type: object
     additionalProperties: false

@@ -262,8 +262,6 @@ def section(raw: dict, name: str) -> dict:
     return _fill_defaults({name: raw.get(name, {})}, sub)[name]
 
 
-BEST = "published"                 # the preset of the search's best point (its data sets: those of its physics)
-BEST_FIGURE = f"fig4_{BEST}.png"   # its ⟨s⟩ against R in docs/, from the data set its campaign plan fills
 
 
 def plan_dataset(raw: dict, preset: str) -> str:
@@ -286,3 +284,21 @@ def read_raw(path: str | Path = REPO / "config.yaml") -> dict:
 def load_config(path: str | Path = REPO / "config.yaml", preset: str | None = None) -> dict:
     """Read a YAML config file and return the merged parameters of one preset."""
     return resolve(read_raw(path), preset)
+
+
+def roles(raw: dict | None = None) -> dict:
+    """config.yaml's `roles` (or `raw`'s), with the schema's defaults: the presets of the stated physics,
+    its validation, the variants' base and the best point.  Only this section is validated here, so that
+    a config broken elsewhere is refused by name where it is used, not when this module is imported."""
+    raw = read_raw() if raw is None else raw
+    sub = {"type": "object", "properties": {"roles": load_schema()["properties"]["roles"]}}
+    part = {"roles": (raw or {}).get("roles") or {}}
+    _validate(part, sub)
+    return _fill_defaults(part, sub)["roles"]
+
+
+ROLES = roles()                    # of the repository's config.yaml
+BEST = ROLES["best"]               # the preset of the search's best point (its data sets: those of its physics)
+STATED = ROLES["stated"]           # the paper's stated physics at the campaign's time step
+VALIDATION = ROLES["validation"]   # the paper's own time step, against which STATED is validated
+VARIANTS_BASE = ROLES["variants_base"]  # the base of the modelling-choice variants

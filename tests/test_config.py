@@ -26,7 +26,7 @@ def test_shipped_presets_are_valid(preset, raw):
     over = raw["presets"][preset] or {}
     assert "base" not in over  # a shipped preset of its own: the preset's keys over the top level
     cfg = load_config(REPO / "config.yaml", preset)
-    sections = [k for k in raw if k not in ("preset", "presets", "campaign")]
+    sections = [k for k in raw if k not in ("preset", "presets", "campaign", "roles")]  # not a run's parameters
     assert sorted(cfg) == sorted(sections + ["preset"]) and cfg["preset"] == preset
     for sec in sections:
         if "properties" not in schema["properties"][sec]:  # a scalar at the top level (engine)
@@ -248,3 +248,18 @@ def test_a_plan_that_fills_another_presets_data_set_keeps_its_own_journal(tmp_pa
     other.parent.mkdir(parents=True)
     other.write_text("3.40\t123456789\n")
     assert 123456789 in c.used_seeds()
+
+
+def test_the_roles_the_pages_are_built_around_are_config_yamls():
+    """roles names the stated physics, its validation, the variants' base and the best point; each is a
+    preset of config.yaml, a missing one takes the schema's default, and an unknown key is refused."""
+    from settings import config as C
+
+    raw = read_raw(REPO / "config.yaml")
+    assert C.roles(raw) == C.ROLES and set(C.ROLES.values()) <= set(raw["presets"])
+    assert (C.STATED, C.VALIDATION, C.VARIANTS_BASE, C.BEST) == tuple(raw["roles"][k] for k in
+                                                                       ("stated", "validation", "variants_base", "best"))
+    assert C.roles({"roles": {"stated": "mine"}})["stated"] == "mine"
+    assert C.roles({})["best"] == C.load_schema()["properties"]["roles"]["properties"]["best"]["default"]
+    with pytest.raises(ConfigError, match="roles"):
+        C.roles({"roles": {"statd": "fast14"}})

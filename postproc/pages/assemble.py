@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from settings.config import BEST, plan_dataset, resolve
+from settings.config import BEST, VALIDATION, plan_dataset, resolve
 
 from .. import answer, archstats, paper
 from .. import results as R
@@ -25,7 +25,6 @@ FIGURES = (("fig1", "histogram", "the distribution of avalanche sizes"),
            ("fig2", "cumulative", "the cumulative distribution"),
            ("fig3", "collapse", "the distributions collapsed by ⟨s⟩"),
            ("fig4", "mean_vs_R", "⟨s⟩ against R"))
-VALIDATION = "paper"  # the data set of the paper's own time step, against which the stated physics is validated
 
 
 def figure_name(fig: str, dataset: str) -> str:
