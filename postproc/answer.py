@@ -120,6 +120,14 @@ def sentences(table_rows: list[dict], stated: dict, best: dict, stated_name: str
     return out
 
 
+def paper_range_count(p: dict) -> str:
+    """'N in K runs': a point's avalanches and runs at the paper's R, where its table row counts them."""
+    table, records = p["table"], p["records"]
+    inside = paper.in_range(table["R"])
+    runs = {(round(float(r["R"]), 2), r["seed"]) for r in records if paper.in_range(r["R"])}
+    return f"{int(inside.sum())} in {len(runs)} runs"
+
+
 def _join(items: list[str]) -> str:
     return items[0] if len(items) == 1 else ", ".join(items[:-1]) + " and " + items[-1]
 
@@ -128,7 +136,7 @@ def block(stated: dict, best: dict, stated_name: str, best_name: str, kn_paper: 
           detail: str) -> list[str]:
     """The README's results (markdown lines): the table, the figure, the sentences and a link to the detail."""
     tr = rows(stated, best)
-    n = [f"{p['n']} in {p['runs']} runs" for p in (stated, best)]
+    n = [paper_range_count(p) for p in (stated, best)]
     factor = best["kn"] / kn_paper
     out = [f"| the paper's number | the paper | stated physics, `{stated_name}` | κ ×{factor:.3g}, tuned, `{best_name}` |",
            "|---|---|---|---|"]

@@ -681,3 +681,13 @@ def test_the_answer_gives_the_best_points_counts_and_misses_and_what_kappa_alone
     devs["none"] = {}
     blank = dict(pt("published", "none", [300] * 12))
     assert "It has measured none of the targets yet." in res.answer_text(blank, [], kn_paper, None, None, [], pts)
+
+
+def test_the_readmes_count_row_counts_the_paper_range_only():
+    """The README's 'avalanches, R = 3.4–4.5' row counts the avalanches and runs at the paper's R, not
+    those past it (a run at R = 4.75 is in the ledger, not in that row)."""
+    from postproc import answer
+
+    table = pd.DataFrame({"R": [3.4] * 5 + [4.75] * 3, "size": 1})
+    records = [{"R": 3.4, "seed": 1}, {"R": 3.4, "seed": 2}, {"R": 4.75, "seed": 3}]
+    assert answer.paper_range_count({"table": table, "records": records}) == "5 in 2 runs"
