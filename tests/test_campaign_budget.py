@@ -126,13 +126,17 @@ def test_a_run_whose_next_segment_is_too_long_is_left_and_its_slot_goes_to_a_run
     assert c.ended == "budget spent", text
     seed = next(int(line.split("\t")[1]) for line in c.journal.read_text().splitlines() if line.startswith("3.40"))
     assert c.can_continue("3.40", seed, 1)  # a later campaign goes on with it
-    # ... unless its config changed a guard since: not physics (the hash and the harvest stand), but
-    # the next segment would run under the deck's old bound, so the run is not continued
+    # ... unless its config changed a guard since: not physics (the hash stands), but runs under another
+    # bound are another data set, which the campaign refuses to add to this one by name; and into a new
+    # data set the run is not continued either, since its next segment would run under the deck's old bound
     raw["protocol"] = {**raw.get("protocol", {}), "max_overlap": 0.3}
     (work / "config.yaml").write_text(yaml.safe_dump(raw, sort_keys=False, allow_unicode=True))
     p, cfg = load_plan(read_raw(work / "config.yaml"), "quick")
     with open(log, "a") as out:
-        c = Campaign(plan=p, cfg=cfg, workdir=work, ledger=work / "data" / "quick", jobs=1, hours=0.25, out=out)
+        with pytest.raises(L.LedgerError, match=r"protocol\.max_overlap: 0\.1 recorded, 0\.3 now"):
+            Campaign(plan=p, cfg=cfg, workdir=work, ledger=work / "data" / "quick", jobs=1, hours=0.25, out=out)
+        c = Campaign(plan=p, cfg=cfg, workdir=work, ledger=work / "data" / "quick_overlap03", jobs=1, hours=0.25,
+                     out=out)
         c.verify_deck("3.40", seed)  # its finished segment is the ledger's physics
         assert not c.can_continue("3.40", seed, 1)
     assert "differs in max_overlap" in log.read_text()
