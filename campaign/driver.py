@@ -59,16 +59,21 @@ class PhysicsChanged(L.LedgerError):
 JOURNAL = "chains.tsv"  # a campaign's runs, one "R<TAB>seed" line each, in its state folder
 
 
+def campaigns_dir(workdir: Path) -> Path:
+    """results/campaign/: every campaign's journal, overlay and data set lock."""
+    return Path(workdir) / "results" / "campaign"
+
+
 def state_dir(workdir: Path, plan: Plan) -> Path:
     """The campaign's journal and overlay: results/campaign/<dataset>/, or <dataset>@<preset>/ for a plan
     that fills another preset's data set, so that two presets' campaigns never share them."""
     name = plan.dataset if plan.dataset == plan.preset else f"{plan.dataset}@{plan.preset}"
-    return Path(workdir) / "results" / "campaign" / name
+    return campaigns_dir(workdir) / name
 
 
 def dataset_lock(workdir: Path, dataset: str) -> Path:
     """The lock that one campaign at a time holds on a data set: results/campaign/<dataset>.lock."""
-    return Path(workdir) / "results" / "campaign" / f"{dataset}.lock"
+    return campaigns_dir(workdir) / f"{dataset}.lock"
 
 
 def hold_dataset(workdir: Path, dataset: str):
@@ -95,7 +100,7 @@ def hold_dataset(workdir: Path, dataset: str):
 
 def dataset_journals(workdir: Path, dataset: str) -> list[Path]:
     """The journals of every campaign into one data set (each preset's state_dir), those that exist."""
-    root = Path(workdir) / "results" / "campaign"
+    root = campaigns_dir(workdir)
     return [j for j in [root / dataset / JOURNAL, *root.glob(f"{dataset}@*/{JOURNAL}")] if j.is_file()]
 
 

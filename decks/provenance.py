@@ -53,6 +53,8 @@ GUARDS = frozenset({"protocol.max_overlap", "protocol.max_wall_overlap", "protoc
 def is_guard(key: str) -> bool:
     """Is a dotted config key ('protocol.max_overlap') a guard, a bound that checks a run (GUARDS)?"""
     return key in GUARDS
+
+
 HASHED_FILES = ("in.silo", "inject.in", "data.silo", "silo.stl", "lid.stl", "count.stl")
 
 

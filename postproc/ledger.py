@@ -473,9 +473,26 @@ def harvest(ledger: Path, chain: Path, meta: dict) -> dict | None:
     return record
 
 
+PENDING = ".pending"  # the suffix of a table that `harvest` has written and its record not yet named
+
+
 def pending_table(csv_path: Path) -> Path:
     """Where `harvest` writes a run's table before its record: .seed<seed>.csv.pending beside it."""
     return csv_path.with_name(f".{csv_path.name}{PENDING}")
+
+
+def _pending_tables(ledger: Path) -> list[tuple[Path, Path, Path]]:
+    """(pending table, the run's table, its record) of every table a harvest left pending in `ledger`."""
+    out = []
+    for pending in sorted(Path(ledger).glob(f"R*/.seed*.csv{PENDING}")):
+        csv_path = pending.with_name(pending.name[1:-len(PENDING)])
+        out.append((pending, csv_path, csv_path.with_suffix(".json")))
+    return out
+
+
+def _committed(pending: Path, rec_path: Path) -> bool:
+    """Does the run's record name the pending table by its checksum (the harvest stopped after its record)?"""
+    return rec_path.exists() and _read_json(rec_path).get("table_sha256") == _sha256(pending)
 
 
 def recover(ledger: Path) -> list[str]:
@@ -484,11 +501,8 @@ def recover(ledger: Path) -> list[str]:
     it is removed, and the run is as it was (its chain still holds the segments for the next harvest).
     Returns what was done, one line per table."""
     done = []
-    for pending in sorted(Path(ledger).glob(f"R*/.seed*.csv{PENDING}")):
-        csv_path = pending.with_name(pending.name[1:-len(PENDING)])
-        rec_path = csv_path.with_suffix(".json")
-        rec = _read_json(rec_path) if rec_path.exists() else {}
-        if rec.get("table_sha256") == _sha256(pending):
+    for pending, csv_path, rec_path in _pending_tables(ledger):
+        if _committed(pending, rec_path):
             os.replace(pending, csv_path)
             done.append(f"{csv_path}: its record's table put in place (the harvest had stopped after the record)")
         else:
@@ -641,7 +655,6 @@ def _check_table(run: Run) -> list[str]:
     return out + _check_arch_columns(path)
 
 
-PENDING = ".pending"  # the suffix of a table that `harvest` has written and its record not yet named
 AMENDED = "amended"  # dataset.json's list of the changes `amend_limits` made to it, each dated and explained
 HASHED_LIMITS = {f"protocol.{key}": value for key, value in BOOKKEEPING["protocol"].items()}
 
@@ -691,16 +704,15 @@ def check(ledgers) -> list[str]:
             problems.append(f"{ds_path}: missing (the data set's preset and physics hash)")
         if ds is not None:
             hashes.setdefault(ds.get("physics_hash"), str(ds_path))
-            if recorded_limits(ds):
-                problems.append(f"{ds_path}: records {', '.join(recorded_limits(ds))}, the physics hash's fixed values, "
+            if held := recorded_limits(ds):
+                problems.append(f"{ds_path}: records {', '.join(held)}, the physics hash's fixed values, "
                                 f"not its runs' (each run records its own): python -m postproc.ledger amend-limits {ledger}")
         runs, found = _runs(ledger)
         problems += found
-        for pending in sorted(ledger.glob(f"R*/.seed*.csv{PENDING}")):
-            rec_path = pending.with_name(pending.name[1:-len(PENDING)]).with_suffix(".json")
+        for pending, _, rec_path in _pending_tables(ledger):
             try:
-                committed = rec_path.exists() and _read_json(rec_path).get("table_sha256") == _sha256(pending)
-            except LedgerError:
+                committed = _committed(pending, rec_path)
+            except LedgerError:  # an unreadable record is named below, with the run's other problems
                 committed = False
             if committed:
                 problems.append(f"{pending}: the table that {rec_path.name} records, left by a harvest that stopped after "
