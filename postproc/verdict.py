@@ -113,6 +113,94 @@ def _pm(v: float, e: float) -> str:
     return f"{v:.{d}f} ± {e:.{d}f}"
 
 
+RULED_OUT = 10.0   # ΔAIC beyond which a model is ruled out against the first
+NOT_APART = 2.0    # ΔAIC within which a model is not told apart from the first
+
+
+def _rc_bound_text(bound: dict, top: float) -> str:
+    return f"none above R = {top:g}" if bound["at_top"] else f"{bound['bound']:.2f}"
+
+
+def _and(items: list[str]) -> str:
+    return items[0] if len(items) == 1 else ", ".join(items[:-1]) + " and " + items[-1]
+
+
+def answer(pred: dict, meas: dict, fitted: dict, bound: dict | None, top: float) -> list[str]:
+    """The page's answer in short sentences: each measured R against the frozen predictions (nearest
+    first), the ranking of the models over every R, and the power law's lower bound on R_c."""
+    out = []
+    for R, m in meas.items():
+        runs = f"{m['runs']} run{'s' if m['runs'] != 1 else ''}"
+        if not m["enough"]:
+            out.append(f"At R = {R}, {m['n']} avalanches in {runs} are too few for a σ "
+                       f"({MIN_NONNULL} non-null from {MIN_RUNS_SIGMA} runs are needed).")
+            continue
+        z = {k: deviation(pred["models"][k]["at"][R], m["mean"], m["sem"]) for k in models.MODELS}
+        near = sorted(z, key=lambda k: abs(z[k]))
+        out.append(f"At R = {R}, {m['n']} avalanches in {runs} give ⟨s⟩ = {_pm(m['mean'], m['sem'])}, "
+                   f"{z[near[0]]:+.1f}σ from `{near[0]}`'s frozen prediction; "
+                   + _and([f"`{k}`'s is {z[k]:+.1f}σ" for k in near[1:]]) + ".")
+    if not fitted:
+        return out
+    order = sorted(fitted, key=lambda k: fitted[k].aic)
+    d = {k: fitted[k].aic - fitted[order[0]].aic for k in order}
+    out.append(f"Over every R, by maximum likelihood, `{order[0]}` ranks first by AIC, and "
+               + _and([f"`{k}` is {d[k]:+.1f}" for k in order[1:]]) + ".")
+    out_of = [f"`{k}`" for k in order if d[k] > RULED_OUT]
+    close = [f"`{k}`" for k in order[1:] if d[k] < NOT_APART]
+    if out_of:
+        out.append(f"A ΔAIC over {RULED_OUT:g} rules out {_and(out_of)}.")
+    if close:
+        out.append(f"A ΔAIC under {NOT_APART:g} does not tell {_and(close)} apart from `{order[0]}`.")
+    out.append(divergence_text(fitted))
+    if bound is not None:
+        out.append(f"If ⟨s⟩ diverges as a power law, R_c ≥ {_rc_bound_text(bound, top)} (one-sided 95 %, "
+                   "profile likelihood).")
+    return out
+
+
+def divergence_text(fitted: dict) -> str:
+    """Whether the data decide between the best model with a finite R_c (a parameter R_c in SHOWN) and the
+    best without one, by the ΔAIC between them."""
+    finite = min((k for k in fitted if "R_c" in SHOWN[k]), key=lambda k: fitted[k].aic)
+    none = min((k for k in fitted if "R_c" not in SHOWN[k]), key=lambda k: fitted[k].aic)
+    d = fitted[finite].aic - fitted[none].aic
+    if abs(d) < NOT_APART:
+        return (f"So the data do not decide whether ⟨s⟩ diverges at a finite R_c: `{finite}` and `{none}` differ "
+                f"by {abs(d):.1f} in AIC.")
+    lead, other = (finite, none) if d < 0 else (none, finite)
+    says = "a finite R_c" if d < 0 else "no finite R_c"
+    return (f"So the data favour {says}: `{lead}` leads `{other}` by {abs(d):.1f} in AIC"
+            + ("." if abs(d) > RULED_OUT else f", short of the {RULED_OUT:g} that would decide it."))
+
+
+def predictions_table(pred: dict, meas: dict) -> list[str]:
+    """The frozen predictions against the measurements: a column per predicted R, a row per model."""
+    Rs = list(pred["R"])
+    rows = [["avalanches", *(str(meas[R]["n"]) if R in meas else "0" for R in Rs)],
+            ["runs", *(str(meas[R]["runs"]) if R in meas else "0" for R in Rs)],
+            ["measured ⟨s⟩", *(_pm(meas[R]["mean"], meas[R]["sem"]) if R in meas else "not measured" for R in Rs)]]
+    for model in models.MODELS:
+        cells = []
+        for R in Rs:
+            p, m = pred["models"][model]["at"][R], meas.get(R)
+            lo, hi = p["bands"]["68"]
+            dev = (f"<br>({deviation(p, m['mean'], m['sem']):+.1f}σ)" if m and m["enough"] else
+                   "<br>(too few for a σ)" if m else "")
+            cells.append(f"{p['mean']:.0f} ({lo:.0f}–{hi:.0f}){dev}")
+        rows.append([f"`{model}`", *cells])
+    return _md(["", *(f"R = {R}" for R in Rs)], rows)
+
+
+def _md(head: list[str], rows: list[list[str]]) -> list[str]:
+    return ["| " + " | ".join(head) + " |", "|" + "---|" * len(head), *("| " + " | ".join(r) + " |" for r in rows)]
+
+
+def _param(fk, n: str) -> str:
+    e = fk.errors.get(n)
+    return f"{n} = {_pm(fk.params[n], e)}" if e and math.isfinite(e) else f"{n} = {fk.params[n]:.3g}"
+
+
 def build(data: Path, pred: dict) -> tuple[str, dict]:
     """(the page, the figure's inputs) from the ledger and the frozen predictions."""
     folders = datasets_of_physics(data, pred["physics_hash"])
@@ -122,53 +210,41 @@ def build(data: Path, pred: dict) -> tuple[str, dict]:
     names = ", ".join(f"`{p.name}`" for p in folders)
     st = per_R(table)
     meas = measured(table, st, pred["R"])
+    fitted = fits(table) if meas else {}
+    top = float(table["R"].max())
+    bound = rc_lower_bound(table, fitted["power_law"]) if meas else None
     lines = ["# Past the paper's range: does ⟨s⟩ diverge at a finite R_c?", "",
              f"Generated by `snakemake --cores 2 docs` from {names} and the predictions frozen in "
              f"[predictions.json](predictions.json) (commit {pred['commit'][:12]}, data set digest "
              f"{pred['dataset_digest']}). Do not edit.", ""]
-    if not meas:
+    if meas:
+        lines += ["## The answer", "", " ".join(answer(pred, meas, fitted, bound, top)), ""]
+    else:
         lines += ["No avalanches at the predicted R yet. The frozen predictions:", ""]
     lines += ["## The measured ⟨s⟩ against the frozen predictions", "",
-              "Each cell: the model's prediction with its 68 % band, and the measurement's deviation from it in σ. "
+              "Each model's cell: its prediction with its 68 % band, and the measurement's deviation from it in σ. "
               "The σ combines the measurement's error with the band's half on the measurement's side.",
               f"A deviation needs {MIN_NONNULL} non-null avalanches from {MIN_RUNS_SIGMA} runs or more.", "",
-              "| R | avalanches (runs) | measured ⟨s⟩ | " + " | ".join(f"`{m}`" for m in models.MODELS) + " |",
-              "|---|---|---|" + "---|" * len(models.MODELS)]
-    for R in pred["R"]:
-        m = meas.get(R)
-        cells = []
-        for model in models.MODELS:
-            p = pred["models"][model]["at"][R]
-            lo, hi = p["bands"]["68"]
-            dev = (f"<br>({deviation(p, m['mean'], m['sem']):+.1f}σ)" if m and m["enough"] else
-                   "<br>(too few for a σ)" if m else "")
-            cells.append(f"{p['mean']:.0f} ({lo:.0f}–{hi:.0f}){dev}")
-        got = (f"{m['n']} ({m['runs']})", _pm(m["mean"], m["sem"])) if m else ("0", "not measured")
-        lines.append(f"| {R} | {got[0]} | {got[1]} | " + " | ".join(cells) + " |")
-    lines += ["", "The 95 % bands are in the file.", ""]
+              *predictions_table(pred, meas), "", "The 95 % bands are in the file.", ""]
     fig = {"stats": st, "pred": pred, "fitted": {}}
     if meas:
-        fitted = fits(table)
         rank = ranking_wrong(table, fitted)
         order = sorted(fitted, key=lambda k: fitted[k].aic)
-        bound = rc_lower_bound(table, fitted["power_law"])
-        top = float(table["R"].max())
         wrong = (f"another model ranks first in {rank['p_wrong']:.0%} of them" if rank["replicates"]
                  else "no replicate could refit all four models")
+        rows = []
+        for k in order:
+            fk, shown = fitted[k], SHOWN[k]
+            rows.append([f"`{k}`", f"{fk.aic - fitted[order[0]].aic:.1f}", str(rank["first"][k]),
+                         *(_param(fk, n) for n in shown), *("–" for _ in range(2 - len(shown)))])
+        boot = (f"{np.percentile(rank['rc_draws'], 5):.2f}" if len(rank["rc_draws"]) >= 20 else "not measured")
         lines += [f"## The four models over R = {table['R'].min():.2f}–{top:.2f}", "",
                   f"Maximum likelihood of {int((table['size'] > 0).sum())} non-null avalanches. "
                   f"In {rank['replicates']} block-bootstrap replicates, {wrong}.", "",
-                  "| model | ΔAIC | parameters | first in replicates |", "|---|---|---|---|"]
-        for k in order:
-            fk = fitted[k]
-            par = ", ".join(f"{n} = {_pm(fk.params[n], fk.errors[n])}" if fk.errors.get(n) and math.isfinite(fk.errors[n])
-                            else f"{n} = {fk.params[n]:.3g}" for n in SHOWN[k])
-            lines.append(f"| `{k}` | {fk.aic - fitted[order[0]].aic:.1f} | {par} | {rank['first'][k]} |")
-        boot = (f"{np.percentile(rank['rc_draws'], 5):.2f}" if len(rank["rc_draws"]) >= 20 else "not measured")
-        lines += ["", "| lower bound on the power law's R_c (one-sided 95 %) | value | what it assumes |",
+                  *_md(["model", "ΔAIC", "first in replicates", "parameter", "parameter"], rows), "",
+                  "| lower bound on the power law's R_c (one-sided 95 %) | value | what it assumes |",
                   "|---|---|---|",
-                  f"| profile likelihood | {'none above R = ' + format(top, 'g') if bound['at_top'] else format(bound['bound'], '.2f')} "
-                  "| every avalanche independent of the others |",
+                  f"| profile likelihood | {_rc_bound_text(bound, top)} | every avalanche independent of the others |",
                   f"| block bootstrap, 5th percentile of R_c | {boot} | blocks of {models.BLOCK} consecutive "
                   "avalanches (or whole runs) independent |", "",
                   f"The maximum-likelihood R_c is {bound['mle']:.2f}.", ""]

@@ -57,3 +57,33 @@ def test_few_data_bound_R_c_between_their_largest_R_and_the_fit():
     table = _table("power_law", truth, np.round(np.arange(3.4, 3.71, 0.1), 2), 30, seed=3)
     b = verdict.rc_lower_bound(table, verdict.fits(table)["power_law"])
     assert 3.7 < b["bound"] <= b["mle"]
+
+
+def test_the_answer_names_the_nearest_prediction_first_and_what_the_aic_rules_out():
+    """A measurement exactly at exp_R2's frozen prediction, and fits whose AICs are known: the answer puts
+    exp_R2 first at 0σ, rules out the model 12 above, and does not tell apart the one 1 above."""
+    band = lambda m: {"mean": m, "bands": {"68": [0.9 * m, 1.1 * m]}}  # noqa: E731
+    pred = {"models": {"power_law": {"at": {"4.75": band(5000.0)}}, "exponential": {"at": {"4.75": band(3000.0)}},
+                       "exp_R2": {"at": {"4.75": band(4000.0)}}, "essential": {"at": {"4.75": band(4500.0)}}}}
+    meas = {"4.75": {"n": 160, "runs": 4, "mean": 4000.0, "sem": 300.0, "enough": True},
+            "5.00": {"n": 20, "runs": 1, "mean": 9000.0, "sem": 2000.0, "enough": False}}
+    fit = lambda aic: type("Fit", (), {"aic": aic})()  # noqa: E731
+    fitted = {"power_law": fit(101.0), "exponential": fit(112.0), "exp_R2": fit(100.0), "essential": fit(104.0)}
+    text = " ".join(verdict.answer(pred, meas, fitted, {"bound": 6.6, "at_top": False, "mle": 7.3}, 5.0))
+    assert "give ⟨s⟩ = 4000 ± 300, +0.0σ from `exp_R2`'s frozen prediction; `essential`'s is" in text
+    assert "`exponential`'s is +2.4σ." in text
+    assert "At R = 5.00, 20 avalanches in 1 run are too few for a σ" in text
+    assert "`exp_R2` ranks first by AIC, and `power_law` is +1.0, `essential` is +4.0 and `exponential` is +12.0." in text
+    assert "So the data do not decide whether ⟨s⟩ diverges at a finite R_c: `power_law` and `exp_R2` differ by 1.0" in text
+    assert "A ΔAIC over 10 rules out `exponential`." in text
+    assert "A ΔAIC under 2 does not tell `power_law` apart from `exp_R2`." in text
+    assert text.endswith("R_c ≥ 6.60 (one-sided 95 %, profile likelihood).")
+
+
+def test_the_answer_says_a_divergence_is_decided_only_beyond_the_aic_that_decides_it():
+    fit = lambda aic: type("Fit", (), {"aic": aic})()  # noqa: E731
+    four = lambda pl, e2: {"power_law": fit(pl), "essential": fit(pl + 3), "exp_R2": fit(e2), "exponential": fit(e2 + 20)}  # noqa: E731
+    assert verdict.divergence_text(four(100.0, 115.0)) == "So the data favour a finite R_c: `power_law` leads `exp_R2` by 15.0 in AIC."
+    assert verdict.divergence_text(four(105.0, 100.0)) == ("So the data favour no finite R_c: `exp_R2` leads `power_law` "
+                                                         "by 5.0 in AIC, short of the 10 that would decide it.")
+    assert verdict.divergence_text(four(100.0, 101.5)).startswith("So the data do not decide")
