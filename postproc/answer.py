@@ -12,6 +12,7 @@ import math
 
 from . import paper
 from . import search as S
+from .binomial import binomial, cell as count_cell
 
 TOO_FAR = S.MET_SIGMAS  # a deviation beyond this many σ is named as not reproduced
 
@@ -52,8 +53,9 @@ def rows(stated: dict, best: dict) -> list[dict]:
         c = t.get(f"null_{R:g}")
         if c is None:
             return None
-        if c["nulls"]["nulls"] == 0:  # no nulls: the 95 % upper limit 3/n (the rule of three), not 0 ± 0
-            return ("none", c["nulls"]["n"], 3.0 / c["nulls"]["n"], c["z"])
+        nl = c["nulls"]
+        if nl["nulls"] in (0, nl["n"]):  # none or all null: the 68 % bound, not 0 ± 0
+            return (count_cell(binomial(nl["nulls"], nl["n"])), None, 3, c["z"])
         return (c["value"], c["err"], 3, c["z"])
 
     a, b = paper.GROWTH_R
@@ -79,9 +81,7 @@ def cell(v) -> str:
     if v is None:
         return "not measured"
     value, err, d, sig = v
-    if value == "none":
-        text = f"0 of {err} (< {d:.4f})"
-    elif isinstance(value, str):
+    if isinstance(value, str):
         text = value
     else:
         text = f"{value:.{d}f}" if err is None else f"{value:.{d}f} ± {err:.{d}f}"
@@ -120,12 +120,12 @@ def sentences(table_rows: list[dict], stated: dict, best: dict, stated_name: str
     return out
 
 
-def paper_range_count(p: dict) -> str:
-    """'N in K runs': a point's avalanches and runs at the paper's R, where its table row counts them."""
+def paper_range_count(p: dict) -> tuple[int, int]:
+    """A point's avalanches and runs at the paper's R, where its table row counts them."""
     table, records = p["table"], p["records"]
     inside = paper.in_range(table["R"])
     runs = {(round(float(r["R"]), 2), r["seed"]) for r in records if paper.in_range(r["R"])}
-    return f"{int(inside.sum())} in {len(runs)} runs"
+    return int(inside.sum()), len(runs)
 
 
 def _join(items: list[str]) -> str:
@@ -138,11 +138,12 @@ def block(stated: dict, best: dict, stated_name: str, best_name: str, kn_paper: 
     tr = rows(stated, best)
     n = [paper_range_count(p) for p in (stated, best)]
     factor = best["kn"] / kn_paper
-    out = [f"| the paper's number | the paper | stated physics, `{stated_name}` | κ ×{factor:.3g}, tuned, `{best_name}` |",
+    out = [f"| the paper's number | the paper | stated physics, `{stated_name}` | κ ×{factor:.3g}, `{best_name}` |",
            "|---|---|---|---|"]
     out += [f"| {r['label']} | {r['paper']} | {cell(r['ours'][0])} | {cell(r['ours'][1])} |" for r in tr]
     lo, hi = float(paper.R_RANGE.min()), float(paper.R_RANGE.max())
-    out += [f"| avalanches, R = {lo:g}–{hi:g} | ≥ {paper.MIN_AVALANCHES} per R | {n[0]} | {n[1]} |", ""]
+    out += [f"| avalanches, R = {lo:g}–{hi:g} | ≥ {paper.MIN_AVALANCHES * len(paper.R_RANGE)} | {n[0][0]} | {n[1][0]} |",
+            f"| runs, R = {lo:g}–{hi:g} | not given | {n[0][1]} | {n[1][1]} |", ""]
     out += [" ".join(sentences(tr, stated, best, stated_name, best_name, kn_paper)), "",
             f"![Fig. 4: ⟨s⟩ against R for both physics, with the paper's power law]({figure})", "",
             f"Each σ combines the paper's error and ours. The detail is in [{detail.rsplit('/', 1)[-1]}]({detail})."]

@@ -22,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from postproc.archstats import cell
+from postproc.binomial import cell
 from postproc.binomial import binomial
 from postproc.arches import Silo, check_frame, find_arch, frame_arrays, load_params
 from runfiles.parsers import ParseError, iter_dump_frames

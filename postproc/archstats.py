@@ -32,7 +32,7 @@ import sys
 import numpy as np
 import pandas as pd
 
-from .binomial import binomial
+from .binomial import binomial, cell
 from .formatting import emit
 from .ledger import LedgerError, load_arches
 
@@ -47,15 +47,6 @@ def usable(table: pd.DataFrame) -> pd.DataFrame:
     t["tap_failed"] = ~t["tap_broke"].astype(bool)
     t["first_tap"] = t["size"] > 0  # the arch a flow built; after a null, the arch that survived the tap
     return t
-
-
-def cell(b: dict) -> str:
-    """'p ± err', or the 68 % bound where the count is 0 or all."""
-    if "upper68" in b:
-        return f"< {b['upper68']:.3f}"
-    if "lower68" in b:
-        return f"> {b['lower68']:.3f}"
-    return f"{b['p']:.3f} ± {b['err']:.3f}"
 
 
 def aspect(a: pd.DataFrame) -> dict:

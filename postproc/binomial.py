@@ -31,3 +31,12 @@ def binomial(k: int, n: int) -> dict:
     elif n and k == n:
         out["lower68"] = ONE_SIGMA_TAIL ** (1.0 / n)
     return out
+
+
+def cell(b: dict, d: int = 3) -> str:
+    """A table cell of binomial(k, n): 'p ± err' to d decimals, or the 68 % bound where k is 0 or n."""
+    if "upper68" in b:
+        return f"< {b['upper68']:.{d}f}"
+    if "lower68" in b:
+        return f"> {b['lower68']:.{d}f}"
+    return f"{b['p']:.{d}f} ± {b['err']:.{d}f}"

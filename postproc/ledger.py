@@ -112,14 +112,21 @@ def run_paths(ledger: Path, R: str, seed: int) -> tuple[Path, Path]:
     return folder / f"seed{seed}.csv", folder / f"seed{seed}.json"
 
 
-def dataset_digest(folder: Path) -> str:
-    """SHA-256 (first 12 hex digits) of every file of one data set folder: relative names and bytes."""
+def files_digest(root: Path, folders) -> str:
+    """SHA-256 (first 12 hex digits) of every file under each of `folders` in turn: each file's name
+    relative to `root`, then its bytes."""
     h = hashlib.sha256()
-    for path in sorted(Path(folder).rglob("*")):
-        if path.is_file():
-            h.update(f"== {path.relative_to(folder)}\n".encode())
-            h.update(path.read_bytes())
+    for folder in folders:
+        for path in sorted(Path(folder).rglob("*")):
+            if path.is_file():
+                h.update(f"== {path.relative_to(root)}\n".encode())
+                h.update(path.read_bytes())
     return h.hexdigest()[:12]
+
+
+def dataset_digest(folder: Path) -> str:
+    """The digest of one data set folder, its files named relative to it."""
+    return files_digest(folder, [folder])
 
 
 def datasets_of_physics(data: Path, physics_hash: str) -> list[Path]:

@@ -16,7 +16,6 @@ Which data sets go where, from config.yaml's presets:
 
 from __future__ import annotations
 
-import hashlib
 import math
 import subprocess
 from pathlib import Path
@@ -46,14 +45,8 @@ def datasets(data: Path) -> list[str]:
 
 
 def ledger_digest(data: Path, names) -> str:
-    """SHA-256 (first 12 hex digits) of every file of the named data sets, names and bytes."""
-    h = hashlib.sha256()
-    for name in names:
-        for path in sorted((Path(data) / name).rglob("*")):
-            if path.is_file():
-                h.update(f"== {path.relative_to(data)}\n".encode())
-                h.update(path.read_bytes())
-    return h.hexdigest()[:12]
+    """The digest of the named data sets together, their files named relative to `data`."""
+    return L.files_digest(data, [Path(data) / n for n in names])
 
 
 def data_commit(data: Path) -> str:
@@ -157,15 +150,18 @@ def clustered_text(p: dict) -> str:
 
 
 def verdict(points: list[dict]) -> list[str]:
-    """Per point: the targets it measured, those it meets within MET_SIGMAS, and those it misses by how much."""
+    """Per point: the targets it measured, those it meets within MET_SIGMAS, and its largest miss (each
+    target's deviation is in the targets' table)."""
     rows = []
     for p in points:
         dev = S.deviations(p)
         if not dev:
             continue
-        miss = [f"{SHORT[k]} ({z:+.1f}σ)" for k, z in S.misses(p).items()]
-        rows.append([column_head(p), str(len(dev)), str(len(dev) - len(miss)), "; ".join(miss) or "none"])
-    return T.md(["point", "targets measured", f"met within {MET_SIGMAS:g}σ", "missed"], rows) if rows else []
+        miss = S.misses(p)
+        worst = max(miss, key=lambda k: abs(miss[k]), default=None)
+        rows.append([column_head(p), str(len(dev)), str(len(dev) - len(miss)),
+                     "none" if worst is None else f"{SHORT[worst]} ({miss[worst]:+.1f}σ)"])
+    return T.md(["point", "targets measured", f"met within {MET_SIGMAS:g}σ", "its largest miss"], rows) if rows else []
 
 
 def _counts_text(p: dict) -> str:
@@ -186,16 +182,16 @@ def _misses(p: dict) -> list[str]:
     return [f"{SHORT[k]} by {v:+.1f}σ" for k, v in S.misses(p).items()]
 
 
-def _met_text(p: dict, subject: str) -> str:
-    """'<subject> meets k of the m targets it measured within 2σ', or that it measured none; its misses
-    are in the verdict's table."""
-    dev, miss = S.deviations(p), _misses(p)
+def _largest_miss_text(p: dict) -> str:
+    """The target a point misses by most, with its deviation; or that it meets all it measured, or that it
+    measured none.  Each target's deviation is in the targets' table."""
+    dev, miss = S.deviations(p), S.misses(p)
     if not dev:
-        return f"{subject} has measured none of the targets yet"
-    if len(miss) == len(dev):
-        return f"{subject} misses " + ("the one target" if len(dev) == 1 else f"all {len(dev)} targets") + " it measured"
-    return (f"{subject} meets {len(dev) - len(miss)} of the {len(dev)} target{'s' if len(dev) > 1 else ''} it "
-            f"measured within {MET_SIGMAS:g}σ")
+        return "It has measured none of the targets yet."
+    if not miss:
+        return f"It meets all {len(dev)} targets it measured within {MET_SIGMAS:g}σ."
+    worst = max(miss, key=lambda k: abs(miss[k]))
+    return f"Its largest miss is {SHORT[worst]}, {miss[worst]:+.1f}σ."
 
 
 def _kappa_answer(crossings: dict | None, boot: dict | None) -> list[str]:
@@ -232,24 +228,21 @@ def _kappa_answer(crossings: dict | None, boot: dict | None) -> list[str]:
 
 
 def answer_text(best: dict | None, candidates: list[dict], kn_paper: float, crossings: dict | None,
-                boot: dict | None, knobs: list[tuple[str, str, str]], points: dict) -> str:
-    """The search's answer in short sentences: the best point's counts and how many targets it meets,
-    whether any point of the search meets every target, what κ alone gives (its crossings) and what each
-    second knob does; the misses are in the verdict's table."""
+                boot: dict | None) -> str:
+    """The search's answer in short sentences: the best point's counts and its largest miss, whether any
+    point of the search meets every target, and what κ alone gives (its crossings).  Each target's
+    deviation is in the targets' table, and each second knob's effect in its own."""
     if best is None:
         return f"**The answer.** No data set has `{BEST}`'s physics yet, so the search has no answer."
     pooled = "" if best["name"] == BEST else f" ({names_md(best['name'])})"
     out = [f"**The answer.** `{BEST}`{pooled} is κ d_ave/(m g) ×{best['kn'] / kn_paper:.3g} of the paper's.",
-           _counts_text(best), _met_text(best, "It") + "."]
+           _counts_text(best), _largest_miss_text(best)]
     full = [c for c in candidates if len(S.deviations(c)) == len(S.TARGETS)]
     meet = [c for c in full if not _misses(c)]
     out.append(f"Of the search's {len(full)} physics that measured all {len(S.TARGETS)} targets, "
                + (f"{', '.join(names_md(c['name']) for c in meet)} meet{'s' if len(meet) == 1 else ''} them all."
                   if meet else "none meets them all."))
     out += _kappa_answer(crossings, boot)
-    for n, knob, base in knobs:
-        va, vb = (_value(S.config_value(points[k]["cfg"], knob)) for k in (n, base))
-        out.append(_met_text(points[n], f"The second knob `{knob}` at {va} (against {vb}) on {names_md(base)}") + ".")
     return " ".join(out)
 
 

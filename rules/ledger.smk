@@ -36,7 +36,7 @@ rule ledger_table:
 
 rule docs:
     """docs/results.md, the index that answers first, and its pages under docs/results/ (postproc.pages
-    names them), the README's results table, the paper's figures from the stated physics (config.yaml's
+    names them), README.md (README.in.md with its results block filled in), the paper's figures from the stated physics (config.yaml's
     roles.stated) and from the data set the best point's plan fills (docs/fig1-4_<data set>.png), the stated
     physics' flow rate (docs/flow_<stated>.png) and Fig. 4 of both (docs/fig4_reproduction.png), from the
     committed ledger alone: `snakemake --cores 2 docs`.
@@ -53,11 +53,13 @@ rule docs:
         engines="docs/engines/table.csv",  # the engines benchmark as committed (snakemake benchmark_engines)
         engine_runs=sorted(str(p) for p in Path("docs/engines/runs").glob("*/*")),  # and its runs, for their spread
         beyond="docs/beyond.md",  # the verdict past the paper's range, which the README links
+        readme_source="README.in.md",  # the hand-written README, its results block empty
     output:
         pages=[f"docs/{name}" for name in RESULTS_PAGES],
         figures=expand("docs/fig{k}_{dataset}.png", k=(1, 2, 3, 4), dataset=sorted({STATED, BEST_LEDGER})),
         flow=f"docs/flow_{STATED}.png",
         reproduction="docs/fig4_reproduction.png",  # the README's figure: Fig. 4 of the stated and the best physics
+        readme="README.md",  # README.in.md with its results block filled in
     params:
         # each data set whose Figs. 1-4 the pages show, with the folder of its ledger's figures
         figures=" ".join(f"--figures {d}=results/ledger/{d}/figures" for d in sorted({STATED, BEST_LEDGER})),
@@ -67,7 +69,8 @@ rule docs:
         "../envs/silo.yaml"
     shell:
         "python -m postproc.pages --data data --config {input.config} --engines {input.engines}"
-        " --docs docs --readme README.md --flow-figure {output.flow} {params.figures} > {log} 2>&1"
+        " --docs docs --readme-source {input.readme_source} --readme {output.readme} --flow-figure {output.flow}"
+        " {params.figures} > {log} 2>&1"
 
 
 rule beyond:

@@ -45,3 +45,23 @@ def replace_with(path, write) -> Path:
         tmp.unlink(missing_ok=True)
     return path
 
+
+
+def write_together(writers: dict) -> list[Path]:
+    """{path: write(tmp)}: call every writer on a temporary file next to its path, and only when all have
+    succeeded rename each into place, so that a failing writer leaves every old file as it was (a set of
+    pages and figures is not left half old, half new).  The temporary files are removed either way."""
+    staged = {}
+    try:
+        for path, write in writers.items():
+            path = Path(path)
+            path.parent.mkdir(parents=True, exist_ok=True)
+            tmp = path.with_name(f".{path.stem}.{os.getpid()}.stage{path.suffix}")
+            staged[path] = tmp
+            write(tmp)
+        for path, tmp in staged.items():
+            tmp.replace(path)
+    finally:
+        for tmp in staged.values():
+            tmp.unlink(missing_ok=True)
+    return list(staged)

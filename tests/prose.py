@@ -1,5 +1,8 @@
-"""What a generated page may hold: sentences under MAX_WORDS words and tables of at most MAX_COLUMNS
-columns: the rule for every page the docs rule generates."""
+"""What a generated page may hold: sentences under MAX_WORDS words, tables of at most MAX_COLUMNS
+columns, and one value with its error per table cell: the rule for every page the docs rule generates.
+
+A cell's first line holds the value; a second line (after `<br>`) may hold its deviation in σ or its
+count, and nothing more."""
 
 from __future__ import annotations
 
@@ -11,6 +14,15 @@ MAX_COLUMNS = 7
 _SENTENCE_END = re.compile(r"(?<=[.!?])\s+(?=\S)")
 _IMAGE = re.compile(r"!\[[^\]]*\]\([^)]*\)")
 _LINK = re.compile(r"\[([^\]]*)\]\([^)]*\)")
+_NUMBER = r"[-+−]?\d[\d.]*(?:e[-+]?\d+)?"
+_CELL_BREACHES = (  # (pattern, what it finds), over each line of a cell
+    (re.compile("±.*±"), "two values with errors"),
+    (re.compile("σ.*σ"), "two deviations"),
+    (re.compile(rf"^\s*{_NUMBER}(?:\s*[,;]\s*{_NUMBER})+\s*$"), "a list of values"),
+    (re.compile(r"±\s*0(?:\.0*)?(?![\d.])"), "a zero error (give a bound)"),
+    (re.compile(rf"\b\d+ in \d+ runs\b"), "two counts"),
+    (re.compile(rf"\b\d+ of \d+\b.*\d|\d.*\b\d+ of \d+\b"), "a count beside a value"),
+)
 
 
 def breaches(text: str, where: str) -> list[str]:
@@ -36,6 +48,7 @@ def breaches(text: str, where: str) -> list[str]:
             cols = len(s.strip("|").split("|"))
             if re.fullmatch(r"\|[\s:|-]+\|", s) is None and cols > MAX_COLUMNS:
                 out.append(f"{where}:{i}: a table of {cols} columns")
+            out += cell_breaches(s, f"{where}:{i}")
             continue
         if not s or s.startswith("#"):
             if para:
@@ -47,4 +60,18 @@ def breaches(text: str, where: str) -> list[str]:
         para.append(s)
     if para:
         flush()
+    return out
+
+
+def cell_breaches(row: str, where: str) -> list[str]:
+    """Each cell of a table row that holds more than one value with its error, as 'where: what: cell'.
+    Links and images are not values."""
+    out = []
+    for cell in row.strip().strip("|").split("|"):
+        cell = _LINK.sub(r"\1", _IMAGE.sub("", cell)).strip()
+        for line in cell.split("<br>"):
+            for pattern, what in _CELL_BREACHES:
+                if pattern.search(line):
+                    out.append(f"{where}: {what}: {cell[:80]}")
+                    break
     return out

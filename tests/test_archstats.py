@@ -49,7 +49,7 @@ def test_a_ledger_without_arch_columns_is_refused_by_name(capsys):
 
 
 def test_a_count_of_none_or_all_gets_its_68_percent_bound_not_a_zero_error():
-    from postproc.archstats import cell
+    from postproc.binomial import cell
     from postproc.binomial import binomial
     none, all_, some = binomial(0, 11), binomial(11, 11), binomial(3, 12)
     assert none["err"] == 0 and none["upper68"] == pytest.approx(1 - 0.1587 ** (1 / 11)) and cell(none) == "< 0.154"

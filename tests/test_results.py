@@ -43,10 +43,25 @@ def test_the_generator_writes_exactly_the_pages_the_docs_rule_declares(generated
     assert "RESULTS_PAGES" in rule.split("rule docs:", 1)[1].split("rule ", 1)[0]
 
 
-def test_the_readmes_results_table_is_what_the_ledger_generates(generated):
+def test_the_readme_is_its_source_with_the_block_the_ledger_generates(generated):
     _, block, _, _ = generated
+    source = (REPO / assemble.README_SOURCE).read_text(encoding="utf-8")
     readme = (REPO / "README.md").read_text(encoding="utf-8")
-    assert assemble.replace_block(readme, block) == readme, "README's results block is stale: run `snakemake --cores 2 docs`"
+    assert assemble.readme_of(source, block) == readme, \
+        f"README.md is not {assemble.README_SOURCE} with the ledger's block: edit {assemble.README_SOURCE}, then run `snakemake --cores 2 docs`"
+
+
+def test_the_docs_rule_declares_the_readme_and_reads_its_source():
+    rule = (REPO / "rules" / "ledger.smk").read_text(encoding="utf-8").split("rule docs:", 1)[1].split("\nrule ", 1)[0]
+    inputs, outputs = rule.split("output:", 1)[0], rule.split("output:", 1)[1].split("params:", 1)[0]
+    assert f'"{assemble.README_SOURCE}"' in inputs and '"README.md"' in outputs
+
+
+def test_a_readme_source_with_text_in_its_block_is_refused():
+    with pytest.raises(ValueError, match="must be empty"):
+        assemble.readme_of(f"# t\n{assemble.BEGIN}\nold table\n{assemble.END}\n", "x")
+    out = assemble.readme_of(f"# t\n{assemble.BEGIN}\n{assemble.END}\nend\n", f"{assemble.BEGIN}\nnew\n{assemble.END}")
+    assert out.splitlines() == [assemble.source_note(assemble.README_SOURCE), "# t", assemble.BEGIN, "new", assemble.END, "end"]
 
 
 def test_a_readme_without_its_markers_is_refused():
@@ -627,7 +642,7 @@ def test_the_crossings_bootstrap_tells_crossings_that_differ_from_crossings_that
     assert 0.03 < q["high"] - q["low"] < 1.0
 
 
-def test_the_answer_gives_the_best_points_counts_and_misses_and_what_kappa_alone_and_each_knob_give(monkeypatch):
+def test_the_answer_gives_the_best_points_counts_and_largest_miss_and_what_kappa_alone_gives(monkeypatch):
     raw = read_raw()
     devs = {"best": {"null_3.4": -2.5, "null_4.4": 0.5, "growth": 1.0, "R_0_10": -0.3, "shape": 0.2},
             "far": dict.fromkeys(S.TARGETS, 3.0), "part": {"null_3.4": 0.1}, "knob": {"null_3.4": -4.0}}
@@ -645,28 +660,26 @@ def test_the_answer_gives_the_best_points_counts_and_misses_and_what_kappa_alone
              "crossings": {"null_3.4": {"x": 0.25, "err_ln": 0.1, "inside": True},
                            "growth": {"x": 0.46, "err_ln": 0.1, "inside": True}}}
     kn_paper = resolve(raw, "fast14")["contact"]["kn"]
-    text = res.answer_text(best, candidates, kn_paper, apart, {"pairs": [{"p": 0.009}]},
-                           [(knob["name"], "contact.wall_friction", "fast14_kn2e6")], pts)
+    text = res.answer_text(best, candidates, kn_paper, apart, {"pairs": [{"p": 0.009}]})
     assert text.startswith(f"**The answer.** `{res.BEST}` is κ d_ave/(m g) ×0.325 of the paper's.")
     assert ("It has 3450 avalanches, 300 or more at 11 of the paper's 12 R. It is short of the campaign's bar at "
             "R = 4.5 (150), so it is not yet final.") in text
-    assert "It meets 4 of the 5 targets it measured within 2σ." in text  # its misses are in the verdict's table
+    assert "Its largest miss is the nulls at R = 3.4, -2.5σ." in text  # each deviation is in the targets' table
     assert "Of the search's 2 physics that measured all 5 targets, none meets them all." in text
     assert "They disagree (p = 0.004; the block bootstrap: p = 0.009)" in text and "compromise is ×0.31 (0.24–0.40)" in text
     assert "lies within its ±1σ: ×0.25, a mass σ π d², a diameter taken for a radius." in text
-    assert ("The second knob `contact.wall_friction` at 1 (against its default) on `fast14_kn2e6` misses the one "
-            "target it measured.") in text
+    assert "second knob" not in text  # the second knobs have their own table
     # once every R has its counts and the best point meets all five, the answer says so
     devs["best"]["null_3.4"] = -1.5
     done = pt("published", "best", [300] * 12)
     agree = dict(apart, common={"x": 0.3, "err_ln": 0.1, "p": 0.5})
-    text = res.answer_text(done, [done, pts["fast14_kn2e6"]], kn_paper, agree, None, [], pts)
+    text = res.answer_text(done, [done, pts["fast14_kn2e6"]], kn_paper, agree, None)
     assert "It has 3600 avalanches, 300 or more at each of the paper's 12 R. That is the campaign's bar" in text
     assert "not yet final" not in text
-    assert "meets 5 of the 5 targets it measured within 2σ." in text and "`published` meets them all." in text
-    assert "They agree (p = 0.5), at ×0.30" in text and "second knob" not in text
+    assert "It meets all 5 targets it measured within 2σ." in text and "`published` meets them all." in text
+    assert "They agree (p = 0.5), at ×0.30" in text
     assert "No convention that would scale the stiffness ratio by a constant lies within its ±1σ." in text  # ×0.27–0.33
-    assert res.answer_text(None, [], kn_paper, None, None, [], {}).endswith("so the search has no answer.")
+    assert res.answer_text(None, [], kn_paper, None, None).endswith("so the search has no answer.")
     # three crossings, one extrapolated, on which the χ² and the bootstrap differ: the answer leaves it open
     three = {"used": ["null_3.4", "null_4.4", "growth"], "common": {"x": 0.3, "err_ln": 0.1, "p": 0.01},
              "crossings": {"null_3.4": {"x": 0.25, "err_ln": 0.1, "inside": True},
@@ -680,7 +693,7 @@ def test_the_answer_gives_the_best_points_counts_and_misses_and_what_kappa_alone
     # a point that measured nothing is said to have measured nothing, not to meet 0 of 0
     devs["none"] = {}
     blank = dict(pt("published", "none", [300] * 12))
-    assert "It has measured none of the targets yet." in res.answer_text(blank, [], kn_paper, None, None, [], pts)
+    assert "It has measured none of the targets yet." in res.answer_text(blank, [], kn_paper, None, None)
 
 
 def test_the_readmes_count_row_counts_the_paper_range_only():
@@ -690,4 +703,4 @@ def test_the_readmes_count_row_counts_the_paper_range_only():
 
     table = pd.DataFrame({"R": [3.4] * 5 + [4.75] * 3, "size": 1})
     records = [{"R": 3.4, "seed": 1}, {"R": 3.4, "seed": 2}, {"R": 4.75, "seed": 3}]
-    assert answer.paper_range_count({"table": table, "records": records}) == "5 in 2 runs"
+    assert answer.paper_range_count({"table": table, "records": records}) == (5, 2)

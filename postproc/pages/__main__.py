@@ -1,11 +1,14 @@
 """Write the results pages, their figures and the README's block from the committed ledger:
 
-    python -m postproc.pages [--data data] [--config config.yaml] [--docs docs] [--readme README.md]
+    python -m postproc.pages [--data data] [--config config.yaml] [--docs docs]
+        [--readme-source README.in.md --readme README.md]
         [--engines docs/engines/table.csv] [--flow-figure docs/flow_fast14.png]
         [--figures fast14=results/ledger/fast14/figures ...]
 
-Every input is read and every page built before anything is written; each file is then written whole
-(runfiles.atomic), so that a failure leaves the old files, not a mixed set of half-written ones.
+The README is written whole from its hand-written source, README.in.md, with the results block filled
+in, so that the docs rule can declare it as an output.  Every input is read and every page built before
+anything is written; then every file is written next to its place and all are renamed into place
+together (runfiles.atomic.write_together), so that a failure leaves the old files, not a mixed set.
 """
 
 from __future__ import annotations
@@ -14,14 +17,14 @@ import argparse
 import sys
 from pathlib import Path
 
-from runfiles.atomic import write_bytes_atomic, write_text_atomic
+from runfiles.atomic import write_together
 from settings.config import read_raw
 
 from .. import beverloo as B
 from .. import figures as F
 from ..ledger import LedgerError
 from ..search import STATED
-from .assemble import REPRO_FIGURE, build, figure_names, replace_block
+from .assemble import REPRO_FIGURE, build, figure_names, readme_of
 
 
 def main(argv=None) -> int:
@@ -29,7 +32,8 @@ def main(argv=None) -> int:
     ap.add_argument("--data", default="data", help="folder of the ledgers (default data/)")
     ap.add_argument("--config", default="config.yaml")
     ap.add_argument("--docs", help="write the pages under this folder (docs/)")
-    ap.add_argument("--readme", help="replace this README's results block")
+    ap.add_argument("--readme-source", help="the hand-written README with an empty results block (README.in.md)")
+    ap.add_argument("--readme", help="write the README here (README.md): --readme-source with its block filled in")
     ap.add_argument("--engines", help="the committed engines benchmark's table.csv (docs/engines/table.csv)")
     ap.add_argument("--flow-figure", help=f"write {STATED}'s flow rate against R with its fits here")
     ap.add_argument("--figures", action="append", default=[], metavar="DATASET=FOLDER",
@@ -46,22 +50,26 @@ def main(argv=None) -> int:
                 copies[shown] = (Path(folder) / src).read_bytes()
         pages, block, flows, repro = build(Path(args.data), read_raw(args.config),
                                            Path(args.engines) if args.engines else None)
+        if bool(args.readme) != bool(args.readme_source):
+            raise ValueError("--readme and --readme-source go together")
         if args.readme:
-            readme = replace_block(Path(args.readme).read_text(encoding="utf-8"), block)
+            readme = readme_of(Path(args.readme_source).read_text(encoding="utf-8"), block, args.readme_source)
+        writers = {}  # every output, written together once all are made (runfiles.atomic.write_together)
         if args.flow_figure:
             if not isinstance(flows.get(STATED), dict):
                 raise LedgerError(f"--flow-figure: {STATED} has no flow-rate fit ({flows.get(STATED, 'too few hole sizes')})")
-            B.figure(flows[STATED], args.flow_figure)
+            writers[Path(args.flow_figure)] = lambda tmp: B.figure(flows[STATED], tmp)
         if args.docs:
             docs = Path(args.docs)
             if repro is not None:
-                F.reproduction_figure(*repro, docs / REPRO_FIGURE)
+                writers[docs / REPRO_FIGURE] = lambda tmp: F.reproduction_figure(*repro, tmp)
             for shown, data in copies.items():
-                write_bytes_atomic(docs / shown, data)
+                writers[docs / shown] = lambda tmp, data=data: Path(tmp).write_bytes(data)
             for name, text in pages.items():
-                write_text_atomic(docs / name, text)
+                writers[docs / name] = lambda tmp, text=text: Path(tmp).write_text(text, encoding="utf-8")
         if args.readme:
-            write_text_atomic(args.readme, readme)
+            writers[Path(args.readme)] = lambda tmp: Path(tmp).write_text(readme, encoding="utf-8")
+        write_together(writers)
     except (LedgerError, ValueError, OSError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 1

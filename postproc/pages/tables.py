@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import math
 
-from .. import archstats, paper
+from .. import archstats, binomial, paper
 from .. import beverloo as B
 from .. import search as S
 from ..answer import sigmas
@@ -22,10 +22,15 @@ def with_sigma(text: str, z: float | None) -> str:
 
 
 def pm(v: float, e: float, d: int = 3) -> str:
-    """A value ± its error; the value alone without a finite error, and '–' without a finite value."""
+    """A value ± its error to d decimals, or to the error's first significant digit where d would round a
+    non-zero error to 0; the value alone without a finite error, and '–' without a finite value."""
     if v is None or not math.isfinite(v):
         return "–"
-    return f"{v:.{d}f}" if e is None or not math.isfinite(e) else f"{v:.{d}f} ± {e:.{d}f}"
+    if e is None or not math.isfinite(e):
+        return f"{v:.{d}f}"
+    if 0 < e and round(e, d) == 0:
+        d = -math.floor(math.log10(e))
+    return f"{v:.{d}f} ± {e:.{d}f}"
 
 
 def num(v: float, d: int = 2) -> str:
@@ -36,7 +41,7 @@ def num(v: float, d: int = 2) -> str:
 def null_cell(nl: dict) -> str:
     """A null probability with its error, or its 68 % bound when none or all of the avalanches are null."""
     if nl["nulls"] in (0, nl["n"]):
-        return archstats.cell(archstats.binomial(nl["nulls"], nl["n"]))
+        return binomial.cell(binomial.binomial(nl["nulls"], nl["n"]))
     return f"{nl['p']:.3f} ± {nl['err']:.3f}"
 
 
@@ -91,25 +96,26 @@ def settings(points: list[dict], names, kn_paper: float) -> list[str]:
 
 
 def clustering(points: list[dict], names) -> list[str]:
-    """P(null after a null) against P(null after a non-null) at paper.CLUSTERING_R, per point."""
+    """P(null after a null) against P(null after a non-null) at paper.CLUSTERING_R, per point, with the
+    longest run of nulls of any of its runs."""
     rows = []
     for p in points:
         c = S.targets_of(p).get("clustering")
         if c is None:
             continue
-        longest = ", ".join(str(n) for n in c["longest"])
+        longest, runs = str(max(c["longest"], default=0)), str(len(c["longest"]))
         if not c["firsts"] or not c["others"]:
-            rows.append([names(p), "no pairs", "", "", longest])
+            rows.append([names(p), "no pairs", "–", "–", "–", longest, runs])
             continue
-        after = (archstats.cell(archstats.binomial(c["repeats"], c["firsts"])) if c["repeats"] in (0, c["firsts"])
+        after = (binomial.cell(binomial.binomial(c["repeats"], c["firsts"])) if c["repeats"] in (0, c["firsts"])
                  else pm(c["p"], c["err"], 2))
         z = c["diff"] / c["diff_err"] if c["diff_err"] else None
-        rows.append([names(p), f"{after}<br>({c['repeats']} of {c['firsts']})", pm(c["p_other"], c["err_other"]),
-                     with_sigma(pm(c["diff"], c["diff_err"], 2), z), longest])
+        rows.append([names(p), after, f"{c['repeats']} of {c['firsts']}", pm(c["p_other"], c["err_other"]),
+                     with_sigma(pm(c["diff"], c["diff_err"], 2), z), longest, runs])
     if not rows:
         return []
-    return md(["point", "P(null after a null)", "P(null after a non-null)", "difference", "each run's longest run of nulls"],
-              rows)
+    return md(["point", "P(null after a null)", "nulls after a null", "P(null after a non-null)", "difference",
+               "longest run of nulls", "runs"], rows)
 
 
 # ---------------------------------------------------------------- the fits
@@ -183,8 +189,8 @@ def arches_summary(arches: dict) -> list[str]:
         nc = archstats.binomial(sum(r["not_convex"]["k"] for r in per), sum(r["not_convex"]["n"] for r in per))
         asp = res["aspect_all"]
         rows.append([f"`{n}`", str(res["avalanches"]),
-                     pm(asp["aspect"], asp["aspect_err"], 2) if asp["aspect_n"] > 1 else "–", archstats.cell(nc),
-                     f"{archstats.cell(archstats.binomial(k, m))}<br>({k} of {m})",
+                     pm(asp["aspect"], asp["aspect_err"], 2) if asp["aspect_n"] > 1 else "–", binomial.cell(nc),
+                     f"{binomial.cell(binomial.binomial(k, m))}<br>({k} of {m})",
                      _trend(res["trend_max_angle"], 10.0), _trend(res["trend_R"], 1.0)])
     return md(["data set", "avalanches with an arch", "aspect ratio", "not convex", "the first tap fails", "per 10° of the largest angle",
                "per 1 in R"], rows)
@@ -197,8 +203,8 @@ def arches_per_R(arches: dict) -> list[str]:
         for r in res["per_R"]:
             b = r["first_failed"]
             rows.append([f"`{n}`", f"{r['R']:.2f}", str(r["avalanches"]), pm(r["mean_n"], r["mean_n_err"], 2),
-                         f"{r['mean_max_angle']:.1f}", archstats.cell(r["not_convex"]),
-                         archstats.cell(b) if b["n"] else "–"])
+                         f"{r['mean_max_angle']:.1f}", binomial.cell(r["not_convex"]),
+                         binomial.cell(b) if b["n"] else "–"])
     return md(["data set", "R", "avalanches", "disks in the arch", "largest angle [°]", "not convex",
                "the first tap fails"], rows)
 
@@ -206,7 +212,7 @@ def arches_per_R(arches: dict) -> list[str]:
 def arches_by_angle(arches: dict) -> list[str]:
     """P(the first tap fails) in bins of the arch's largest angle, one row per data set."""
     bins = next(iter(arches.values()))["tap_failed_vs_max_angle"]
-    rows = [[f"`{n}`", *(archstats.cell(b) if b["n"] else "–" for b in res["tap_failed_vs_max_angle"])]
+    rows = [[f"`{n}`", *(binomial.cell(b) if b["n"] else "–" for b in res["tap_failed_vs_max_angle"])]
             for n, res in arches.items()]
     return md(["data set", *(f"({b['low']:g}°, {b['high']:g}°]" for b in bins)], rows)
 
@@ -282,9 +288,13 @@ def variants(rows: list[dict]) -> list[str]:
             sizes.append([r["variant"], "none yet", "", "", "", ""])
             continue
         flag = " **" if r["beyond_2sigma"] else ""
-        sizes.append([r["variant"], str(r["avalanches"]), str(r["runs"]), f"{r['mean']:.1f} ± {r['sem']:.1f}",
-                      with_sigma(pm(r["ratio"], r["ratio_err"]), r["ratio_sigmas"]) + flag,
-                      with_sigma(pm(r["null"], r["null_err"]), r["null_sigmas"])])
+        base = r["variant"].endswith("(base)")
+        nulls = round(r["null"] * r["avalanches"])
+        null = (binomial.cell(binomial.binomial(nulls, r["avalanches"])) if nulls in (0, r["avalanches"])
+                else pm(r["null"], r["null_err"]))
+        sizes.append([r["variant"], str(r["avalanches"]), str(r["runs"]), pm(r["mean"], r["sem"], 1),
+                      "1 (the base)" if base else with_sigma(pm(r["ratio"], r["ratio_err"]), r["ratio_sigmas"]) + flag,
+                      null if base else with_sigma(null, r["null_sigmas"])])
         phi = "n/a" if not math.isfinite(r["orifice_packing"]) else pm(r["orifice_packing"], r["orifice_packing_err"])
         rest.append([r["variant"], p(r["null_fisher_p"]), p(r["anderson_darling_p"]),
                      pm(r["discharge_rate"], r["discharge_rate_err"], 1), phi, f"{r['core_s_per_avalanche']:.1f}"])
