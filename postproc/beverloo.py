@@ -69,6 +69,7 @@ from runfiles.atomic import replace_with
 from decks.params import derive
 from settings.config import with_defaults
 
+from .bootstrap import resampled_sums, units
 from .formatting import emit
 from .ledger import DATASET_FILE, LedgerError, dataset_record, load
 
@@ -155,13 +156,11 @@ def _units(sub: pd.DataFrame, proto: Protocol, by: str) -> np.ndarray:
     """Per resampling unit (a run, or a block of BLOCK consecutive avalanches of a run), the sums
     over its non-null avalanches: n, Σs, Στ, Σs², Σs·T (T = end − start), ΣT."""
     rows = []
-    for _, run in sub.sort_values(["seed", "index"]).groupby("seed"):
-        chunks = [run] if by == "runs" else [run.iloc[i:i + BLOCK] for i in range(0, len(run), BLOCK)]
-        for ch in chunks:
-            f = ch[ch["size"] > 0]
-            s = f["size"].to_numpy(float)
-            T = (f["end"] - f["start"]).to_numpy(float)
-            rows.append((len(f), s.sum(), (T - proto.overhead).sum(), (s * s).sum(), (s * T).sum(), T.sum()))
+    for ch in units(sub, None if by == "runs" else BLOCK):
+        f = ch[ch["size"] > 0]
+        s = f["size"].to_numpy(float)
+        T = (f["end"] - f["start"]).to_numpy(float)
+        rows.append((len(f), s.sum(), (T - proto.overhead).sum(), (s * s).sum(), (s * T).sum(), T.sum()))
     return np.array(rows, dtype=float)
 
 
@@ -178,10 +177,9 @@ def _slope_rate(u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return 1.0 / slope, (sy - slope * sx) / n
 
 
-def _boot(units: np.ndarray, rng) -> tuple[float, float]:
-    """Bootstrap standard deviations of W and W_slope, resampling the units."""
-    idx = rng.integers(0, len(units), size=(N_BOOT, len(units)))
-    sums = units[idx].sum(axis=1)
+def _boot(per_unit: np.ndarray, rng) -> tuple[float, float]:
+    """Bootstrap standard deviations of W and W_slope, resampling the units (rows of _units)."""
+    sums, = resampled_sums(rng, N_BOOT, per_unit)
     ok = (sums[:, 0] > 0) & (sums[:, 2] > 0)
     w = _rate(sums[ok])
     ws = _slope_rate(sums[ok])[0]

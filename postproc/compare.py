@@ -31,6 +31,7 @@ import numpy as np
 from scipy import stats
 
 from .binomial import binomial_error
+from .bootstrap import resampled_sums, units
 from .ledger import LedgerError, load
 
 Z_POWER = 1.96 + 0.8416  # two-sided 5 % test, 80 % power
@@ -44,27 +45,24 @@ def _sizes_at(table, R: float):
 
 
 def _blocks(sub, block: int) -> list[np.ndarray]:
-    out = []
-    for _, run in sub.sort_values(["seed", "index"]).groupby("seed"):
-        s = run["size"].to_numpy()
-        out += [s[i:i + block] for i in range(0, len(s), block)]
-    return out
+    """The sizes of each block of `block` consecutive avalanches of a run (postproc.bootstrap.units)."""
+    return [b["size"].to_numpy() for b in units(sub, block)]
 
 
 def _boot_means(blocks, rng, n_boot: int) -> np.ndarray:
     """Bootstrap ⟨s⟩ (non-null) of resampled blocks."""
     sums = np.array([b[b > 0].sum() for b in blocks], dtype=float)
     counts = np.array([(b > 0).sum() for b in blocks], dtype=float)
-    idx = rng.integers(0, len(blocks), size=(n_boot, len(blocks)))
-    return sums[idx].sum(axis=1) / np.maximum(counts[idx].sum(axis=1), 1)
+    s, c = resampled_sums(rng, n_boot, sums, counts)
+    return s / np.maximum(c, 1)
 
 
 def _boot_null(blocks, rng, n_boot: int) -> np.ndarray:
     """Bootstrap null probability of resampled blocks (nulls come in clusters: blocks keep them)."""
     nulls = np.array([(b == 0).sum() for b in blocks], dtype=float)
     sizes = np.array([len(b) for b in blocks], dtype=float)
-    idx = rng.integers(0, len(blocks), size=(n_boot, len(blocks)))
-    return nulls[idx].sum(axis=1) / sizes[idx].sum(axis=1)
+    k, n = resampled_sums(rng, n_boot, nulls, sizes)
+    return k / n
 
 
 def block_replicates(sub, rng, n_boot: int, block: int = 10) -> tuple[np.ndarray, np.ndarray]:
@@ -74,9 +72,8 @@ def block_replicates(sub, rng, n_boot: int, block: int = 10) -> tuple[np.ndarray
     nulls = np.array([(b == 0).sum() for b in blocks], dtype=float)
     sizes = np.array([len(b) for b in blocks], dtype=float)
     sums = np.array([b[b > 0].sum() for b in blocks], dtype=float)
-    idx = rng.integers(0, len(blocks), size=(n_boot, len(blocks)))
-    nonnull = sizes[idx].sum(axis=1) - nulls[idx].sum(axis=1)
-    return nulls[idx].sum(axis=1) / sizes[idx].sum(axis=1), sums[idx].sum(axis=1) / np.maximum(nonnull, 1)
+    k, n, s = resampled_sums(rng, n_boot, nulls, sizes, sums)
+    return k / n, s / np.maximum(n - k, 1)
 
 
 def null_probability(k: int, n: int, err_block: float) -> dict:
@@ -127,8 +124,7 @@ def null_clustering(sub, n_boot: int = 4000, seed: int = 1) -> dict:
     if not tot[0] or not tot[2]:
         return out
     p, q = float(tot[1] / tot[0]), float(tot[3] / tot[2])
-    idx = np.random.default_rng(seed).integers(0, len(c), size=(n_boot, len(c)))
-    s = c[idx].sum(axis=1)
+    s, = resampled_sums(np.random.default_rng(seed), n_boot, c)
     ok = (s[:, 0] > 0) & (s[:, 2] > 0)
     bp, bq = s[ok, 1] / s[ok, 0], s[ok, 3] / s[ok, 2]
     binom_p, binom_q = binomial_error(p, tot[0]), binomial_error(q, tot[2])

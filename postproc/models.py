@@ -32,6 +32,7 @@ import pandas as pd
 from scipy import optimize, special, stats
 
 from . import paper
+from .bootstrap import draw, units
 
 MODELS = ("power_law", "exponential", "exp_R2", "essential")
 N_PARAMS = {"power_law": 3, "exponential": 2, "exp_R2": 2, "essential": 3}
@@ -523,12 +524,8 @@ def block_resample(table, rng, block: int = BLOCK):
     (avalanches of one run are correlated, so single avalanches are never the unit)."""
     parts = []
     for _, grp in table.groupby("R"):
-        runs = [g for _, g in grp.sort_values(["seed", "index"]).groupby("seed")]
-        if len(runs) >= MIN_RUNS:
-            units = runs
-        else:
-            units = [r.iloc[i:i + block] for r in runs for i in range(0, len(r), block)]
-        parts += [units[i] for i in rng.integers(0, len(units), len(units))]
+        us = units(grp, None if grp["seed"].nunique() >= MIN_RUNS else block)
+        parts += [us[i] for i in draw(rng, len(us))]
     return pd.concat(parts, ignore_index=True)
 
 

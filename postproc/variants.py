@@ -28,6 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .bootstrap import resampled_sums
 from .compare import block_null_error, compare, null_probability
 from .formatting import emit
 from .ledger import LedgerError, has_runs, load
@@ -47,10 +48,8 @@ def discharge_rate(sub) -> tuple[float, float]:
     rate = float(by_run["s"].sum() / by_run["t"].sum())
     if len(by_run) < 2:
         return rate, float("nan")
-    rng = np.random.default_rng(1)
-    idx = rng.integers(0, len(by_run), (2000, len(by_run)))
-    s, t = by_run["s"].to_numpy(), by_run["t"].to_numpy()
-    return rate, float(np.std(s[idx].sum(axis=1) / t[idx].sum(axis=1), ddof=1))
+    s, t = resampled_sums(np.random.default_rng(1), 2000, by_run["s"].to_numpy(), by_run["t"].to_numpy())
+    return rate, float(np.std(s / t, ddof=1))
 
 
 def packing(recs) -> tuple[float, float]:
