@@ -4,7 +4,8 @@ Avalanches of one run are correlated (nulls cluster, a long flow follows a long 
 avalanche is never the unit: the units are whole runs, or blocks of consecutive avalanches of one run.
 
 - `units(sub, block)`: the runs of a table (one seed each, avalanches in index order), whole, or cut into
-  blocks of `block` consecutive avalanches; a run's last block holds what is left.
+  blocks of `block` consecutive avalanches; a run's last block holds what is left;
+  `block_sizes(sub, block)`: the sizes (disks) of each block.
 - `draw(rng, n_units, n_boot)`: the units of resamples drawn with replacement, as many as there are.
 - `resampled_sums(rng, n_boot, *per_unit)`: each per-unit quantity summed over each of n_boot resamples,
   all from the same draws, so that what the quantities share is kept.
@@ -26,6 +27,11 @@ def units(sub: pd.DataFrame, block: int | None = None) -> list[pd.DataFrame]:
     if block is None:
         return runs
     return [run.iloc[i:i + block] for run in runs for i in range(0, len(run), block)]
+
+
+def block_sizes(sub: pd.DataFrame, block: int) -> list[np.ndarray]:
+    """The avalanche sizes [disks] of each block of `units(sub, block)`."""
+    return [b["size"].to_numpy() for b in units(sub, block)]
 
 
 def draw(rng: np.random.Generator, n_units: int, n_boot: int | None = None) -> np.ndarray:

@@ -31,7 +31,9 @@ import numpy as np
 from scipy import stats
 
 from .binomial import binomial_error
-from .bootstrap import resampled_sums, units
+from .bootstrap import block_sizes, resampled_sums
+# block_null_error and null_probability are imported from here by postproc.search
+from .nulls import block_null_error, null_error_of_blocks, null_probability  # noqa: F401
 from .ledger import LedgerError, load
 
 Z_POWER = 1.96 + 0.8416  # two-sided 5 % test, 80 % power
@@ -44,11 +46,6 @@ def _sizes_at(table, R: float):
     return sub
 
 
-def _blocks(sub, block: int) -> list[np.ndarray]:
-    """The sizes of each block of `block` consecutive avalanches of a run (postproc.bootstrap.units)."""
-    return [b["size"].to_numpy() for b in units(sub, block)]
-
-
 def _boot_means(blocks, rng, n_boot: int) -> np.ndarray:
     """Bootstrap ⟨s⟩ (non-null) of resampled blocks."""
     sums = np.array([b[b > 0].sum() for b in blocks], dtype=float)
@@ -57,41 +54,15 @@ def _boot_means(blocks, rng, n_boot: int) -> np.ndarray:
     return s / np.maximum(c, 1)
 
 
-def _boot_null(blocks, rng, n_boot: int) -> np.ndarray:
-    """Bootstrap null probability of resampled blocks (nulls come in clusters: blocks keep them)."""
-    nulls = np.array([(b == 0).sum() for b in blocks], dtype=float)
-    sizes = np.array([len(b) for b in blocks], dtype=float)
-    k, n = resampled_sums(rng, n_boot, nulls, sizes)
-    return k / n
-
-
 def block_replicates(sub, rng, n_boot: int, block: int = 10) -> tuple[np.ndarray, np.ndarray]:
     """(null probability, ⟨s⟩ of the non-null) of `n_boot` block-bootstrap resamples of one data set at one R,
     both from the same resampled blocks, so that what they share is kept."""
-    blocks = _blocks(sub, block)
+    blocks = block_sizes(sub, block)
     nulls = np.array([(b == 0).sum() for b in blocks], dtype=float)
     sizes = np.array([len(b) for b in blocks], dtype=float)
     sums = np.array([b[b > 0].sum() for b in blocks], dtype=float)
     k, n, s = resampled_sums(rng, n_boot, nulls, sizes, sums)
     return k / n, s / np.maximum(n - k, 1)
-
-
-def null_probability(k: int, n: int, err_block: float) -> dict:
-    """k nulls in n avalanches, with the larger of the binomial and the block-bootstrap errors."""
-    p = k / n
-    binomial = binomial_error(p, n)
-    return {"p": p, "err": max(binomial, err_block), "err_binomial": binomial, "err_block_bootstrap": err_block,
-            "nulls": k, "n": n}
-
-
-def _null_error(blocks, n_boot: int, seed: int) -> float:
-    """The block-bootstrap error of the null probability of one data set's blocks, from a generator of its own."""
-    return float(np.std(_boot_null(blocks, np.random.default_rng(seed), n_boot), ddof=1))
-
-
-def block_null_error(sub, block: int = 10, n_boot: int = 4000, seed: int = 1) -> float:
-    """The block-bootstrap error of one data set's null probability (as compare computes it)."""
-    return _null_error(_blocks(sub, block), n_boot, seed)
 
 
 def null_clustering(sub, n_boot: int = 4000, seed: int = 1) -> dict:
@@ -137,7 +108,7 @@ def null_clustering(sub, n_boot: int = 4000, seed: int = 1) -> dict:
 
 def block_mean_error(sub, block: int = 10, n_boot: int = 4000, seed: int = 1) -> float:
     """The block-bootstrap error of one data set's ⟨s⟩ (non-null)."""
-    return float(np.std(_boot_means(_blocks(sub, block), np.random.default_rng(seed), n_boot), ddof=1))
+    return float(np.std(_boot_means(block_sizes(sub, block), np.random.default_rng(seed), n_boot), ddof=1))
 
 
 def compare(table_a, table_b, R: float, block: int = 10, n_boot: int = 4000, seed: int = 1) -> dict:
@@ -149,12 +120,12 @@ def compare(table_a, table_b, R: float, block: int = 10, n_boot: int = 4000, see
     ratio = ma / mb
     err_iid = ratio * math.hypot(sea / ma, seb / mb)
     rng = np.random.default_rng(seed)
-    blocks_a, blocks_b = _blocks(a, block), _blocks(b, block)
+    blocks_a, blocks_b = block_sizes(a, block), block_sizes(b, block)
     boot = _boot_means(blocks_a, rng, n_boot) / _boot_means(blocks_b, rng, n_boot)
     err_boot = float(np.std(boot, ddof=1))
     # each side's null error from its own data alone, so that a data set's null probability has one error
     # whichever data set it is set against
-    null_boot = [_null_error(bl, n_boot, seed) for bl in (blocks_a, blocks_b)]
+    null_boot = [null_error_of_blocks(bl, n_boot, seed) for bl in (blocks_a, blocks_b)]
     err = max(err_iid, err_boot)
     null_a, null_b = int((sa == 0).sum()), int((sb == 0).sum())
     fisher = stats.fisher_exact([[null_a, len(sa) - null_a], [null_b, len(sb) - null_b]])

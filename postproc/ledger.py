@@ -799,7 +799,8 @@ def totals_of(records) -> dict[str, dict]:
 
 
 def summary(table: pd.DataFrame, records: list[dict]) -> pd.DataFrame:
-    """Per R: avalanches, runs, null probability, ⟨s⟩ ± s.e., core-hours, core-seconds per avalanche."""
+    """Per R: avalanches, runs, null probability (statistics.per_R: with the error of postproc.nulls, as the
+    results pages give it), ⟨s⟩ ± s.e., core-hours, core-seconds per avalanche."""
     stats = per_R(table)
     cost = pd.DataFrame(records).groupby("R").agg(core_seconds=("core_seconds", "sum"),
                                                   simulated_time_s=("simulated_time_s", "sum")).reset_index()

@@ -1,7 +1,8 @@
 """Per-R statistics of avalanche tables (the CSVs of `postproc.avalanches`).
 
-- `per_R(table)`: for each R the number of avalanches, the null probability, and
-  ⟨s⟩ over the non-null avalanches with its standard error (std/sqrt(n)); the
+- `per_R(table)`: for each R the number of avalanches, the null probability with the
+  error of postproc.nulls (the larger of the binomial and the block-bootstrap one), and
+  ⟨s⟩ over the non-null avalanches [disks] with its standard error (std/sqrt(n)); the
   mean over all avalanches (nulls as 0) is given too.
 - `histogram(sizes, bin_width)`: n(s) of the non-null sizes in bins [1, 1+b), ...
 - `cumulative(sizes)`: w(s) = #(s' >= s) / #(s' >= 1) of the paper, nulls excluded.
@@ -15,7 +16,7 @@ import numpy as np
 import pandas as pd
 
 from runfiles.atomic import write_csv_atomic
-from .binomial import binomial_error
+from .nulls import null_probability_at
 
 
 class TableError(ValueError):
@@ -96,7 +97,7 @@ def per_R(table: pd.DataFrame) -> pd.DataFrame:
             "n_nonnull": n_nz,
             "n_runs": grp["seed"].nunique(),
             "null_prob": (n - n_nz) / n if n else np.nan,
-            "null_prob_err": binomial_error((n - n_nz) / n, n) if n else np.nan,
+            "null_prob_err": null_probability_at(grp)["err"] if n else np.nan,
             "mean": nz.mean() if n_nz else np.nan,
             "sem": nz.std(ddof=1) / np.sqrt(n_nz) if n_nz > 1 else np.nan,
             "mean_all": s.mean() if n else np.nan,

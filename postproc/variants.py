@@ -29,9 +29,10 @@ from pathlib import Path
 import numpy as np
 
 from .bootstrap import resampled_sums
-from .compare import block_null_error, compare, null_probability
+from .compare import compare
 from .formatting import emit
 from .ledger import LedgerError, has_runs, load
+from .nulls import null_probability_at
 from .statistics import per_R
 
 
@@ -72,7 +73,7 @@ def describe(name: str, table, records, R: float) -> dict | None:
     n = int(stats["n"])
     rate, rate_err = discharge_rate(sub.assign(duration=sub["end"] - sub["start"]))
     phi, phi_err = packing(recs)
-    null = null_probability(n - int(stats["n_nonnull"]), n, block_null_error(sub))
+    null = null_probability_at(sub)
     return {"variant": name, "R": R, "missing": False, "avalanches": n, "runs": int(stats["n_runs"]),
             "mean": float(stats["mean"]), "sem": float(stats["sem"]),
             "null": null["p"], "null_err": null["err"],

@@ -21,15 +21,13 @@ def test_a_count_of_none_or_all_gives_the_68_percent_bound_instead_of_a_zero_err
 
 
 def test_every_page_that_counts_nulls_gives_this_error():
-    """statistics.per_R (the ledger's summary), compare.null_probability (the search's pages) and
+    """postproc.nulls (the null probability of the ledger's summary and of the search's pages) and
     paper.null_target (the paper's 1000 avalanches) give one binomial error for one count."""
     from postproc import paper
-    from postproc.compare import null_probability
-    from postproc.statistics import per_R
+    from postproc.nulls import null_probability, null_probability_at
 
     sizes = [0] * 30 + [5] * 170
     table = pd.DataFrame({"R": 3.4, "seed": np.repeat([1, 2], 100), "index": np.tile(np.arange(1, 101), 2), "size": sizes})
-    row = per_R(table).iloc[0]
-    assert math.isclose(row["null_prob"], 0.15) and math.isclose(row["null_prob_err"], binomial_error(0.15, 200))
+    assert null_probability_at(table)["err_binomial"] == binomial_error(0.15, 200)
     assert null_probability(30, 200, 0.0)["err_binomial"] == binomial_error(0.15, 200)
     assert paper.null_target(3.4)["err"] == binomial_error(0.20, paper.MIN_AVALANCHES)
