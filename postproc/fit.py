@@ -31,7 +31,7 @@ import sys
 
 import numpy as np
 
-from . import paper
+from . import fittable, paper
 from runfiles.atomic import write_text_atomic
 from .formatting import fmt
 from .models import RANK_METHOD, compare, paper_shape
@@ -67,29 +67,6 @@ def per_R_lines(result: dict) -> list[str]:
     return lines
 
 
-def power_law_lines(pl: dict) -> list[str]:
-    """The weighted power-law fit (a ModelFit dict) beside the paper's."""
-    if "error" in pl:
-        return [f"power law      {pl['error']}"]
-    pp, p, e = PAPER["power_law"], pl["params"], pl["errors"]
-    lines = [f"power law R_c  {_fmt(p['R_c'], e['R_c']):<38} {pp['R_c']} ± {pp['R_c_err']}",
-             f"          γ    {_fmt(p['gamma'], e['gamma']):<38} {pp['gamma']} ± {pp['gamma_err']}",
-             f"      χ²/dof   {_fmt(pl['chi2_dof']):<38} {pp['chi2_dof']}"]
-    if pl["at_bound"]:
-        lines.append("               (at the bound of the search: the data do not constrain a divergence)")
-    return lines
-
-
-def exponential_lines(ex: dict) -> list[str]:
-    """The weighted exponential fit (a ModelFit dict) beside the paper's."""
-    if "error" in ex:
-        return [f"exponential    {ex['error']}"]
-    pe, p, e = PAPER["exponential"], ex["params"], ex["errors"]
-    return [f"exp. R0 base10 {_fmt(p['R_0_10'], e['R_0_10']):<38} {pe['R_0_10']}",
-            f"   R0 natural  {_fmt(p['R_0'], e['R_0']):<38} {pe['R_0']:.4g}",
-            f"      χ²/dof   {_fmt(ex['chi2_dof']):<38} {pe['chi2_dof']}"]
-
-
 def paper_shape_lines(ps: dict) -> list[str]:
     if "s0" not in ps or ps["dof"] <= 0:
         return []
@@ -116,9 +93,7 @@ def ranking_lines(result: dict) -> list[str]:
 def text_summary(result: dict) -> str:
     models = result["models"]
     lines = per_R_lines(result)
-    lines += ["", "fit            this run                               paper"]
-    lines += power_law_lines(models["power_law"]["wls"])
-    lines += exponential_lines(models["exponential"]["wls"])
+    lines += ["", *fittable.text(fittable.rows(models, PAPER))]
     lines += paper_shape_lines(result.get("paper_shape", {}))
     lines += ranking_lines(result)
     return "\n".join(lines)

@@ -19,6 +19,7 @@ from decks.params import wall_friction
 from runfiles.atomic import write_text_atomic
 from settings.config import ConfigError, read_raw
 
+from . import fittable
 from .formatting import fmt
 from .figures import FIGURES
 from .ledger import LedgerError, dataset_record
@@ -62,8 +63,7 @@ def render(result: dict, preset: str, figures_rel: str, summary: str | None = No
         out += ["", "## Runs and cost (core-seconds of LIGGGHTS, from the ledger's records)", "", summary.strip()]
     out += ["", "## Fits of ⟨s⟩(R)", "", "| quantity | this sweep | paper |", "|---|---|---|"]
     models = result["models"]
-    out += power_law_rows(models["power_law"]["wls"], result["paper"]["power_law"])
-    out += exponential_rows(models["exponential"]["wls"], result["paper"]["exponential"])
+    out += fittable.markdown(fittable.rows(models, result["paper"]))
     ps = result.get("paper_shape", {})
     if ps.get("dof"):
         out.append(f"| the paper's power law, only s0 fitted: χ²/dof ({ps['dof']} dof), p | "
@@ -102,29 +102,6 @@ def render(result: dict, preset: str, figures_rel: str, summary: str | None = No
         out.append(f"![{name}]({figures_rel}/{name})")
         out.append("")
     return "\n".join(out)
-
-
-def power_law_rows(pl: dict, pp: dict) -> list[str]:
-    """Table rows of the weighted power-law fit (a ModelFit dict, or {"error": ...}) beside the paper's pp."""
-    if "params" not in pl:
-        return [f"| power law | {pl.get('error')} | |"]
-    p, e = pl["params"], pl["errors"]
-    rows = [f"| power law R_c | {_f(p['R_c'])} ± {_f(e['R_c'], 2)} | {pp['R_c']} ± {pp['R_c_err']} |",
-            f"| power law γ | {_f(p['gamma'])} ± {_f(e['gamma'], 2)} | {pp['gamma']} ± {pp['gamma_err']} |",
-            f"| power law χ²/dof | {_f(pl['chi2_dof'], 3)} | {pp['chi2_dof']} |"]
-    if pl["at_bound"]:
-        rows.append("| power law | at the bound of its search (γ or R_c): these data do not constrain a divergence | |")
-    return rows
-
-
-def exponential_rows(ex: dict, pe: dict) -> list[str]:
-    """Table rows of the weighted exponential fit (a ModelFit dict, or {"error": ...}) beside the paper's pe."""
-    if "params" not in ex:
-        return [f"| exponential | {ex.get('error')} | |"]
-    p, e = ex["params"], ex["errors"]
-    return [f"| exponential R_0, base 10: ⟨s⟩ = s0·10^(R/R_0) | {_f(p['R_0_10'])} ± {_f(e['R_0_10'], 2)} | {pe['R_0_10']} |",
-            f"| exponential R_0, natural: ⟨s⟩ = s0·e^(R/R_0) | {_f(p['R_0'])} ± {_f(e['R_0'], 2)} | {_f(pe['R_0'])} |",
-            f"| exponential χ²/dof | {_f(ex['chi2_dof'], 3)} | {pe['chi2_dof']} |"]
 
 
 def distribution_section(result: dict) -> list[str]:

@@ -1,4 +1,5 @@
 import json
+import re
 import subprocess
 import sys
 
@@ -145,7 +146,7 @@ def test_the_summary_report_and_figure_read_the_one_set_of_results(tmp_path):
     best = res["models"][res["ranking"][0]["model"]]["mle"]
     summary, report = text_summary(res), render(res, "test", "figures")
     r_c = f"{pl['params']['R_c']:.4g} ± {pl['errors']['R_c']:.2g}"
-    assert f"power law R_c  {r_c}" in summary and f"| power law R_c | {r_c} |" in report
+    assert re.search(rf"^power law R_c +{re.escape(r_c)} ", summary, re.M) and f"| power law R_c | {r_c} |" in report
     assert f"{ex['params']['R_0_10']:.4g} ± {ex['errors']['R_0_10']:.2g}" in summary
     assert f"| exponential χ²/dof | {ex['chi2_dof']:.3g} |" in report
     key = next(k for k in best["params"] if k not in ("ln_s0", "s0"))
@@ -186,7 +187,7 @@ def test_the_papers_two_fits_agree_only_in_base_10():
     table = pd.DataFrame({"R": R, "seed": 1, "index": np.arange(len(R)), "size": sizes})
     res = analyse(table)
     assert res["models"]["exponential"]["wls"]["params"]["R_0_10"] == pytest.approx(0.768, rel=0.05)
-    assert "R0 base10" in text_summary(res)
+    assert "exponential R_0, base 10" in text_summary(res)
 
 
 GOOD = "R,seed,index,size,start,end,null\n3.6,1,1,5,0.1,0.2,False\n3.6,1,2,0,0.2,0.3,True\n3.7,1,1,9,0.1,0.4,False\n"
@@ -237,3 +238,24 @@ def test_the_papers_shape_holds_for_its_own_law_and_fails_for_a_steeper_one():
     ps = paper_shape(R, steep, 0.05 * steep)
     assert ps["chi2_dof"] > 20 and ps["p_value"] < 1e-6
     assert paper_shape([3.6], [50.0], [2.0])["dof"] == 0  # one R: the scale only, no test of the shape
+
+
+def test_the_fit_table_is_one_table_in_text_and_in_markdown():
+    """postproc.fittable: the same cells in the text summary and the report, an error and its value kept
+    apart in each, and a fit that failed or hit its bound said in its row."""
+    from postproc import fittable
+    from postproc.fit import PAPER
+
+    pl = {"params": {"R_c": 6.51234, "gamma": 8.0}, "errors": {"R_c": 0.0321, "gamma": float("nan")},
+          "chi2_dof": 1.23456, "at_bound": True}
+    rows = fittable.rows({"power_law": {"wls": pl}, "exponential": {"wls": {"error": "no fit"}}}, PAPER)
+    pp = PAPER["power_law"]
+    assert rows[:3] == [("power law R_c", "6.512 ± 0.032", f"{pp['R_c']} ± {pp['R_c_err']}"),
+                        ("power law γ", "8 ± n/a", f"{pp['gamma']} ± {pp['gamma_err']}"),
+                        ("power law χ²/dof", "1.23", f"{pp['chi2_dof']}")]
+    assert rows[3][0] == "power law" and "bound" in rows[3][1] and rows[4] == ("exponential", "no fit", "")
+    md, text = fittable.markdown(rows), fittable.text(rows)
+    assert md[0] == f"| power law R_c | 6.512 ± 0.032 | {pp['R_c']} ± {pp['R_c_err']} |"
+    assert text[0].split() == ["fit", "this", "run", "paper"] and len(text) == len(rows) + 1
+    col = text[0].index("this run")
+    assert all(line[col:].startswith(ours) for line, (_, ours, _) in zip(text[1:], rows))
