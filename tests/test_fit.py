@@ -259,3 +259,5 @@ def test_the_fit_table_is_one_table_in_text_and_in_markdown():
     assert text[0].split() == ["fit", "this", "run", "paper"] and len(text) == len(rows) + 1
     col = text[0].index("this run")
     assert all(line[col:].startswith(ours) for line, (_, ours, _) in zip(text[1:], rows))
+    col = text[0].index("paper")
+    assert all(line[col:] == theirs for line, (_, _, theirs) in zip(text[1:], rows) if theirs)
