@@ -28,9 +28,11 @@ from pathlib import Path
 
 import numpy as np
 
-from .compare import block_null_error, compare, null_probability
+from .bootstrap import resampled_sums
+from .compare import compare
 from .formatting import emit
 from .ledger import LedgerError, has_runs, load
+from .nulls import null_probability_at
 from .statistics import per_R
 
 
@@ -47,10 +49,8 @@ def discharge_rate(sub) -> tuple[float, float]:
     rate = float(by_run["s"].sum() / by_run["t"].sum())
     if len(by_run) < 2:
         return rate, float("nan")
-    rng = np.random.default_rng(1)
-    idx = rng.integers(0, len(by_run), (2000, len(by_run)))
-    s, t = by_run["s"].to_numpy(), by_run["t"].to_numpy()
-    return rate, float(np.std(s[idx].sum(axis=1) / t[idx].sum(axis=1), ddof=1))
+    s, t = resampled_sums(np.random.default_rng(1), 2000, by_run["s"].to_numpy(), by_run["t"].to_numpy())
+    return rate, float(np.std(s / t, ddof=1))
 
 
 def packing(recs) -> tuple[float, float]:
@@ -73,7 +73,7 @@ def describe(name: str, table, records, R: float) -> dict | None:
     n = int(stats["n"])
     rate, rate_err = discharge_rate(sub.assign(duration=sub["end"] - sub["start"]))
     phi, phi_err = packing(recs)
-    null = null_probability(n - int(stats["n_nonnull"]), n, block_null_error(sub))
+    null = null_probability_at(sub)
     return {"variant": name, "R": R, "missing": False, "avalanches": n, "runs": int(stats["n_runs"]),
             "mean": float(stats["mean"]), "sem": float(stats["sem"]),
             "null": null["p"], "null_err": null["err"],
