@@ -32,8 +32,7 @@ from scipy import stats
 
 from .binomial import binomial_error
 from .bootstrap import block_sizes, resampled_sums
-# block_null_error and null_probability are imported from here by postproc.search
-from .nulls import block_null_error, null_error_of_blocks, null_probability  # noqa: F401
+from .nulls import null_error_of_blocks, null_probability
 from .ledger import LedgerError, load
 
 Z_POWER = 1.96 + 0.8416  # two-sided 5 % test, 80 % power

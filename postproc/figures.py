@@ -97,12 +97,17 @@ def plot_mean_vs_R(ax, stats, result: dict):
     if "params" in ex:
         ax.semilogy(grid, curve("exponential", ex, grid), ":", color="tab:blue",
                     label=f"exponential: ⟨s⟩ ∝ 10^(R/{ex['params']['R_0_10']:.3f}), {fit_quality(ex)}")
+    _mean_axes(ax, grid, result, "Mean avalanche size against the hole size", 8)
+
+
+def _mean_axes(ax, grid, result: dict, title: str, legend_size: int):
+    """The paper's law with only s0 fitted, then the axes of ⟨s⟩ against R: log ⟨s⟩, labels, title, legend."""
     plot_paper_shape(ax, grid, result.get("paper_shape"))
     ax.set_yscale("log")
     ax.set_xlabel("R = d_h / d_ave")
-    ax.set_ylabel("<s>")
-    ax.set_title("Mean avalanche size against the hole size")
-    ax.legend(fontsize=8)
+    ax.set_ylabel("⟨s⟩")
+    ax.set_title(title)
+    ax.legend(fontsize=legend_size)
 
 
 def plot_reproduction(ax, series, paper_fit: dict | None):
@@ -213,12 +218,7 @@ def plot_models(axes, stats, result: dict):
         res.plot(R + (k - (len(fitted) - 1) / 2) * width * 0.1, (mean - curve(m, fit, R)) / sem, "o",
                  color=color, label=m)
         sq.plot(grid**2, log_mu(m, grid, theta_of(m, fit)), ls, color=color)
-    plot_paper_shape(ax, grid, result.get("paper_shape"))
-    ax.set_yscale("log")
-    ax.set_xlabel("R = d_h / d_ave")
-    ax.set_ylabel("⟨s⟩")
-    ax.set_title("(a) the four models (MLE), 95 % bootstrap bands")
-    ax.legend(fontsize=7)
+    _mean_axes(ax, grid, result, "(a) the four models (MLE), 95 % bootstrap bands", 7)
     res.axhline(0, color="0.5", lw=1)
     for y in (-2, 2):
         res.axhline(y, color="0.8", lw=1, ls="--")

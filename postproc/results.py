@@ -489,7 +489,7 @@ def _value(v) -> str:
 
 
 def null_ratio_cell(a: dict, b: dict) -> str:
-    """The ratio of two null probabilities (postproc.compare.null_probability) with its error (independent
+    """The ratio of two null probabilities (postproc.nulls.null_probability) with its error (independent
     relative errors); where A has no nulls, the bound its 68 % interval gives; where B has none, no ratio."""
     if b["nulls"] == 0:
         return f"no ratio (0 of {b['n']} in the base)"

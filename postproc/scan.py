@@ -34,6 +34,7 @@ import numpy as np
 from scipy import stats
 
 from decks.provenance import is_guard
+from runfiles.figure import save_figure
 from settings.config import with_defaults
 
 from .compare import block_mean_error
@@ -236,9 +237,7 @@ def figure(res: dict, path) -> None:
     if len(pts) < 2:
         ax.text(0.5, 0.5, f"{len(pts)} data set(s): a scan needs 2", transform=ax.transAxes, ha="center")
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    save_figure(fig, path)
 
 
 def main(argv=None) -> int:

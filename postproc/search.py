@@ -28,10 +28,11 @@ from settings.config import PHYSICS_SECTIONS, STATED, deep_merge, resolve, with_
 
 from . import paper
 from .binomial import binomial_error
-from .compare import block_mean_error, block_null_error, block_replicates, null_clustering, null_probability
+from .compare import block_mean_error, block_replicates, null_clustering
 from .ledger import DATASET_FILE, LedgerError, dataset_record, differing_keys, load
 from .models import compare as fit_models
 from .models import common_crossing, crossing_of_log_binomial, crossing_of_power_law, paper_shape
+from .nulls import null_probability_at
 from .statistics import per_R
 
 MET_SIGMAS = 2.0   # a target is met within 2σ (the paper's error and ours combined)
@@ -68,8 +69,7 @@ def point_of(name: str, table: pd.DataFrame, records: list, cfg: dict) -> dict:
     for R in st["R"]:
         sub = table[np.isclose(table["R"], R)]
         row = st[np.isclose(st["R"], R)].iloc[0]
-        n, nz = int(row["n"]), int(row["n_nonnull"])
-        out["nulls"][round(float(R), 2)] = null_probability(n - nz, n, block_null_error(sub))
+        out["nulls"][round(float(R), 2)] = null_probability_at(sub)
         out["means"][round(float(R), 2)] = (float(row["mean"]), max(_fnum(row["sem"]), block_mean_error(sub)))
     near = table[np.isclose(table["R"], paper.CLUSTERING_R)]
     if len(near):
@@ -188,7 +188,7 @@ def z(ours: float, ours_err: float, target: float, target_err: float) -> float:
 
 
 def null_z(nl: dict, t: dict, widen: float = 1.0) -> float:
-    """The deviation of a null probability (compare.null_probability) from the paper's target `t`, whose
+    """The deviation of a null probability (nulls.null_probability) from the paper's target `t`, whose
     error is multiplied by `widen`.  Our error is taken no smaller than the target's own binomial error at
     our count (a score test), so that 0 nulls of n, whose binomial error is 0, is not infinitely far."""
     err = max(nl["err"], binomial_error(t["value"], nl["n"]))
@@ -228,7 +228,7 @@ def clustered_null_deviation(p: dict) -> tuple[float, float] | None:
     """(clustering factor, deviation) of the null target at paper.CLUSTERING_R, the small opening where the
     paper finds its nulls correlated, with the error we give the paper's nulls (binomial from its 1000
     avalanches) multiplied by the point's own clustering factor: its null error over its binomial one, both at
-    its own p (compare.null_probability takes the larger of the binomial and block-bootstrap errors, so the
+    its own p (nulls.null_probability takes the larger of the binomial and block-bootstrap errors, so the
     factor is never below 1).  A sensitivity, not a target: the paper gives no null errors.  None when the
     point has no nulls there."""
     nl = p["nulls"].get(paper.CLUSTERING_R)

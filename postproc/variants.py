@@ -9,9 +9,9 @@ For each variant ledger folder (issue 11: one knob changed from the base preset)
 - the null-avalanche probability with the larger of its binomial and block-bootstrap errors, its
   difference from the base's in σ, and Fisher's exact test (avalanches taken as independent);
 - the size distributions against the base's: Anderson–Darling k-sample p (ties handled);
-- the discharge rate: non-null disks per second of avalanche, from the tap to the jam (so it includes
-  the jam test's fixed quiet time c t_0, the same for every variant), its error from a bootstrap over
-  runs (none with one run);
+- the rate with tap and quiet time (beverloo.rate_with_tap_and_quiet): non-null disks per second of
+  avalanche, from the tap to the jam, so it includes the tap and the jam test's fixed quiet time
+  c t_0, the same for every variant; its error from a bootstrap over runs (none with one run);
 - the packing fraction near the opening in the jammed configurations (postproc.packing: a half disk
   of radius d_h on the opening), from the runs' records (n/a for records older than it);
 - the cost: core-seconds per avalanche in the ledger's provenance.
@@ -28,7 +28,9 @@ from pathlib import Path
 
 import numpy as np
 
-from .bootstrap import resampled_sums
+from runfiles.figure import save_figure
+
+from .beverloo import rate_with_tap_and_quiet
 from .compare import compare
 from .formatting import emit
 from .ledger import LedgerError, has_runs, load
@@ -40,17 +42,6 @@ def _at(table, records, R: float):
     sub = table[np.isclose(table["R"], R)]
     recs = [r for r in records if math.isclose(r["R"], R)]
     return sub, recs
-
-
-def discharge_rate(sub) -> tuple[float, float]:
-    """(disks per second of avalanche, its error from a bootstrap over runs) of the non-null avalanches."""
-    flow = sub[sub["size"] > 0]
-    by_run = flow.groupby("seed").agg(s=("size", "sum"), t=("duration", "sum"))
-    rate = float(by_run["s"].sum() / by_run["t"].sum())
-    if len(by_run) < 2:
-        return rate, float("nan")
-    s, t = resampled_sums(np.random.default_rng(1), 2000, by_run["s"].to_numpy(), by_run["t"].to_numpy())
-    return rate, float(np.std(s / t, ddof=1))
 
 
 def packing(recs) -> tuple[float, float]:
@@ -71,13 +62,13 @@ def describe(name: str, table, records, R: float) -> dict | None:
         return None
     stats = per_R(sub).iloc[0]
     n = int(stats["n"])
-    rate, rate_err = discharge_rate(sub.assign(duration=sub["end"] - sub["start"]))
+    rate, rate_err = rate_with_tap_and_quiet(sub)
     phi, phi_err = packing(recs)
     null = null_probability_at(sub)
     return {"variant": name, "R": R, "missing": False, "avalanches": n, "runs": int(stats["n_runs"]),
             "mean": float(stats["mean"]), "sem": float(stats["sem"]),
             "null": null["p"], "null_err": null["err"],
-            "discharge_rate": rate, "discharge_rate_err": rate_err, "orifice_packing": phi, "orifice_packing_err": phi_err,
+            "rate_with_tap_and_quiet": rate, "rate_with_tap_and_quiet_err": rate_err, "orifice_packing": phi, "orifice_packing_err": phi_err,
             "core_s_per_avalanche": sum(r["core_seconds"] for r in recs) / sum(r["avalanches"] for r in recs)}
 
 
@@ -107,7 +98,7 @@ def base_row(name: str, table, records, R: float) -> dict:
 
 def markdown(rows: list[dict]) -> str:
     out = ["| data set | avalanches (runs) | ⟨s⟩ ± s.e. | ratio to base | σ | null prob. | σ | Fisher p | AD p | "
-           "discharge [disks/s] | φ near the opening | core-s per avalanche |", "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+           "rate with tap and quiet time [disks/s] | φ near the opening | core-s per avalanche |", "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         if r["missing"]:
             out.append(f"| {r['variant']} | none yet | | | | | | | | | | |")
@@ -117,7 +108,7 @@ def markdown(rows: list[dict]) -> str:
         out.append(f"| {r['variant']} | {r['avalanches']} ({r['runs']}) | {r['mean']:.1f} ± {r['sem']:.1f} | "
                    f"{r['ratio']:.3f} ± {r['ratio_err']:.3f} | {r['ratio_sigmas']:+.1f}{' **' if r['beyond_2sigma'] else ''} | "
                    f"{r['null']:.3f} ± {r['null_err']:.3f} | {r['null_sigmas']:+.1f} | {pv(r['null_fisher_p'])} | {pv(r['anderson_darling_p'])} | "
-                   f"{r['discharge_rate']:.1f}{'' if math.isnan(r['discharge_rate_err']) else ' ± ' + f(r['discharge_rate_err'], 1)} | "
+                   f"{r['rate_with_tap_and_quiet']:.1f}{'' if math.isnan(r['rate_with_tap_and_quiet_err']) else ' ± ' + f(r['rate_with_tap_and_quiet_err'], 1)} | "
                    f"{f(r['orifice_packing'])}{' ± ' + f(r['orifice_packing_err']) if not math.isnan(r['orifice_packing']) else 'n/a'} | "
                    f"{r['core_s_per_avalanche']:.1f} |")
     return "\n".join(out)
@@ -151,9 +142,7 @@ def figure(rows: list[dict], path) -> None:
     ax.set_yticks(y, [f"{r['variant']} ({r['avalanches']})" for r in have])
     ax.set_xlabel(f"⟨s⟩ / ⟨s⟩ of the base at R = {have[0]['R']:.2f} (±1 s.e.)" if have else "⟨s⟩ ratio")
     ax.set_title("What sets ⟨s⟩: one modelling choice at a time")
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    save_figure(fig, path)
 
 
 def main(argv=None) -> int:

@@ -15,7 +15,7 @@ from postproc.pages import assemble
 from postproc.pages import tables as T
 from postproc.pages.__main__ import main as pages_main
 from postproc import search as S
-from postproc.compare import null_probability
+from postproc.nulls import null_probability
 from settings.config import read_raw, resolve
 
 REPO = Path(__file__).resolve().parent.parent

@@ -7,7 +7,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from postproc.variants import base_row, discharge_rate, figure, markdown, row
+from postproc.beverloo import rate_with_tap_and_quiet
+from postproc.variants import base_row, figure, markdown, row
 
 
 def table(mean, n_runs, per_run, rate, R=3.6, null=0.05, seed=0):
@@ -32,7 +33,7 @@ def records(tab, core_s_per_avalanche):
 
 def test_the_rate_is_disks_per_second_of_avalanche():
     tab = table(40, 3, 100, rate=80.0, seed=1)
-    rate, err = discharge_rate(tab.assign(duration=tab["end"] - tab["start"]))
+    rate, err = rate_with_tap_and_quiet(tab)
     assert rate == pytest.approx(80.0, rel=1e-9) and err < 1e-6
 
 
@@ -45,7 +46,7 @@ def test_a_larger_mean_is_flagged_and_an_equal_one_is_not(tmp_path):
     assert r_big["beyond_2sigma"] and r_big["ratio"] == pytest.approx(1.4, rel=0.1)
     assert not r_same["beyond_2sigma"] and abs(r_same["ratio"] - 1) < 2 * r_same["ratio_err"]
     assert r_same["core_s_per_avalanche"] == pytest.approx(2.5) and b["core_s_per_avalanche"] == pytest.approx(5.0)
-    assert r_big["discharge_rate"] == pytest.approx(60.0, rel=1e-9)
+    assert r_big["rate_with_tap_and_quiet"] == pytest.approx(60.0, rel=1e-9)
     missing = {"variant": "fast_hyst", "R": 3.6, "missing": True}
     plain = json.loads(json.dumps([b, r_big, r_same, missing]))  # `--json` prints the rows as they are
     assert plain[1]["beyond_2sigma"] is True and plain[2]["beyond_2sigma"] is False

@@ -73,7 +73,7 @@ TARGET_KEYS = (*(f"null_{R:g}" for R, _ in paper.NULL_PROB), "growth", "R_0_10",
 def targets_head() -> list[str]:
     a, b = paper.GROWTH_R
     return ["point", *(f"null probability, R = {R:g}" for R, _ in paper.NULL_PROB), f"⟨s⟩({b:g}) / ⟨s⟩({a:g})",
-            "R_0 (base 10)", "paper's power law, χ²/dof"]
+            "R_0 (base 10)", "the paper's R_c and γ, χ²/dof"]
 
 
 def targets(points: list[dict], names) -> list[str]:
@@ -125,7 +125,8 @@ def fits(points: list[dict], names) -> list[str]:
     pp, pe = paper.POWER_LAW, paper.EXPONENTIAL
     power = [["the paper", f"3.4–{paper.R_MAX:g}", f"{pp['R_c']} ± {pp['R_c_err']}", f"{pp['gamma']} ± {pp['gamma_err']}",
               f"{pp['chi2_dof']}"]]
-    expo = [["the paper", f"{pe['R_0_10']}", f"{pe['chi2_dof']}", "", ""]]
+    r0 = paper.r0_target()  # the paper gives no error: the one its means imply (postproc.paper)
+    expo = [["the paper", pm(r0["value"], r0["err"]), f"{pe['chi2_dof']}", "", ""]]
     for p in points:
         if "fits" not in p:
             continue
@@ -297,7 +298,7 @@ def variants(rows: list[dict]) -> list[str]:
                       null if base else with_sigma(null, r["null_sigmas"])])
         phi = "n/a" if not math.isfinite(r["orifice_packing"]) else pm(r["orifice_packing"], r["orifice_packing_err"])
         rest.append([r["variant"], p(r["null_fisher_p"]), p(r["anderson_darling_p"]),
-                     pm(r["discharge_rate"], r["discharge_rate_err"], 1), phi, f"{r['core_s_per_avalanche']:.1f}"])
+                     pm(r["rate_with_tap_and_quiet"], r["rate_with_tap_and_quiet_err"], 1), phi, f"{r['core_s_per_avalanche']:.1f}"])
     return [*md(["data set", "avalanches", "runs", "⟨s⟩ ± s.e.", "ratio to base", "null probability"], sizes), "",
-            *md(["data set", "nulls: Fisher p", "Anderson–Darling p", "discharge [disks/s]", "φ near the opening",
+            *md(["data set", "nulls: Fisher p", "Anderson–Darling p", "rate with tap and quiet time [disks/s]", "φ near the opening",
                  "core-s per avalanche"], rest)]
