@@ -69,6 +69,7 @@ from runfiles.atomic import replace_with
 from decks.params import derive
 from settings.config import with_defaults
 
+from .bootstrap import resampled_sums, units
 from .formatting import emit
 from .ledger import DATASET_FILE, LedgerError, dataset_record, load
 
@@ -155,13 +156,11 @@ def _units(sub: pd.DataFrame, proto: Protocol, by: str) -> np.ndarray:
     """Per resampling unit (a run, or a block of BLOCK consecutive avalanches of a run), the sums
     over its non-null avalanches: n, Σs, Στ, Σs², Σs·T (T = end − start), ΣT."""
     rows = []
-    for _, run in sub.sort_values(["seed", "index"]).groupby("seed"):
-        chunks = [run] if by == "runs" else [run.iloc[i:i + BLOCK] for i in range(0, len(run), BLOCK)]
-        for ch in chunks:
-            f = ch[ch["size"] > 0]
-            s = f["size"].to_numpy(float)
-            T = (f["end"] - f["start"]).to_numpy(float)
-            rows.append((len(f), s.sum(), (T - proto.overhead).sum(), (s * s).sum(), (s * T).sum(), T.sum()))
+    for ch in units(sub, None if by == "runs" else BLOCK):
+        f = ch[ch["size"] > 0]
+        s = f["size"].to_numpy(float)
+        T = (f["end"] - f["start"]).to_numpy(float)
+        rows.append((len(f), s.sum(), (T - proto.overhead).sum(), (s * s).sum(), (s * T).sum(), T.sum()))
     return np.array(rows, dtype=float)
 
 
@@ -178,16 +177,28 @@ def _slope_rate(u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return 1.0 / slope, (sy - slope * sx) / n
 
 
-def _boot(units: np.ndarray, rng) -> tuple[float, float]:
-    """Bootstrap standard deviations of W and W_slope, resampling the units."""
-    idx = rng.integers(0, len(units), size=(N_BOOT, len(units)))
-    sums = units[idx].sum(axis=1)
+def _boot(per_unit: np.ndarray, rng) -> tuple[float, float]:
+    """Bootstrap standard deviations of W and W_slope, resampling the units (rows of _units)."""
+    sums, = resampled_sums(rng, N_BOOT, per_unit)
     ok = (sums[:, 0] > 0) & (sums[:, 2] > 0)
     w = _rate(sums[ok])
     ws = _slope_rate(sums[ok])[0]
     ws = ws[np.isfinite(ws)]
     sd = lambda a: float(np.std(a, ddof=1)) if len(a) > 1 else float("nan")  # noqa: E731
     return sd(w), sd(ws)
+
+
+def rate_with_tap_and_quiet(sub: pd.DataFrame, n_boot: int = 2000, seed: int = 1) -> tuple[float, float]:
+    """Σs / Σ(end − start) over the non-null avalanches of one R [disks/s]: the discharge rate with each
+    avalanche's tap and quiet time left in (rate_at's W subtracts them), and its error from a bootstrap
+    over runs (NaN with one run)."""
+    flow = sub[sub["size"] > 0]
+    rate = float(flow["size"].sum() / (flow["end"] - flow["start"]).sum())
+    by_run = flow.assign(duration=flow["end"] - flow["start"]).groupby("seed").agg(s=("size", "sum"), t=("duration", "sum"))
+    if len(by_run) < 2:
+        return rate, float("nan")
+    s, t = resampled_sums(np.random.default_rng(seed), n_boot, by_run["s"].to_numpy(), by_run["t"].to_numpy())
+    return rate, float(np.std(s / t, ddof=1))
 
 
 def rate_at(sub: pd.DataFrame, proto: Protocol) -> dict:
@@ -219,7 +230,7 @@ def rate_at(sub: pd.DataFrame, proto: Protocol) -> dict:
             "disks": int(flow["size"].sum()), "flow_time_s": float(tau.sum()),
             "W": W, "err": err, "err_kind": "runs" if runs >= 2 else f"blocks of {BLOCK}",
             "err_runs": err_runs, "err_blocks": err_blocks, "fit_err": fit_err,
-            "W_with_tap_and_quiet": float(flow["size"].sum() / (flow["end"] - flow["start"]).sum()),
+            "W_with_tap_and_quiet": rate_with_tap_and_quiet(flow)[0],
             "W_slope": W_slope, "W_slope_err": fit_slope_err, "overhead_intercept_s": intercept,
             "nulls": int(len(sub) - len(flow)), "null_excess_s": null_excess}
 
