@@ -12,7 +12,8 @@ import math
 
 from . import paper
 from . import search as S
-from .binomial import binomial, cell as count_cell
+from .formatting import and_list
+from .nulls import null_cell
 
 TOO_FAR = S.MET_SIGMAS  # a deviation beyond this many σ is named as not reproduced
 
@@ -53,10 +54,7 @@ def rows(stated: dict, best: dict) -> list[dict]:
         c = t.get(f"null_{R:g}")
         if c is None:
             return None
-        nl = c["nulls"]
-        if nl["nulls"] in (0, nl["n"]):  # none or all null: the 68 % bound, not 0 ± 0
-            return (count_cell(binomial(nl["nulls"], nl["n"])), None, 3, c["z"])
-        return (c["value"], c["err"], 3, c["z"])
+        return (null_cell(c["nulls"]), None, 3, c["z"])
 
     a, b = paper.GROWTH_R
     g = paper.growth_target()
@@ -112,10 +110,10 @@ def sentences(table_rows: list[dict], stated: dict, best: dict, stated_name: str
                    f"γ = {gm['ours'][1][0]:.2f} ± {gm['ours'][1][1]:.2f}; the paper has "
                    f"{table_rows[0]['paper']} and {table_rows[1]['paper']}.")
     far = misses(table_rows, 0)
-    out.append(f"Beyond {TOO_FAR:g}σ, the stated physics (`{stated_name}`) misses {_join(far)}." if far else
+    out.append(f"Beyond {TOO_FAR:g}σ, the stated physics (`{stated_name}`) misses {and_list(far)}." if far else
                f"The stated physics (`{stated_name}`) lies within {TOO_FAR:g}σ of every number in the table.")
     far = misses(table_rows, 1)
-    out.append(f"Beyond {TOO_FAR:g}σ, `{best_name}` misses {_join(far)}." if far else
+    out.append(f"Beyond {TOO_FAR:g}σ, `{best_name}` misses {and_list(far)}." if far else
                f"`{best_name}` lies within {TOO_FAR:g}σ of every number in the table.")
     return out
 
@@ -126,10 +124,6 @@ def paper_range_count(p: dict) -> tuple[int, int]:
     inside = paper.in_range(table["R"])
     runs = {(round(float(r["R"]), 2), r["seed"]) for r in records if paper.in_range(r["R"])}
     return int(inside.sum()), len(runs)
-
-
-def _join(items: list[str]) -> str:
-    return items[0] if len(items) == 1 else ", ".join(items[:-1]) + " and " + items[-1]
 
 
 def block(stated: dict, best: dict, stated_name: str, best_name: str, kn_paper: float, figure: str,

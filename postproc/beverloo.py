@@ -188,12 +188,17 @@ def _boot(per_unit: np.ndarray, rng) -> tuple[float, float]:
     return sd(w), sd(ws)
 
 
+def _with_tap_and_quiet(flow: pd.DataFrame) -> float:
+    """Σs / Σ(end − start) of non-null avalanches [disks/s]."""
+    return float(flow["size"].sum() / (flow["end"] - flow["start"]).sum())
+
+
 def rate_with_tap_and_quiet(sub: pd.DataFrame, n_boot: int = 2000, seed: int = 1) -> tuple[float, float]:
     """Σs / Σ(end − start) over the non-null avalanches of one R [disks/s]: the discharge rate with each
     avalanche's tap and quiet time left in (rate_at's W subtracts them), and its error from a bootstrap
     over runs (NaN with one run)."""
     flow = sub[sub["size"] > 0]
-    rate = float(flow["size"].sum() / (flow["end"] - flow["start"]).sum())
+    rate = _with_tap_and_quiet(flow)
     by_run = flow.assign(duration=flow["end"] - flow["start"]).groupby("seed").agg(s=("size", "sum"), t=("duration", "sum"))
     if len(by_run) < 2:
         return rate, float("nan")
@@ -230,7 +235,7 @@ def rate_at(sub: pd.DataFrame, proto: Protocol) -> dict:
             "disks": int(flow["size"].sum()), "flow_time_s": float(tau.sum()),
             "W": W, "err": err, "err_kind": "runs" if runs >= 2 else f"blocks of {BLOCK}",
             "err_runs": err_runs, "err_blocks": err_blocks, "fit_err": fit_err,
-            "W_with_tap_and_quiet": rate_with_tap_and_quiet(flow)[0],
+            "W_with_tap_and_quiet": _with_tap_and_quiet(flow),
             "W_slope": W_slope, "W_slope_err": fit_slope_err, "overhead_intercept_s": intercept,
             "nulls": int(len(sub) - len(flow)), "null_excess_s": null_excess}
 

@@ -1,4 +1,5 @@
-"""Numbers as the reports and summaries print them, and a command's result as it prints it."""
+"""Numbers as the reports and summaries print them, tables and lists as the pages print them, and a
+command's result as it prints it."""
 
 from __future__ import annotations
 
@@ -14,6 +15,16 @@ def fmt(value, digits: int = 4, err=None) -> str:
     if err is not None and isinstance(err, (int, float)) and math.isfinite(err):
         text += f" ± {err:.2g}"
     return text
+
+
+def md(head: list[str], rows: list[list[str]]) -> list[str]:
+    """A markdown table, as lines."""
+    return ["| " + " | ".join(head) + " |", "|" + "---|" * len(head), *("| " + " | ".join(r) + " |" for r in rows)]
+
+
+def and_list(items: list[str]) -> str:
+    """'a', 'a and b', 'a, b and c'."""
+    return items[0] if len(items) == 1 else ", ".join(items[:-1]) + " and " + items[-1]
 
 
 def emit(result, as_json: bool, text, figure=None, figure_path=None) -> int:

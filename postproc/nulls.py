@@ -8,14 +8,15 @@ and then the binomial error is too small.
 
 - `null_probability(k, n, err_block)`: the rule, given the block-bootstrap error;
 - `block_null_error(sub)`: that error of one data set at one R;
-- `null_probability_at(sub)`: both, from the avalanches of one data set at one R.
+- `null_probability_at(sub)`: both, from the avalanches of one data set at one R;
+- `null_cell(nl)`: a table cell of a null probability.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from .binomial import binomial_error
+from .binomial import binomial, binomial_error, cell
 from .bootstrap import block_sizes, resampled_sums
 
 BLOCK = 10     # avalanches per block
@@ -55,3 +56,11 @@ def null_probability_at(sub, block: int = BLOCK, n_boot: int = N_BOOT, seed: int
     """`null_probability` of one data set's avalanches at one R (columns seed, index, size)."""
     s = sub["size"].to_numpy()
     return null_probability(int((s == 0).sum()), len(s), block_null_error(sub, block, n_boot, seed))
+
+
+def null_cell(nl: dict) -> str:
+    """A null probability (null_probability's dict) with its error, or its 68 % bound when none or all of
+    the avalanches are null."""
+    if nl["nulls"] in (0, nl["n"]):
+        return cell(binomial(nl["nulls"], nl["n"]))
+    return f"{nl['p']:.3f} ± {nl['err']:.3f}"

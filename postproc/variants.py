@@ -67,7 +67,7 @@ def describe(name: str, table, records, R: float) -> dict | None:
     null = null_probability_at(sub)
     return {"variant": name, "R": R, "missing": False, "avalanches": n, "runs": int(stats["n_runs"]),
             "mean": float(stats["mean"]), "sem": float(stats["sem"]),
-            "null": null["p"], "null_err": null["err"],
+            "nulls": null["nulls"], "null": null["p"], "null_err": null["err"],
             "rate_with_tap_and_quiet": rate, "rate_with_tap_and_quiet_err": rate_err, "orifice_packing": phi, "orifice_packing_err": phi_err,
             "core_s_per_avalanche": sum(r["core_seconds"] for r in recs) / sum(r["avalanches"] for r in recs)}
 

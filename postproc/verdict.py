@@ -29,6 +29,7 @@ from runfiles.atomic import write_text_atomic
 from . import models
 from . import figures as F
 from .compare import block_mean_error
+from .formatting import and_list, md
 from .ledger import LedgerError, datasets_of_physics, load
 from .predictions import deviation
 from .statistics import per_R
@@ -121,10 +122,6 @@ def _rc_bound_text(bound: dict, top: float) -> str:
     return f"none above R = {top:g}" if bound["at_top"] else f"{bound['bound']:.2f}"
 
 
-def _and(items: list[str]) -> str:
-    return items[0] if len(items) == 1 else ", ".join(items[:-1]) + " and " + items[-1]
-
-
 def answer(pred: dict, meas: dict, fitted: dict, bound: dict | None, top: float) -> list[str]:
     """The page's answer in short sentences: each measured R against the frozen predictions (nearest
     first), the ranking of the models over every R, and the power law's lower bound on R_c."""
@@ -139,19 +136,19 @@ def answer(pred: dict, meas: dict, fitted: dict, bound: dict | None, top: float)
         near = sorted(z, key=lambda k: abs(z[k]))
         out.append(f"At R = {R}, {m['n']} avalanches in {runs} give ⟨s⟩ = {_pm(m['mean'], m['sem'])}, "
                    f"{z[near[0]]:+.1f}σ from `{near[0]}`'s frozen prediction; "
-                   + _and([f"`{k}`'s is {z[k]:+.1f}σ" for k in near[1:]]) + ".")
+                   + and_list([f"`{k}`'s is {z[k]:+.1f}σ" for k in near[1:]]) + ".")
     if not fitted:
         return out
     order = sorted(fitted, key=lambda k: fitted[k].aic)
     d = {k: fitted[k].aic - fitted[order[0]].aic for k in order}
     out.append(f"Over every R, by maximum likelihood, `{order[0]}` ranks first by AIC, and "
-               + _and([f"`{k}` is {d[k]:+.1f}" for k in order[1:]]) + ".")
+               + and_list([f"`{k}` is {d[k]:+.1f}" for k in order[1:]]) + ".")
     out_of = [f"`{k}`" for k in order if d[k] > RULED_OUT]
     close = [f"`{k}`" for k in order[1:] if d[k] < NOT_APART]
     if out_of:
-        out.append(f"A ΔAIC over {RULED_OUT:g} rules out {_and(out_of)}.")
+        out.append(f"A ΔAIC over {RULED_OUT:g} rules out {and_list(out_of)}.")
     if close:
-        out.append(f"A ΔAIC under {NOT_APART:g} does not tell {_and(close)} apart from `{order[0]}`.")
+        out.append(f"A ΔAIC under {NOT_APART:g} does not tell {and_list(close)} apart from `{order[0]}`.")
     out.append(divergence_text(fitted))
     if bound is not None:
         out.append(f"If ⟨s⟩ diverges as a power law, R_c ≥ {_rc_bound_text(bound, top)} (one-sided 95 %, "
@@ -189,11 +186,7 @@ def predictions_table(pred: dict, meas: dict) -> list[str]:
                    "<br>(too few for a σ)" if m else "")
             cells.append(f"{p['mean']:.0f} ({lo:.0f}–{hi:.0f}){dev}")
         rows.append([f"`{model}`", *cells])
-    return _md(["", *(f"R = {R}" for R in Rs)], rows)
-
-
-def _md(head: list[str], rows: list[list[str]]) -> list[str]:
-    return ["| " + " | ".join(head) + " |", "|" + "---|" * len(head), *("| " + " | ".join(r) + " |" for r in rows)]
+    return md(["", *(f"R = {R}" for R in Rs)], rows)
 
 
 def _param(fk, n: str) -> str:
@@ -241,7 +234,7 @@ def build(data: Path, pred: dict) -> tuple[str, dict]:
         lines += [f"## The four models over R = {table['R'].min():.2f}–{top:.2f}", "",
                   f"Maximum likelihood of {int((table['size'] > 0).sum())} non-null avalanches. "
                   f"In {rank['replicates']} block-bootstrap replicates, {wrong}.", "",
-                  *_md(["model", "ΔAIC", "first in replicates", "parameter", "parameter"], rows), "",
+                  *md(["model", "ΔAIC", "first in replicates", "parameter", "parameter"], rows), "",
                   "| lower bound on the power law's R_c (one-sided 95 %) | value | what it assumes |",
                   "|---|---|---|",
                   f"| profile likelihood | {_rc_bound_text(bound, top)} | every avalanche independent of the others |",

@@ -61,3 +61,14 @@ def test_the_measure_finds_a_long_sentence_and_a_wide_table_and_passes_short_one
 def test_the_verdict_page_is_readable():
     page = (REPO / "docs" / "beyond.md").read_text(encoding="utf-8")
     assert breaches(page, "docs/beyond.md") == []
+
+
+def test_the_measure_finds_each_kind_of_cell_that_holds_more_than_one_value():
+    row = ("| a | 1.0 ± 0.1, 2.0 ± 0.2 | x (+1.0σ); y (-2.0σ) | 2, 4, 5 | 0.000 ± 0.000 | 5900 in 36 runs "
+           "| 0 of 400 (< 0.0075) |")
+    found = breaches(f"| h | h | h | h | h | h | h |\n|---|---|---|---|---|---|---|\n{row}\n", "t.md")
+    assert [f.split(": ")[1] for f in found] == ["two values with errors", "two deviations", "a list of values",
+                                                 "a zero error (give a bound)", "two counts", "a count beside a value"]
+    assert all(f.startswith("t.md:3:") for f in found)
+    one = "| a | 0.155 ± 0.018<br>(-2.05σ) | < 0.005 | 3 of 31 | 5155 (4527–5940) | 1.040 ± 0.004 | (0°, 180°] |"
+    assert breaches(f"| h | h | h | h | h | h | h |\n|---|---|---|---|---|---|---|\n{one}\n", "t.md") == []

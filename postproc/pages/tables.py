@@ -9,11 +9,8 @@ from .. import archstats, binomial, paper
 from .. import beverloo as B
 from .. import search as S
 from ..answer import sigmas
-
-
-def md(head: list[str], rows: list[list[str]]) -> list[str]:
-    """A markdown table."""
-    return ["| " + " | ".join(head) + " |", "|" + "---|" * len(head), *("| " + " | ".join(r) + " |" for r in rows)]
+from ..formatting import md
+from ..nulls import null_cell
 
 
 def with_sigma(text: str, z: float | None) -> str:
@@ -36,13 +33,6 @@ def pm(v: float, e: float, d: int = 3) -> str:
 def num(v: float, d: int = 2) -> str:
     """A number, or '–' where it is not finite (a χ²/dof without degrees of freedom)."""
     return f"{v:.{d}f}" if v is not None and math.isfinite(v) else "–"
-
-
-def null_cell(nl: dict) -> str:
-    """A null probability with its error, or its 68 % bound when none or all of the avalanches are null."""
-    if nl["nulls"] in (0, nl["n"]):
-        return binomial.cell(binomial.binomial(nl["nulls"], nl["n"]))
-    return f"{nl['p']:.3f} ± {nl['err']:.3f}"
 
 
 # ---------------------------------------------------------------- the search's targets
@@ -290,9 +280,7 @@ def variants(rows: list[dict]) -> list[str]:
             continue
         flag = " **" if r["beyond_2sigma"] else ""
         base = r["variant"].endswith("(base)")
-        nulls = round(r["null"] * r["avalanches"])
-        null = (binomial.cell(binomial.binomial(nulls, r["avalanches"])) if nulls in (0, r["avalanches"])
-                else pm(r["null"], r["null_err"]))
+        null = null_cell({"nulls": r["nulls"], "n": r["avalanches"], "p": r["null"], "err": r["null_err"]})
         sizes.append([r["variant"], str(r["avalanches"]), str(r["runs"]), pm(r["mean"], r["sem"], 1),
                       "1 (the base)" if base else with_sigma(pm(r["ratio"], r["ratio_err"]), r["ratio_sigmas"]) + flag,
                       null if base else with_sigma(null, r["null_sigmas"])])
