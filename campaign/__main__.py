@@ -23,11 +23,11 @@ import sys
 import time
 from pathlib import Path
 
-from settings.config import ConfigError, read_raw
 from decks.params import format_R
 from decks.provenance import physics_hash, physics_record
-from postproc import ledger as L
-from postproc.ledger import LedgerError
+from postproc.storage import ledger as L
+from postproc.storage.ledger import LedgerError
+from settings.config import ConfigError, read_raw
 
 from .driver import Campaign, run_queue
 from .plan import Plan, load_plan, predicted_cost
@@ -49,7 +49,7 @@ def dry_run(plan: Plan, cfg: dict, ledger: Path, jobs: int, out=None) -> None:
     the data set, the physics hash the campaign renders (Campaign's physics_hash of `cfg`, with the engine's
     version line that the data set's dataset.json records, since the installed engine is not run), the plan,
     the ledger's avalanches and runs per R, and the core-hours to the targets at the ledger's cost per
-    avalanche (postproc.ledger.totals; at an R not measured, campaign.plan.predicted_cost's upper bound)."""
+    avalanche (postproc.storage.ledger.totals; at an R not measured, campaign.plan.predicted_cost's upper bound)."""
     def say(text):
         print(text, file=out or sys.stdout)
     ds_path = Path(ledger) / L.DATASET_FILE

@@ -4,7 +4,7 @@ Each job slot holds one run (a hole size R and a seed never used in the ledger).
 Snakemake for the run's next segment (`results/<preset>/runs/R<R>/seed<seed>/seg<k>`: the same
 render and simulate rules, profiles and SLURM profile as a sweep, with the campaign's run length
 given as an extra config file), and when Snakemake ends the chain's finished prefix is written to
-the ledger (postproc.ledger.harvest).  So a stop, a kill -9 or the end of the budget loses the
+the ledger (postproc.storage.ledger.harvest).  So a stop, a kill -9 or the end of the budget loses the
 segments that were running, nothing else; a segment that ended just before a kill reaches the
 ledger at the next start, which re-harvests the runs the campaign's journal lists.
 
@@ -38,13 +38,13 @@ from pathlib import Path
 
 import yaml
 
-from settings.config import REPO, ConfigError, target_name
+from decks.params import derive
 from decks.proc import die_with_parent, signal_tree
 from decks.provenance import HASHED_FILES, engine_version, machine, normalise, physics_hash, physics_record, project_commit
-from decks.params import derive
 from decks.render import render_files
-from postproc import ledger as L
+from postproc.storage import ledger as L
 from runfiles.atomic import write_text_atomic
+from settings.config import ConfigError, REPO, target_name
 
 from .plan import Plan, new_seed, next_R, overlay, predicted_cost
 

@@ -18,9 +18,9 @@ from __future__ import annotations
 import secrets
 from dataclasses import dataclass
 
-from settings.config import ConfigError, deep_merge, plan_dataset, resolve, section
 from decks.params import format_R, segment_plan
-from postproc.paper import POWER_LAW, power_law_ratio
+from postproc.base.paper import POWER_LAW, power_law_ratio
+from settings.config import ConfigError, deep_merge, plan_dataset, resolve, section
 
 SEED_RANGE = (10**8, 10**9)  # random nine-digit seeds: runs started on different machines do not collide
 

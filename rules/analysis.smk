@@ -11,7 +11,7 @@ localrules:
 rule fit:
     input:
         table="results/{prefix}/avalanches.csv",
-        code=code_of("postproc.fit"),
+        code=code_of("postproc.stats.fit"),
     output:
         fits="results/{prefix}/fits.json",
         stats="results/{prefix}/stats.csv",
@@ -23,7 +23,7 @@ rule fit:
         bootstrap=lambda wildcards: analysis_settings(wildcards.prefix)["bootstrap"],
         lr_sims=lambda wildcards: analysis_settings(wildcards.prefix)["lr_sims"],
     shell:
-        "python -m postproc.fit {input.table} --out-json {output.fits} --out-csv {output.stats}"
+        "python -m postproc.stats.fit {input.table} --out-json {output.fits} --out-csv {output.stats}"
         " --bootstrap {params.bootstrap} --lr-sims {params.lr_sims} > {log} 2>&1"
 
 
@@ -31,7 +31,7 @@ rule figures:
     input:
         table="results/{prefix}/avalanches.csv",
         fits="results/{prefix}/fits.json",
-        code=code_of("postproc.figures"),
+        code=code_of("postproc.pages.figures"),
     output:
         report(multiext("results/{prefix}/figures/", *ANALYSIS_FIGURES), category="figures"),
     log:
@@ -42,7 +42,7 @@ rule figures:
         bin=lambda wildcards: analysis_settings(wildcards.prefix)["histogram_bin"],
         figure_R=lambda wildcards: analysis_settings(wildcards.prefix)["figure_R"],
     shell:
-        "python -m postproc.figures --tables {input.table} --fits {input.fits}"
+        "python -m postproc.pages.figures --tables {input.table} --fits {input.fits}"
         " --bin {params.bin} --figure-R {params.figure_R} --outdir results/{wildcards.prefix}/figures > {log} 2>&1"
 
 
@@ -52,7 +52,7 @@ rule report:
         summary=report_summary,
         figures=report_figures,
         about=report_about,
-        code=code_of("postproc.report"),
+        code=code_of("postproc.pages.report"),
     output:
         "results/{prefix}/report.md",
     log:
@@ -63,5 +63,5 @@ rule report:
         who=report_who,
         summary=summary_flag,
     shell:
-        "python -m postproc.report --fits {input.fits} {params.who} {params.summary}"
+        "python -m postproc.pages.report --fits {input.fits} {params.who} {params.summary}"
         " --figures results/{wildcards.prefix}/figures --out {output} > {log} 2>&1"

@@ -10,7 +10,7 @@ from settings.config import BEST, PHYSICS_SECTIONS, STATED, REPO, ConfigError, p
 from decks.params import derive, format_R, segment_plan
 from decks.provenance import deck_code_version, module_code
 from postproc.pages import files as results_pages
-from postproc.statistics import nearest
+from postproc.stats.statistics import nearest
 
 DECK_CODE = deck_code_version()
 # the committed ledgers (./run campaign): data/<dataset>/dataset.json
@@ -207,7 +207,7 @@ def report_about(wildcards):
 
 
 def report_who(wildcards):
-    """A sweep's report names its preset; a ledger's, its folder (postproc.report reads what its runs are)."""
+    """A sweep's report names its preset; a ledger's, its folder (postproc.pages.report reads what its runs are)."""
     name = wildcards.prefix.rpartition("/")[2]
     return f"--dataset data/{name} --config config.yaml" if is_ledger(wildcards) else f"--preset {name}"
 
@@ -223,9 +223,9 @@ def ledger_files(wildcards):
 @functools.cache
 def variant_ledgers() -> dict:
     """base dataset -> the committed ledgers of presets built on it: each data set's base is its recorded
-    preset's, and a data set whose preset now renders other physics (postproc.search.dataset_config) is
+    preset's, and a data set whose preset now renders other physics (postproc.stats.search.dataset_config) is
     nobody's variant.  Computed when a variants target asks (it renders a deck per data set)."""
-    from postproc.search import dataset_config
+    from postproc.stats.search import dataset_config
 
     out = {}
     for d in LEDGERS:

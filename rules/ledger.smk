@@ -21,7 +21,7 @@ rule ledger_table:
     """One avalanche table and the per-R cost table of a ledger; refuses mixed physics."""
     input:
         ledger=ledger_files,
-        code=code_of("postproc.ledger"),
+        code=sorted({*code_of("postproc.storage.ledger"), *code_of("postproc.stats.summary")}),
     output:
         table="results/ledger/{dataset}/avalanches.csv",
         summary="results/ledger/{dataset}/summary.md",
@@ -30,8 +30,8 @@ rule ledger_table:
     conda:
         "../envs/silo.yaml"
     shell:
-        "(python -m postproc.ledger table data/{wildcards.dataset} --out {output.table}"
-        " && python -m postproc.ledger summary data/{wildcards.dataset} --out {output.summary}) > {log} 2>&1"
+        "(python -m postproc.storage.ledger table data/{wildcards.dataset} --out {output.table}"
+        " && python -m postproc.stats.summary data/{wildcards.dataset} --out {output.summary}) > {log} 2>&1"
 
 
 rule docs:
@@ -75,11 +75,11 @@ rule docs:
 
 rule beyond:
     """docs/beyond.md and docs/fig4_beyond.png: the avalanches past the paper's range against the predictions
-    frozen in docs/predictions.json, and the four models refitted over every R (postproc.verdict)."""
+    frozen in docs/predictions.json, and the four models refitted over every R (postproc.pages.verdict)."""
     input:
         ledgers=[f for d in LEDGERS for f in files_of_ledger(d)],
         predictions="docs/predictions.json",
-        code=sorted(str(p) for d in ("postproc", "runfiles") for p in Path(d).glob("*.py")),
+        code=code_of("postproc.pages.verdict"),
     output:
         page="docs/beyond.md",
         figure="docs/fig4_beyond.png",
@@ -88,5 +88,5 @@ rule beyond:
     conda:
         "../envs/silo.yaml"
     shell:
-        "python -m postproc.verdict --data data --predictions {input.predictions} --out {output.page}"
+        "python -m postproc.pages.verdict --data data --predictions {input.predictions} --out {output.page}"
         " --figure {output.figure} > {log} 2>&1"

@@ -70,7 +70,7 @@ rule combine:
     conda:
         "../envs/silo.yaml"
     shell:
-        "python -m postproc.combine {input} --out {output} > {log} 2>&1"
+        "python -m postproc.storage.combine {input} --out {output} > {log} 2>&1"
 
 
 rule jammed:
@@ -84,4 +84,4 @@ rule jammed:
     conda:
         "../envs/silo.yaml"
     shell:
-        "python -m postproc.figures --jam-run {input} --out-jammed {output} > {log} 2>&1"
+        "python -m postproc.pages.figures --jam-run {input} --out-jammed {output} > {log} 2>&1"

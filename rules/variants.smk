@@ -29,7 +29,7 @@ rule variants_table:
         R=variants_R,
         variants=variant_args,
     shell:
-        "python -m postproc.variants --base data/{wildcards.base} --R {params.R} {params.variants}"
+        "python -m postproc.stats.variants --base data/{wildcards.base} --R {params.R} {params.variants}"
         " --figure {output.figure} > {output.table} 2> {log}"
 
 
@@ -48,5 +48,5 @@ rule variants_scan:
         R=variants_R,
         variants=variant_args,
     shell:
-        "python -m postproc.scan --knob {wildcards.knob} --base data/{wildcards.base} --R {params.R} {params.variants}"
+        "python -m postproc.stats.scan --knob {wildcards.knob} --base data/{wildcards.base} --R {params.R} {params.variants}"
         " --figure {output.figure} > {output.table} 2> {log}"

@@ -1,4 +1,4 @@
-"""Avalanche tables of known flow rate, for the tests of postproc.beverloo and of the results page."""
+"""Avalanche tables of known flow rate, for the tests of postproc.stats.beverloo and of the results page."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from postproc import beverloo as B
+from postproc.stats import beverloo as B
 from runfiles.avalanches import COLUMNS
 
 REPO = Path(__file__).resolve().parent.parent

@@ -1,4 +1,4 @@
-"""postproc.arches: the blocking arch of hand-built configurations whose answers are known, of the
+"""postproc.frames.arches: the blocking arch of hand-built configurations whose answers are known, of the
 real jams of tests/data/tiny_run, and the CLI on a hand-written dump."""
 
 import json
@@ -9,7 +9,7 @@ import sys
 import numpy as np
 import pytest
 
-from postproc.arches import (ArchInputError, Silo, arch_angles, check_frame, contact_neighbours, dump_arches,
+from postproc.frames.arches import (ArchInputError, Silo, arch_angles, check_frame, contact_neighbours, dump_arches,
                              find_arch, frame_arrays, load_params, main, panel_contact)
 from runfiles.parsers import iter_dump_frames
 
@@ -281,7 +281,7 @@ def test_cli_errors(tmp_path, capsys):
 
 def test_cli_module_entry_point(tmp_path):
     dump, params = write_run(tmp_path, cli_frames()[:1])
-    out = subprocess.run([sys.executable, "-m", "postproc.arches", "--dump", str(dump), "--params", str(params),
+    out = subprocess.run([sys.executable, "-m", "postproc.frames.arches", "--dump", str(dump), "--params", str(params),
                           "--json"], cwd=REPO, capture_output=True, text=True, check=True)
     assert json.loads(out.stdout)[0]["ids"] == [101, 102, 103, 104, 105]
 

@@ -1,12 +1,12 @@
-"""postproc.archregion: does the block of unjam local hold the arch?  On a hand-built arch (tests/test_arches.py)."""
+"""postproc.stats.archregion: does the block of unjam local hold the arch?  On a hand-built arch (tests/test_arches.py)."""
 
 import json
 
 import numpy as np
 import pytest
 
-from postproc.archregion import arch_extents, coverage, held, main
-from postproc.arches import load_params
+from postproc.stats.archregion import arch_extents, coverage, held, main
+from postproc.frames.arches import load_params
 from runfiles.parsers import ParseError
 
 from test_arches import PARAMS, circle_arch, frame_inputs, write_run

@@ -1,11 +1,11 @@
-"""postproc.archstats on synthetic arch columns of known truth, and on the committed (older) ledger."""
+"""postproc.stats.archstats on synthetic arch columns of known truth, and on the committed (older) ledger."""
 
 import numpy as np
 import pandas as pd
 import pytest
 
-from postproc import archstats as A
-from postproc.ledger import TABLE_COLUMNS
+from postproc.stats import archstats as A
+from postproc.storage.ledger import TABLE_COLUMNS
 
 REPO = __import__("pathlib").Path(__file__).resolve().parent.parent
 
@@ -49,8 +49,8 @@ def test_a_ledger_without_arch_columns_is_refused_by_name(capsys):
 
 
 def test_a_count_of_none_or_all_gets_its_68_percent_bound_not_a_zero_error():
-    from postproc.binomial import cell
-    from postproc.binomial import binomial
+    from postproc.base.binomial import cell
+    from postproc.base.binomial import binomial
     none, all_, some = binomial(0, 11), binomial(11, 11), binomial(3, 12)
     assert none["err"] == 0 and none["upper68"] == pytest.approx(1 - 0.1587 ** (1 / 11)) and cell(none) == "< 0.154"
     assert all_["lower68"] == pytest.approx(0.1587 ** (1 / 11)) and cell(all_) == "> 0.846"

@@ -1,4 +1,4 @@
-"""postproc.beverloo: the discharge rate during flow per R and its fit by W = C (R − k)^{3/2}."""
+"""postproc.stats.beverloo: the discharge rate during flow per R and its fit by W = C (R − k)^{3/2}."""
 
 from __future__ import annotations
 
@@ -10,9 +10,9 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from postproc import beverloo as B
+from postproc.stats import beverloo as B
 from flow_tables import C_TRUE, K_TRUE, PHYSICS, PROTO, R_VALUES, synthetic
-from postproc.ledger import load
+from postproc.storage.ledger import load
 from settings.config import deep_merge, load_config, with_defaults
 
 REPO = Path(__file__).resolve().parent.parent

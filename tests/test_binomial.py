@@ -4,7 +4,7 @@ import math
 import numpy as np
 import pandas as pd
 
-from postproc.binomial import binomial, binomial_error
+from postproc.base.binomial import binomial, binomial_error
 
 
 def test_the_binomial_error_is_sqrt_p_q_over_n_for_numbers_and_arrays():
@@ -21,10 +21,10 @@ def test_a_count_of_none_or_all_gives_the_68_percent_bound_instead_of_a_zero_err
 
 
 def test_every_page_that_counts_nulls_gives_this_error():
-    """postproc.nulls (the null probability of the ledger's summary and of the search's pages) and
+    """postproc.stats.nulls (the null probability of the ledger's summary and of the search's pages) and
     paper.null_target (the paper's 1000 avalanches) give one binomial error for one count."""
-    from postproc import paper
-    from postproc.nulls import null_probability, null_probability_at
+    from postproc.base import paper
+    from postproc.stats.nulls import null_probability, null_probability_at
 
     sizes = [0] * 30 + [5] * 170
     table = pd.DataFrame({"R": 3.4, "seed": np.repeat([1, 2], 100), "index": np.tile(np.arange(1, 101), 2), "size": sizes})

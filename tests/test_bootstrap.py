@@ -1,10 +1,10 @@
-"""The one block bootstrap of postproc (postproc.bootstrap), on tables of known make-up."""
+"""The one block bootstrap of postproc (postproc.base.bootstrap), on tables of known make-up."""
 
 import numpy as np
 import pandas as pd
 
-from postproc import bootstrap as B
-from postproc import models as M
+from postproc.base import bootstrap as B
+from postproc.stats import models as M
 
 
 def runs_table(lengths, R=3.6, seed0=100, shuffle=1):

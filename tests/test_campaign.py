@@ -12,7 +12,7 @@ from pathlib import Path
 
 import pytest
 
-from postproc import ledger as L
+from postproc.storage import ledger as L
 
 from conftest import REPO, copy_project
 

@@ -9,8 +9,8 @@ import pytest
 import yaml
 
 from campaign.plan import Plan, next_R, predicted_cost
-from postproc import ledger as L
-from postproc.paper import power_law_ratio
+from postproc.storage import ledger as L
+from postproc.base.paper import power_law_ratio
 
 from conftest import copy_project
 

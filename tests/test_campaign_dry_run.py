@@ -8,8 +8,8 @@ import yaml
 import campaign.__main__ as cli
 from campaign.plan import load_plan
 from decks.provenance import physics_hash, physics_record
-from postproc import ledger as L
-from postproc.paper import power_law_ratio
+from postproc.storage import ledger as L
+from postproc.base.paper import power_law_ratio
 from settings.config import read_raw
 
 from conftest import REPO

@@ -13,8 +13,8 @@ import pytest
 
 from settings.config import load_config, read_raw, with_defaults
 from decks.provenance import physics_hash, physics_record
-from postproc import ledger as L
-from postproc.search import dataset_config
+from postproc.storage import ledger as L
+from postproc.stats.search import dataset_config
 
 from conftest import REPO, copy_project
 
@@ -90,7 +90,7 @@ def test_a_data_set_whose_preset_moved_on_is_nobodys_variant(tmp_path):
 
 @pytest.mark.parametrize("name", sorted(RETIRED) + ["fast14"])
 def test_a_ledgers_report_is_headed_by_the_physics_its_runs_record_not_what_its_preset_renders_now(name):
-    from postproc.report import ledger_about, render
+    from postproc.pages.report import ledger_about, render
     ledger = REPO / "data" / name
     ds = json.loads((ledger / L.DATASET_FILE).read_text())
     title, about = ledger_about(ledger, read_raw(REPO / "config.yaml"))
@@ -104,7 +104,7 @@ def test_a_ledgers_report_is_headed_by_the_physics_its_runs_record_not_what_its_
 
 
 def test_a_ledger_whose_preset_is_gone_says_so_and_a_missing_record_is_an_error(tmp_path):
-    from postproc.report import ledger_about, main
+    from postproc.pages.report import ledger_about, main
     raw = read_raw(REPO / "config.yaml")
     del raw["presets"]["fast14_kn2e6_wmu1"]
     _, about = ledger_about(REPO / "data" / "fast14_kn2e6_wmu1", raw)

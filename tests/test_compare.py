@@ -4,7 +4,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from postproc.compare import compare, null_clustering
+from postproc.stats.compare import compare, null_clustering
 
 
 def table(mean, n_runs, per_run, R=3.6, null=0.1, seed=0):

@@ -62,7 +62,7 @@ def test_a_flow_that_slows_within_an_avalanche_is_named(tmp_path):
 
 
 def test_a_harvested_record_sums_its_segments_conservation(tmp_path):
-    from postproc.ledger import run_conservation
+    from postproc.storage.ledger import run_conservation
     from runfiles.parsers import read_params
     seg = _copy(tmp_path)
     rec = run_conservation([TINY, seg], read_params(TINY))

@@ -1,4 +1,4 @@
-"""The price of a decision (postproc.design): its predicted counts, simulated with the production
+"""The price of a decision (postproc.stats.design): its predicted counts, simulated with the production
 fit, give the decision it promised; its paper truths are the paper's."""
 
 import math
@@ -9,8 +9,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from postproc import design as D
-from postproc import models as M
+from postproc.stats import design as D
+from postproc.stats import models as M
 
 from conftest import REPO
 
@@ -87,9 +87,9 @@ def test_the_predicted_count_when_simulated_gives_the_decision_it_promised():
 
 def test_the_command_prices_a_ledger_and_refuses_what_it_cannot_price(tmp_path):
     table = one_R_table(tmp_path / "a.csv")
-    out = subprocess.run([sys.executable, "-m", "postproc.design", str(table)], cwd=REPO, capture_output=True, text=True)
+    out = subprocess.run([sys.executable, "-m", "postproc.stats.design", str(table)], cwd=REPO, capture_output=True, text=True)
     assert out.returncode == 1 and "no cost" in out.stderr
-    out = subprocess.run([sys.executable, "-m", "postproc.design", str(tmp_path / "missing.csv")], cwd=REPO,
+    out = subprocess.run([sys.executable, "-m", "postproc.stats.design", str(tmp_path / "missing.csv")], cwd=REPO,
                          capture_output=True, text=True)
     assert out.returncode == 1 and "missing.csv" in out.stderr
 
@@ -117,7 +117,7 @@ def test_a_question_prices_one_pair_and_a_wider_range_needs_fewer_avalanches_per
                           "size": rng.geometric(1 / float(np.exp(-0.14 + 0.3126 * r * r)), 300)}) for r in R6]
     table = tmp_path / "six.csv"
     pd.concat(rows).to_csv(table, index=False)
-    cmd = [sys.executable, "-m", "postproc.design", str(table), "--cost-per-avalanche", "3.8", "--cost-R", "3.6",
+    cmd = [sys.executable, "-m", "postproc.stats.design", str(table), "--cost-per-avalanche", "3.8", "--cost-R", "3.6",
            "--sims", "40", "--json", "--question", "exp_R2:exponential"]
     out = subprocess.run(cmd, cwd=REPO, capture_output=True, text=True)
     assert out.returncode == 0, out.stderr
@@ -137,7 +137,7 @@ def test_a_question_on_fewer_than_three_R_takes_the_paper_truths_as_the_whole_de
     """One R cannot fit the models: `--question` falls back to the paper's truths (through the measured
     ⟨s⟩) and says so, as the design of every pair does, instead of stopping."""
     table = one_R_table(tmp_path / "a.csv")
-    cmd = [sys.executable, "-m", "postproc.design", str(table), "--cost-per-avalanche", "3.8", "--cost-R", "3.6",
+    cmd = [sys.executable, "-m", "postproc.stats.design", str(table), "--cost-per-avalanche", "3.8", "--cost-R", "3.6",
            "--sims", "20", "--question", "power_law:exponential"]
     out = subprocess.run(cmd, cwd=REPO, capture_output=True, text=True)
     assert out.returncode == 0, out.stderr
@@ -151,8 +151,8 @@ def test_avalanches_at_chosen_R_past_the_papers_tell_a_power_law_from_the_laws_t
     """Synthetic data of known truth: means of a power law with R_c = 6.5 over the paper's 12 R.  Added at
     R = 4.75 and 5.0 alone, more avalanches make the power law beat exp_R2 and the exponential more often,
     and the R_c bound should exp_R2 be the truth lies above the largest R; the cost grows with N."""
-    from postproc import design as D
-    from postproc.models import curve
+    from postproc.stats import design as D
+    from postproc.stats.models import curve
 
     R = np.round(np.arange(3.4, 4.55, 0.1), 2)
     mu = curve("power_law", [np.log(2.0e7), 6.5, 8.0], R)

@@ -14,7 +14,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from postproc import ledger as L
+from postproc.storage import ledger as L
 
 from conftest import REPO, copy_project
 
@@ -73,7 +73,7 @@ def one_segment_ledger(campaign, tmp_path) -> tuple[Path, Path, dict]:
 KILLER = textwrap.dedent("""
     import json, os, signal, sys
     from pathlib import Path
-    import postproc.ledger as L
+    import postproc.storage.ledger as L
     ledger, chain, meta, step = Path(sys.argv[1]), Path(sys.argv[2]), json.loads(sys.argv[3]), int(sys.argv[4])
     write, calls = L.write_text_atomic, []
     def killed_after(path, text):
@@ -161,7 +161,7 @@ def test_a_second_campaign_on_a_data_set_is_refused_naming_the_first(tmp_path):
     import textwrap
 
     from campaign.driver import dataset_lock, hold_dataset
-    from postproc.ledger import LedgerError
+    from postproc.storage.ledger import LedgerError
 
     holder = subprocess.Popen([sys.executable, "-c", textwrap.dedent(f"""
         import sys, time

@@ -7,8 +7,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from postproc.models import MODELS, fit_wls, paper_shape
-from postproc.statistics import cumulative, histogram, per_R
+from postproc.stats.models import MODELS, fit_wls, paper_shape
+from postproc.stats.statistics import cumulative, histogram, per_R
 
 from conftest import REPO
 
@@ -96,7 +96,7 @@ def power_law_table(path):
 
 def test_fit_cli_json(tmp_path):
     path = power_law_table(tmp_path / "a.csv")
-    out = subprocess.run([sys.executable, "-m", "postproc.fit", str(path), "--json"], cwd=REPO,
+    out = subprocess.run([sys.executable, "-m", "postproc.stats.fit", str(path), "--json"], cwd=REPO,
                          capture_output=True, text=True, check=True)
     res = json.loads(out.stdout)
     assert {"R", "mean", "sem", "n", "null_prob"} <= set(res["per_R"][0])
@@ -112,7 +112,7 @@ def test_fits_json_has_one_entry_per_model_and_no_second_copy(tmp_path):
     """--out-json: the models' results once (their wls and mle fits), no `fits` beside them; each
     weighted fit carries what the reports and docs/results.md read; the bootstrap and P(wrong) when asked."""
     path = power_law_table(tmp_path / "a.csv")
-    subprocess.run([sys.executable, "-m", "postproc.fit", str(path), "--out-json", str(tmp_path / "fits.json"),
+    subprocess.run([sys.executable, "-m", "postproc.stats.fit", str(path), "--out-json", str(tmp_path / "fits.json"),
                     "--bootstrap", "3", "--lr-sims", "2"], cwd=REPO, capture_output=True, text=True, check=True)
     res = json.loads((tmp_path / "fits.json").read_text())
     assert set(res) == {"per_R", "paper", "paper_shape", "models", "ranking", "geometric_gof", "small_s", "p_wrong"}
@@ -136,9 +136,9 @@ def test_the_summary_report_and_figure_read_the_one_set_of_results(tmp_path):
     two) and the ranking's maximum-likelihood parameters."""
     import matplotlib.pyplot as plt
 
-    from postproc.figures import plot_mean_vs_R
-    from postproc.fit import analyse, text_summary
-    from postproc.report import render
+    from postproc.pages.figures import plot_mean_vs_R
+    from postproc.stats.fit import analyse, text_summary
+    from postproc.pages.report import render
 
     table = pd.read_csv(power_law_table(tmp_path / "a.csv"))
     res = analyse(table)
@@ -162,7 +162,7 @@ def test_the_summary_report_and_figure_read_the_one_set_of_results(tmp_path):
 
 
 def test_a_fit_without_dof_says_so_in_the_legend():
-    from postproc.figures import fit_quality
+    from postproc.pages.figures import fit_quality
     assert fit_quality({"chi2_dof": float("nan"), "dof": 0, "n": 3}) == "no dof (3 points)"
     assert fit_quality({"chi2_dof": 1.234, "dof": 9, "n": 12}) == "χ²/dof = 1.23"
 
@@ -170,14 +170,14 @@ def test_a_fit_without_dof_says_so_in_the_legend():
 def test_fit_cli_refuses_a_foreign_table(tmp_path):
     path = tmp_path / "x.csv"
     path.write_text("a,b\n1,2\n")
-    out = subprocess.run([sys.executable, "-m", "postproc.fit", str(path)], cwd=REPO, capture_output=True, text=True)
+    out = subprocess.run([sys.executable, "-m", "postproc.stats.fit", str(path)], cwd=REPO, capture_output=True, text=True)
     assert out.returncode == 1 and "lacks column(s) R, seed, index, size" in out.stderr
 
 
 def test_the_papers_two_fits_agree_only_in_base_10():
     """The paper's power law grows ⟨s⟩ (3.3/2.2)^8.16 ≈ 27x from R = 3.4 to 4.5; its exponential with
     R_0 = 0.768 does the same only as 10^(R/R_0). The summary sets our base-10 R_0 beside 0.768."""
-    from postproc.fit import PAPER, analyse, text_summary
+    from postproc.stats.fit import PAPER, analyse, text_summary
     growth = ((6.7 - 3.4) / (6.7 - 4.5)) ** 8.16
     assert growth == pytest.approx(10 ** (1.1 / PAPER["exponential"]["R_0_10"]), rel=0.05)
     assert growth > 5 * np.exp(1.1 / 0.768)
@@ -196,7 +196,7 @@ GOOD = "R,seed,index,size,start,end,null\n3.6,1,1,5,0.1,0.2,False\n3.6,1,2,0,0.2
 def fit_cli(tmp_path, text, name="t.csv"):
     path = tmp_path / name
     path.write_text(text)
-    out = subprocess.run([sys.executable, "-m", "postproc.fit", str(path)], cwd=REPO, capture_output=True, text=True)
+    out = subprocess.run([sys.executable, "-m", "postproc.stats.fit", str(path)], cwd=REPO, capture_output=True, text=True)
     return path, out
 
 
@@ -241,10 +241,10 @@ def test_the_papers_shape_holds_for_its_own_law_and_fails_for_a_steeper_one():
 
 
 def test_the_fit_table_is_one_table_in_text_and_in_markdown():
-    """postproc.fittable: the same cells in the text summary and the report, an error and its value kept
+    """postproc.stats.fittable: the same cells in the text summary and the report, an error and its value kept
     apart in each, and a fit that failed or hit its bound said in its row."""
-    from postproc import fittable
-    from postproc.fit import PAPER
+    from postproc.stats import fittable
+    from postproc.stats.fit import PAPER
 
     pl = {"params": {"R_c": 6.51234, "gamma": 8.0}, "errors": {"R_c": 0.0321, "gamma": float("nan")},
           "chi2_dof": 1.23456, "at_bound": True}

@@ -1,4 +1,4 @@
-"""The picture of a jam draws the blocking arch that postproc.arches finds: its disks outlined, the chain
+"""The picture of a jam draws the blocking arch that postproc.frames.arches finds: its disks outlined, the chain
 of their centres and its largest angle, on the real jams of tests/data/tiny_run."""
 
 import matplotlib
@@ -8,8 +8,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from postproc import figures as F  # noqa: E402
-from postproc.arches import Silo, find_arch, frame_arrays, load_params  # noqa: E402
+from postproc.pages import figures as F  # noqa: E402
+from postproc.frames.arches import Silo, find_arch, frame_arrays, load_params  # noqa: E402
 from runfiles.parsers import iter_dump_frames  # noqa: E402
 
 from conftest import TINY_RUN  # noqa: E402

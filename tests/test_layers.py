@@ -1,6 +1,7 @@
 """The house has one direction: settings and runfiles at the bottom, decks above them, postproc above
-decks (it reads the parameters decks derives; decks never imports postproc), campaign on top; and the
-deck code is what the renderer imports."""
+decks (it reads the parameters decks derives; decks never imports postproc), campaign on top; inside
+postproc, its packages are layers (base, frames, storage, stats, pages) and campaign writes through the
+storage alone; and the deck code is what the renderer imports."""
 
 import ast
 import subprocess
@@ -49,6 +50,59 @@ def test_the_graph_of_the_packages_has_no_cycle():
     for a in PACKAGES:
         for b in edges[a]:
             assert a not in edges.get(b, set()), f"{a} and {b} import each other"
+
+
+# postproc's layers, lowest first: each may import the ones before it
+POSTPROC_LAYERS = ("base", "frames", "storage", "stats", "pages")
+# what campaign may take from postproc: the ledger it writes, and the paper's law its plan prices with
+CAMPAIGN_TAKES = ("storage", "base")
+
+
+def postproc_imports(folder: str) -> dict:
+    """(file, postproc layer) -> line, for every import of a postproc layer in the files under folder;
+    an import of a postproc module outside every layer is given as the layer '?'."""
+    out = {}
+    for path in sorted((REPO / folder).rglob("*.py")):
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if isinstance(node, ast.Import):
+                names = [a.name for a in node.names]
+            elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+                names = [node.module] if node.module != "postproc" else [f"postproc.{a.name}" for a in node.names]
+            elif isinstance(node, ast.ImportFrom) and node.level:
+                names = []  # relative: inside the file's own package (checked: no layer uses them across)
+            else:
+                continue
+            for name in names:
+                parts = name.split(".")
+                if parts[0] == "postproc":
+                    layer = parts[1] if len(parts) > 1 and parts[1] in POSTPROC_LAYERS else "?"
+                    out[(str(path.relative_to(REPO)), layer)] = node.lineno
+    return out
+
+
+def test_postprocs_layers_import_only_the_layers_below_them():
+    wrong = []
+    for i, layer in enumerate(POSTPROC_LAYERS):
+        allowed = POSTPROC_LAYERS[: i + 1]
+        wrong += [f"{f}:{line} ({layer}) imports postproc.{to}"
+                  for (f, to), line in postproc_imports(f"postproc/{layer}").items() if to not in allowed]
+    assert not wrong, "imports against postproc's layers:\n" + "\n".join(wrong)
+    top = [p.name for p in (REPO / "postproc").glob("*.py") if p.name != "__init__.py"]
+    assert not top, f"postproc/ holds modules outside its layers: {top}"
+
+
+def test_relative_imports_stay_inside_their_package():
+    """A relative import reaching out of its package would hide a layer crossing from the test above."""
+    wrong = [f"{path.relative_to(REPO)}:{node.lineno}" for path in sorted((REPO / "postproc").rglob("*.py"))
+             for node in ast.walk(ast.parse(path.read_text(encoding="utf-8")))
+             if isinstance(node, ast.ImportFrom) and node.level > 1]
+    assert not wrong, "relative imports out of their package: " + ", ".join(wrong)
+
+
+def test_the_campaign_writes_through_postprocs_storage_alone():
+    wrong = [f"{f}:{line} imports postproc.{to}" for (f, to), line in postproc_imports("campaign").items()
+             if to not in CAMPAIGN_TAKES]
+    assert not wrong, "campaign imports more of postproc than the ledger it writes:\n" + "\n".join(wrong)
 
 
 def test_the_deck_code_is_every_project_module_the_renderer_loads():

@@ -8,7 +8,7 @@ import sys
 import pandas as pd
 import pytest
 
-from postproc import ledger as L
+from postproc.storage import ledger as L
 from runfiles.avalanches import run_table
 from runfiles.parsers import iter_dump_frames
 
@@ -37,7 +37,7 @@ def ledger(tmp_path, chain):
 
 
 def cli(*args):
-    return subprocess.run([sys.executable, "-m", "postproc.ledger", *map(str, args)], cwd=REPO,
+    return subprocess.run([sys.executable, "-m", "postproc.storage.ledger", *map(str, args)], cwd=REPO,
                           capture_output=True, text=True)
 
 
@@ -195,7 +195,8 @@ def test_two_data_sets_of_different_physics_are_not_combined(ledger, tmp_path, c
 
 
 def test_summary_gives_counts_and_cost_per_R(ledger, tmp_path):
-    out = cli("summary", ledger, "--json")
+    out = subprocess.run([sys.executable, "-m", "postproc.stats.summary", str(ledger), "--json"], cwd=REPO,
+                         capture_output=True, text=True)
     assert out.returncode == 0, out.stderr
     row = json.loads(out.stdout)[0]
     assert (row["R"], row["n"], row["n_runs"]) == (2.8, 4, 1)

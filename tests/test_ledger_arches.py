@@ -1,5 +1,5 @@
 """The ledger's arch columns: each avalanche row carries the blocking arch of the jam that ended it
-(postproc.arches on that jam's dumped frame) and whether the next tap broke it.
+(postproc.frames.arches on that jam's dumped frame) and whether the next tap broke it.
 
 The real tiny chain (tests/data/tiny_chain: two segments, jams 1-3 in seg000, 4-5 in seg001) is given
 the jam dumps of tests/data/tiny_run, whose jams are the chain's to the last digit: frames 0-2 to
@@ -13,8 +13,8 @@ import shutil
 import numpy as np
 import pandas as pd
 
-from postproc import arches as A
-from postproc import ledger as L
+from postproc.frames import arches as A
+from postproc.storage import ledger as L
 from runfiles.avalanches import run_table
 
 from conftest import DATA
@@ -58,7 +58,7 @@ def harvested(led, seed=1):
 
 
 def direct_arches(chain) -> dict[int, dict]:
-    """timestep -> postproc.arches' own answer, over every segment's dump."""
+    """timestep -> postproc.frames.arches' own answer, over every segment's dump."""
     out = {}
     for seg in sorted(chain.glob("seg*")):
         if (seg / "jams.dump").is_file():
@@ -233,7 +233,7 @@ def test_frames_are_matched_by_their_step_not_their_count(tmp_path):
 
 
 def test_a_frame_without_an_arch_gives_arch_n_0_and_no_measures(tmp_path):
-    """Jam 3's frame with the disks on the right bottom panel lifted off it: postproc.arches finds no arch."""
+    """Jam 3's frame with the disks on the right bottom panel lifted off it: postproc.frames.arches finds no arch."""
     texts = frame_texts()
     params = A.load_params(DATA / "tiny_run")
     right = A.Silo.from_params(params).panels()[1]

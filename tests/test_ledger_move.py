@@ -7,7 +7,7 @@ import shutil
 
 import pytest
 
-from postproc import ledger as L
+from postproc.storage import ledger as L
 
 from test_ledger import META, chain, cli, ledger  # noqa: F401 -- the real tiny run harvested, and the CLI
 

@@ -6,8 +6,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from postproc import models as M
-from postproc.statistics import per_R
+from postproc.stats import models as M
+from postproc.stats.statistics import per_R
 
 RS = np.round(np.arange(3.4, 4.55, 0.1), 2)
 TRUTH = {  # ⟨s⟩(3.4) = 20 for each
@@ -122,7 +122,7 @@ def test_the_small_avalanches_are_counted_against_the_geometric_law(results):
     assert d["per_R"]["3.60"]["ratio"] < 0.7 and d["per_R"]["3.60"]["sigmas"] < -4
     assert abs(d["per_R"]["3.70"]["sigmas"]) < 3
     assert d["all"]["observed"] == d["per_R"]["3.60"]["observed"] + d["per_R"]["3.70"]["observed"]
-    from postproc.report import distribution_section
+    from postproc.pages.report import distribution_section
     text = "\n".join(distribution_section(results["exponential"]))
     assert "| 3.60 | " in text and "| all | 18" in text and "Figs. 1–3" in text
 
@@ -160,7 +160,7 @@ def test_the_bootstrap_band_of_each_curve_brackets_its_fit_and_the_figure_draws_
     holds its own MLE curve over the data's R, and the models figure is drawn from the fits."""
     import matplotlib.pyplot as plt
 
-    from postproc.figures import model_band, plot_models
+    from postproc.pages.figures import model_band, plot_models
 
     tab = synthetic("exponential", 300, seed=3)
     stats = per_R(tab)
@@ -183,7 +183,7 @@ def test_the_bootstrap_band_of_each_curve_brackets_its_fit_and_the_figure_draws_
 
 
 def test_the_crossing_of_a_power_law_is_found_with_its_error():
-    from postproc.models import crossing_of_power_law
+    from postproc.stats.models import crossing_of_power_law
     x = np.array([0.25, 0.5, 1.0])
     y = 13.0 * x ** -0.6                        # exact: y = 19 at x = (19/13)^(-1/0.6)
     out = crossing_of_power_law(x, y, [0.05, 0.05, 0.05], 19.0, 0.0)
@@ -204,7 +204,7 @@ def test_the_crossing_of_a_power_law_is_found_with_its_error():
 
 
 def test_the_binomial_crossing_finds_a_known_law_from_few_counts_and_widens_with_their_clustering():
-    from postproc.models import crossing_of_log_binomial
+    from postproc.stats.models import crossing_of_log_binomial
     x = np.array([0.25, 0.3, 0.325, 0.4, 0.5])
     truth = lambda x: 0.019 * (x / 0.3) ** -1.0  # noqa: E731  (0.019 at x = 0.3)
     n = np.full(5, 10 ** 8)
@@ -250,7 +250,7 @@ def test_the_binomial_crossing_finds_a_known_law_from_few_counts_and_widens_with
 
 
 def test_the_binomial_crossings_errors_follow_least_squares_at_large_counts_and_grow_with_overdispersion():
-    from postproc.models import crossing_of_log_binomial, crossing_of_power_law
+    from postproc.stats.models import crossing_of_log_binomial, crossing_of_power_law
     x = np.array([0.25, 0.3, 0.4, 0.5])
     n = np.full(4, 10 ** 6)
     law = 0.2 * (x / 0.3) ** -1.5
@@ -272,7 +272,7 @@ def test_the_binomial_crossings_errors_follow_least_squares_at_large_counts_and_
 
 
 def test_crossings_that_agree_give_one_factor_and_crossings_that_do_not_are_told_apart():
-    from postproc.models import common_crossing
+    from postproc.stats.models import common_crossing
     same = common_crossing([0.3, 0.3, 0.3], [0.1, 0.2, 0.4])
     assert same["x"] == pytest.approx(0.3) and same["chi2"] == pytest.approx(0.0, abs=1e-20) and same["dof"] == 2
     assert same["err_ln"] == pytest.approx((1 / 0.1 ** 2 + 1 / 0.2 ** 2 + 1 / 0.4 ** 2) ** -0.5)

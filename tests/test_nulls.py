@@ -1,13 +1,13 @@
-"""The null probability's one error (postproc.nulls), on runs of known make-up."""
+"""The null probability's one error (postproc.stats.nulls), on runs of known make-up."""
 import math
 
 import numpy as np
 import pandas as pd
 
-from postproc import nulls as N
-from postproc.binomial import binomial_error
-from postproc.ledger import markdown
-from postproc.statistics import per_R
+from postproc.stats import nulls as N
+from postproc.base.binomial import binomial_error
+from postproc.storage.ledger import markdown
+from postproc.stats.statistics import per_R
 
 
 def runs(p, n_runs, per_run, cluster, R=3.4, seed=0):

@@ -1,4 +1,4 @@
-"""The frozen predictions past the paper's range (docs/predictions.json, postproc.predictions).
+"""The frozen predictions past the paper's range (docs/predictions.json, postproc.stats.predictions).
 
 The committed file must be what it was before the first avalanche at its R was committed; the check is
 exercised on a scratch git repository, where it must refuse a late file and a changed one.  The
@@ -16,7 +16,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from postproc import models, predictions
+from postproc.stats import models, predictions
 
 ROOT = Path(__file__).resolve().parents[1]
 HASH = "ab" * 32

@@ -4,7 +4,7 @@ import numpy as np
 from hypothesis import given, settings, strategies as st
 
 from decks.run import pair_overlaps
-from postproc.statistics import cumulative
+from postproc.stats.statistics import cumulative
 
 
 @settings(max_examples=60, deadline=None)

@@ -10,12 +10,12 @@ import pytest
 from scipy import stats
 
 from postproc import pages, paper
-from postproc import results as res
+from postproc.pages import results as res
 from postproc.pages import assemble
 from postproc.pages import tables as T
 from postproc.pages.__main__ import main as pages_main
-from postproc import search as S
-from postproc.nulls import null_probability
+from postproc.stats import search as S
+from postproc.stats.nulls import null_probability
 from settings.config import read_raw, resolve
 
 REPO = Path(__file__).resolve().parent.parent
@@ -582,7 +582,7 @@ def test_the_crossings_of_kappa_alone_find_a_known_common_factor_and_tell_crossi
 
 
 def test_a_point_without_nulls_takes_the_others_median_dispersion_and_a_target_whose_counts_separate_is_named():
-    from postproc.models import crossing_of_log_binomial
+    from postproc.stats.models import crossing_of_log_binomial
     xs = [0.25, 0.3, 0.4, 0.5]
     k, n = [40, 30, 20, 0], [200, 200, 200, 200]
     phis = [4.0, 2.0, 9.0]
@@ -699,7 +699,7 @@ def test_the_answer_gives_the_best_points_counts_and_largest_miss_and_what_kappa
 def test_the_readmes_count_row_counts_the_paper_range_only():
     """The README's 'avalanches, R = 3.4–4.5' row counts the avalanches and runs at the paper's R, not
     those past it (a run at R = 4.75 is in the ledger, not in that row)."""
-    from postproc import answer
+    from postproc.pages import answer
 
     table = pd.DataFrame({"R": [3.4] * 5 + [4.75] * 3, "size": 1})
     records = [{"R": 3.4, "seed": 1}, {"R": 3.4, "seed": 2}, {"R": 4.75, "seed": 3}]

@@ -1,4 +1,4 @@
-"""A knob scanned (postproc.scan) on synthetic data sets of known truth: an exact power law is
+"""A knob scanned (postproc.stats.scan) on synthetic data sets of known truth: an exact power law is
 recovered and not rejected; a ⟨s⟩ that levels off is told from it; only one-knob variants join."""
 
 import math
@@ -10,8 +10,8 @@ import pandas as pd
 import pytest
 
 from settings.config import with_defaults
-from postproc import scan as S
-from postproc.ledger import LedgerError
+from postproc.stats import scan as S
+from postproc.storage.ledger import LedgerError
 
 from conftest import REPO
 
@@ -90,7 +90,7 @@ def test_a_record_older_than_a_key_holds_its_default():
 def test_the_command_scans_the_committed_ledgers_and_names_what_it_left_out():
     """The committed stiffness variants against `fast` (R = 3.6): κ rises along the scan, and the
     variants that change another knob too are left out by name."""
-    out = subprocess.run([sys.executable, "-m", "postproc.scan", "--knob", "contact.kn", "--R", "3.6", "--base",
+    out = subprocess.run([sys.executable, "-m", "postproc.stats.scan", "--knob", "contact.kn", "--R", "3.6", "--base",
                           "data/fast", "data/fast_kn1.3e6", "data/fast_kn1.3e7", "data/fast_kt1", "--json"],
                          cwd=REPO, capture_output=True, text=True)
     assert out.returncode == 0, out.stderr
@@ -102,6 +102,6 @@ def test_the_command_scans_the_committed_ledgers_and_names_what_it_left_out():
     assert {o["data_set"]: o["why"] for o in res["left_out"]} == {
         "fast_kt1": "differs in contact.kt_over_kn, time.dt_over_tcoll"}
     assert all(math.isfinite(p["sem"]) and p["avalanches"] >= 300 for p in res["points"])
-    bad = subprocess.run([sys.executable, "-m", "postproc.scan", "--knob", "contact.kn", "--R", "3.6", "--base",
+    bad = subprocess.run([sys.executable, "-m", "postproc.stats.scan", "--knob", "contact.kn", "--R", "3.6", "--base",
                           "data/no_such_set", "data/fast"], cwd=REPO, capture_output=True, text=True)
     assert bad.returncode == 1 and "no_such_set" in bad.stderr

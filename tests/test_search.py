@@ -1,4 +1,4 @@
-"""postproc.search on avalanche tables of known truth: a point's nulls, means and growth from its table
+"""postproc.stats.search on avalanche tables of known truth: a point's nulls, means and growth from its table
 (point_of), their deviations from the paper (targets_of), and the κ scan over points whose growth and nulls
 are set as functions of κ (kappa_scan, kappa_chi2)."""
 
@@ -8,8 +8,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from postproc import paper
-from postproc import search as S
+from postproc.base import paper
+from postproc.stats import search as S
 from settings.config import read_raw, resolve
 
 RUNS, PER_RUN = 10, 100  # 1000 avalanches at each R, in 10 runs of 100

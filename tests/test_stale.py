@@ -59,17 +59,17 @@ def test_an_edited_model_function_plans_the_fit_the_figures_and_the_report_again
     assert planned(work) == {}
 
     # code that none of the ledger's analysis imports: still nothing to do
-    edit(work / "postproc" / "verdict.py", '"""Past the paper', '"""An edit. Past the paper')
+    edit(work / "postproc" / "pages" / "verdict.py", '"""Past the paper', '"""An edit. Past the paper')
     assert planned(work) == {}
 
-    # the exponential model's ln μ(R), which postproc.fit and postproc.figures import from postproc.models
-    edit(work / "postproc" / "models.py", "return ln_s0 + inv_R0 * R\n", "return ln_s0 + 1.01 * inv_R0 * R\n")
+    # the exponential model's ln μ(R), which postproc.stats.fit and postproc.pages.figures import from postproc.stats.models
+    edit(work / "postproc" / "stats" / "models.py", "return ln_s0 + inv_R0 * R\n", "return ln_s0 + 1.01 * inv_R0 * R\n")
     plan = planned(work)
     assert {"fit", "figures", "report"} <= set(plan) and "ledger_table" not in plan, plan
 
     # the per-R statistics, which the ledger's table and summary are written with
     made(work)
-    edit(work / "postproc" / "statistics.py", "\ndef per_R(table", "\n# an edit\ndef per_R(table")
+    edit(work / "postproc" / "stats" / "statistics.py", "\ndef per_R(table", "\n# an edit\ndef per_R(table")
     assert "ledger_table" in planned(work)
 
 
@@ -79,6 +79,6 @@ def test_an_edited_model_function_plans_the_results_page_with_the_fits_and_figur
     work = project(tmp_path, "fast14", "published")
     made(work, "docs")
     assert planned(work, "docs") == {}
-    edit(work / "postproc" / "models.py", "return ln_s0 + inv_R0 * R\n", "return ln_s0 + 1.01 * inv_R0 * R\n")
+    edit(work / "postproc" / "stats" / "models.py", "return ln_s0 + inv_R0 * R\n", "return ln_s0 + 1.01 * inv_R0 * R\n")
     plan = planned(work, "docs")
     assert plan.get("fit") == plan.get("figures") == 2 and "docs" in plan, plan

@@ -1,4 +1,4 @@
-"""The variants' table (postproc.variants) on synthetic tables of known truth."""
+"""The variants' table (postproc.stats.variants) on synthetic tables of known truth."""
 
 import json
 import math
@@ -7,8 +7,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from postproc.beverloo import rate_with_tap_and_quiet
-from postproc.variants import base_row, figure, markdown, row
+from postproc.stats.beverloo import rate_with_tap_and_quiet
+from postproc.stats.variants import base_row, figure, markdown, row
 
 
 def table(mean, n_runs, per_run, rate, R=3.6, null=0.05, seed=0):
@@ -66,7 +66,7 @@ def write_dump(path, x, y, r):
 
 
 def test_the_packing_near_the_opening_of_known_configurations(tmp_path):
-    from postproc.packing import orifice_packing
+    from postproc.frames.packing import orifice_packing
 
     # one disk of radius 0.3 on the opening's centre: half of it lies in the half disk of radius 1
     write_dump(tmp_path / "one.dump", [0.0], [0.0], [0.3])

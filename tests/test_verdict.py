@@ -1,4 +1,4 @@
-"""The verdict past the paper's range (postproc.verdict): the committed page is what the ledger gives,
+"""The verdict past the paper's range (postproc.pages.verdict): the committed page is what the ledger gives,
 and its two statistics are checked on synthetic avalanches of known truth."""
 
 import json
@@ -8,7 +8,9 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from postproc import models, verdict
+from postproc.stats import models
+
+from postproc.pages import verdict
 
 REPO = Path(__file__).resolve().parent.parent
 

@@ -1,4 +1,5 @@
-"""The generated results pages: docs/results.md, an index that answers first, and one page per question
+"""The top layer of postproc: the figures, the reports, the verdict past the paper's range, and the
+generated results pages: docs/results.md, an index that answers first, and one page per question
 under docs/results/, each written from the committed ledger alone (`python -m postproc.pages`).
 
 PAGES names every page the generator writes, in the index's order, with the question it answers; the docs

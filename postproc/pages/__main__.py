@@ -20,10 +20,10 @@ from pathlib import Path
 from runfiles.atomic import write_together
 from settings.config import read_raw
 
-from .. import beverloo as B
-from .. import figures as F
-from ..ledger import LedgerError
-from ..search import STATED
+from postproc.pages import figures as F
+from postproc.stats import beverloo as B
+from postproc.stats.search import STATED
+from postproc.storage.ledger import LedgerError
 from .assemble import REPRO_FIGURE, build, figure_names, readme_of
 
 

@@ -1,6 +1,6 @@
 """The results pages and the README's block, assembled from one pass over the ledger.
 
-`build` loads each data set once (postproc.search.point), computes the sections of postproc.results
+`build` loads each data set once (postproc.stats.search.point), computes the sections of postproc.pages.results
 and returns every page as text, keyed by its file under docs/ (postproc.pages.files()).
 """
 
@@ -10,10 +10,12 @@ from pathlib import Path
 
 from settings.config import BEST, VALIDATION, plan_dataset, resolve
 
-from .. import answer, archstats, paper
-from .. import results as R
-from .. import search as S
-from ..ledger import LedgerError
+from postproc.base import paper
+from postproc.pages import answer
+from postproc.pages import results as R
+from postproc.stats import archstats
+from postproc.stats import search as S
+from postproc.storage.ledger import LedgerError
 from . import INDEX, PAGES
 from . import tables as T
 
@@ -135,7 +137,7 @@ def search(L: Ledger) -> list[str]:
     if clustering:
         out += [f"The clustering of the nulls at R = {paper.CLUSTERING_R:g}: the paper calls them \"highly "
                 "correlated\".", "", *clustering, ""]
-    out += ["The paper's errors are those its \"at least 1000 avalanches\" per R imply (postproc/paper.py). For the "
+    out += ["The paper's errors are those its \"at least 1000 avalanches\" per R imply (postproc/base/paper.py). For the "
             "nulls they are binomial, a lower bound since its nulls come in clusters. For the growth they are "
             "⟨s⟩/√1000 per R, and for R_0 the slope error of log10⟨s⟩ over its 12 R. Its R_c and γ errors, taken as "
             f"independent, would allow a growth from {g_wide['low']:.0f} to {g_wide['high']:.0f}. "
@@ -166,7 +168,7 @@ def arches(L: Ledger) -> list[str]:
     res = R.arch_results(L.data, L.names)
     protocols = R.protocols_table(L.points, L.raw, L.names)
     out = ["# The arches", "", *back(),
-           "The blocking arch of each jam is the lowest contact chain across the opening (postproc.arches). Its "
+           "The blocking arch of each jam is the lowest contact chain across the opening (postproc.frames.arches). Its "
            "largest angle is measured below the arch; above 180° it is a convexity defect. Each run harvested with "
            "its arches also records whether the next tap broke it.", ""]
     if res:

@@ -5,12 +5,13 @@ from __future__ import annotations
 
 import math
 
-from .. import archstats, binomial, paper
-from .. import beverloo as B
-from .. import search as S
-from ..answer import sigmas
-from ..formatting import md
-from ..nulls import null_cell
+from postproc.base import binomial, paper
+from postproc.base.formatting import md
+from postproc.pages.answer import sigmas
+from postproc.stats import archstats
+from postproc.stats import beverloo as B
+from postproc.stats import search as S
+from postproc.stats.nulls import null_cell
 
 
 def with_sigma(text: str, z: float | None) -> str:
@@ -115,7 +116,7 @@ def fits(points: list[dict], names) -> list[str]:
     pp, pe = paper.POWER_LAW, paper.EXPONENTIAL
     power = [["the paper", f"3.4–{paper.R_MAX:g}", f"{pp['R_c']} ± {pp['R_c_err']}", f"{pp['gamma']} ± {pp['gamma_err']}",
               f"{pp['chi2_dof']}"]]
-    r0 = paper.r0_target()  # the paper gives no error: the one its means imply (postproc.paper)
+    r0 = paper.r0_target()  # the paper gives no error: the one its means imply (postproc.base.paper)
     expo = [["the paper", pm(r0["value"], r0["err"]), f"{pe['chi2_dof']}", "", ""]]
     for p in points:
         if "fits" not in p:
@@ -151,7 +152,7 @@ def per_R_counts(p: dict) -> list[str]:
 # ---------------------------------------------------------------- a data set against its base
 
 def against(cells: list[dict]) -> list[str]:
-    """Each comparison of postproc.results.against_base_cells, as two tables: the sizes, then the nulls."""
+    """Each comparison of postproc.pages.results.against_base_cells, as two tables: the sizes, then the nulls."""
     if not cells:
         return []
     sizes = [[c["R"], c["a"], c["b"], c["n_a"], c["n_b"], with_sigma(c["ratio"], c["ratio_z"]), c["power"]] for c in cells]
@@ -269,7 +270,7 @@ def published_flow() -> list[str]:
 # ---------------------------------------------------------------- the variants
 
 def variants(rows: list[dict]) -> list[str]:
-    """Each variant against its base (postproc.variants rows), as two tables: the sizes, then the rest."""
+    """Each variant against its base (postproc.stats.variants rows), as two tables: the sizes, then the rest."""
     def p(v):
         return "" if v is None or not math.isfinite(v) else f"{v:.2g}"
 

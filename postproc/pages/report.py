@@ -1,7 +1,7 @@
 """A short Markdown report of a sweep or of a committed ledger: per-R statistics, fits beside the paper, figures.
 
-    python -m postproc.report --fits fits.json --preset NAME --figures DIR --out report.md
-    python -m postproc.report --fits fits.json --dataset data/NAME [--config config.yaml] --figures DIR --out report.md
+    python -m postproc.pages.report --fits fits.json --preset NAME --figures DIR --out report.md
+    python -m postproc.pages.report --fits fits.json --dataset data/NAME [--config config.yaml] --figures DIR --out report.md
 
 A ledger's report is headed by what its dataset.json records: the preset its runs were made under and
 their physics, which is not what that preset renders now if the preset has moved on.
@@ -19,12 +19,12 @@ from decks.params import wall_friction
 from runfiles.atomic import write_text_atomic
 from settings.config import ConfigError, read_raw
 
-from . import fittable
-from .formatting import fmt
-from .figures import FIGURES
-from .ledger import LedgerError, dataset_record
-from .models import RANK_METHOD
-from .search import dataset_config
+from postproc.base.formatting import fmt
+from postproc.pages.figures import FIGURES
+from postproc.stats import fittable
+from postproc.stats.models import RANK_METHOD
+from postproc.stats.search import dataset_config
+from postproc.storage.ledger import LedgerError, dataset_record
 
 
 def _f(v, digits=4):
@@ -34,7 +34,7 @@ def _f(v, digits=4):
 def ledger_about(ledger: Path, raw: dict) -> tuple[str, list[str]]:
     """(the title of a ledger's report, the lines that say what its runs are): the preset dataset.json records,
     the physics hash, κ [dyn/cm], the disk-wall μ and the time step, and whether that preset now renders
-    other physics (postproc.search.dataset_config)."""
+    other physics (postproc.stats.search.dataset_config)."""
     ds = dataset_record(ledger)
     cfg, moved_on = dataset_config(raw, ledger)
     ct = cfg["contact"]
@@ -139,7 +139,7 @@ def main(argv=None) -> int:
     who.add_argument("--dataset", help="a committed ledger folder data/NAME")
     ap.add_argument("--config", default="config.yaml", help="with --dataset: the config its recorded preset is read in")
     ap.add_argument("--figures", required=True, help="folder with the PNGs")
-    ap.add_argument("--summary", default=None, help="Markdown table of runs and cost (postproc.ledger summary --out)")
+    ap.add_argument("--summary", default=None, help="Markdown table of runs and cost (postproc.stats.summary --out)")
     ap.add_argument("--out", required=True)
     args = ap.parse_args(argv)
     with open(args.fits, encoding="utf-8") as fh:

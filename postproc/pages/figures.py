@@ -1,11 +1,11 @@
 """The paper's four figures and a picture of a jammed configuration (PNG).
 
 Each `plot_*` function draws given data on a given matplotlib Axes; the
-numbers come from `postproc.statistics` and the fits.json of `postproc.fit`, and every fitted
-curve from `postproc.models.curve`.
+numbers come from `postproc.stats.statistics` and the fits.json of `postproc.stats.fit`, and every fitted
+curve from `postproc.stats.models.curve`.
 
-    python -m postproc.figures --tables A.csv... --fits fits.json --bin 4 --figure-R 3.6 --outdir results/figures
-    python -m postproc.figures --jam-run RUN_DIR --out-jammed results/figures/jammed.png
+    python -m postproc.pages.figures --tables A.csv... --fits fits.json --bin 4 --figure-R 3.6 --outdir results/figures
+    python -m postproc.pages.figures --jam-run RUN_DIR --out-jammed results/figures/jammed.png
 """
 
 from __future__ import annotations
@@ -23,10 +23,11 @@ import numpy as np  # noqa: E402
 from matplotlib.collections import PatchCollection  # noqa: E402
 from matplotlib.patches import Circle  # noqa: E402
 
-from . import statistics as st  # noqa: E402
-from .arches import Silo, find_arch, frame_arrays  # noqa: E402
+from postproc.base.avalanche_csv import read_tables  # noqa: E402
+from postproc.frames.arches import Silo, find_arch, frame_arrays  # noqa: E402
+from postproc.stats import statistics as st  # noqa: E402
+from postproc.stats.models import MODELS, RANK_METHOD, curve, geometric_below, log_mu, theta_of  # noqa: E402
 from runfiles.atomic import replace_with  # noqa: E402
-from .models import MODELS, RANK_METHOD, curve, geometric_below, log_mu, theta_of  # noqa: E402
 from runfiles.parsers import iter_dump_frames, read_params  # noqa: E402
 
 FIGURES = ("histogram.png", "cumulative.png", "collapse.png", "mean_vs_R.png", "models.png", "jammed.png")
@@ -260,7 +261,7 @@ def plot_jammed(ax, frame, params: dict, height_d: float = 12.0):
 
 
 def draw_arch(ax, frame, params: dict):
-    """The blocking arch that postproc.arches finds in a jammed frame: its disks outlined in red, the chain
+    """The blocking arch that postproc.frames.arches finds in a jammed frame: its disks outlined in red, the chain
     of their centres, and its largest angle marked at its disk.  Returns the Arch."""
     xy, radius, _, ids = frame_arrays(frame, "jammed frame", 0)
     arch = find_arch(xy, radius, ids, Silo.from_params(params))
@@ -288,7 +289,7 @@ def make_all(tables, fits_json, bin_width, figure_R, outdir) -> list[Path]:
     """The paper's four figures and the models' figure of an avalanche table and its fits.json."""
     outdir = Path(outdir)
     outdir.mkdir(parents=True, exist_ok=True)
-    table = st.read_tables(tables)
+    table = read_tables(tables)
     with open(fits_json, encoding="utf-8") as fh:
         result = json.load(fh)
     R = st.nearest_R(table, figure_R)
@@ -332,7 +333,7 @@ def make_jammed(jam_run, out) -> Path:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--tables", nargs="+", help="avalanche CSVs (with --fits, --bin, --figure-R, --outdir)")
-    ap.add_argument("--fits", help="JSON of postproc.fit --out-json")
+    ap.add_argument("--fits", help="JSON of postproc.stats.fit --out-json")
     ap.add_argument("--bin", type=int, help="histogram bin width [disks]")
     ap.add_argument("--figure-R", type=float)
     ap.add_argument("--outdir", help="folder of the five figures")

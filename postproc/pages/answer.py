@@ -3,17 +3,17 @@
 `rows` computes, for each of the paper's published numbers, its value, our two values with their errors,
 and each one's deviation from the paper in σ (the paper's error and ours combined; none for a χ²/dof).
 `block` renders the README's results: one table of at most four columns, one figure, and three short
-sentences.  Every number comes from the points of postproc.search (the ledger at the paper's R).
+sentences.  Every number comes from the points of postproc.stats.search (the ledger at the paper's R).
 """
 
 from __future__ import annotations
 
 import math
 
-from . import paper
-from . import search as S
-from .formatting import and_list
-from .nulls import null_cell
+from postproc.base import paper
+from postproc.base.formatting import and_list
+from postproc.stats import search as S
+from postproc.stats.nulls import null_cell
 
 TOO_FAR = S.MET_SIGMAS  # a deviation beyond this many σ is named as not reproduced
 

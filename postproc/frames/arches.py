@@ -1,6 +1,6 @@
 """The blocking arch of each jammed configuration: its disks, span, height, aspect ratio and angles.
 
-    python -m postproc.arches --dump RUN/jams.dump --params RUN/params.json [--frame K] [--json]
+    python -m postproc.frames.arches --dump RUN/jams.dump --params RUN/params.json [--frame K] [--json]
 
 Geometry (decks/geometry.py): y up, the bottom at y = 0, the side walls at x = ±D/2, the opening
 |x| < d_h/2 in the bottom; its edges (-d_h/2, 0) and (d_h/2, 0) are the inner ends of the two
@@ -72,8 +72,8 @@ from pathlib import Path
 import numpy as np
 from scipy.spatial import cKDTree
 
-from runfiles.silo import silo_panels
 from runfiles.parsers import ParseError, iter_dump_frames
+from runfiles.silo import silo_panels
 
 CONTACT_TOL_D = 1e-4  # contact tolerance, in d_ave: above the dump's rounding, far below the contacts' overlaps
 SPEED_RTOL = 1e-5     # relative tolerance of the jam test's speed bound (the dump's 6 significant digits)

@@ -1,6 +1,6 @@
 """Concatenate per-run avalanche tables into one, refusing duplicated runs.
 
-    python -m postproc.combine A.csv B.csv ... --out ALL.csv
+    python -m postproc.storage.combine A.csv B.csv ... --out ALL.csv
 """
 
 from __future__ import annotations
@@ -8,8 +8,8 @@ from __future__ import annotations
 import argparse
 import sys
 
+from postproc.base.avalanche_csv import TableError, read_tables, write_csv
 from runfiles.avalanches import COLUMNS
-from .statistics import TableError, read_tables, write_csv
 
 
 def main(argv=None) -> int:

@@ -1,6 +1,6 @@
 """Past the paper's range: the measured ⟨s⟩ against the frozen predictions, and the models refitted.
 
-    python -m postproc.verdict [--data data] [--predictions docs/predictions.json] [--out docs/beyond.md]
+    python -m postproc.pages.verdict [--data data] [--predictions docs/predictions.json] [--out docs/beyond.md]
                                [--figure docs/fig4_beyond.png]
 
 The data are every data set of the predictions' physics (by physics hash), pooled.  The page gives:
@@ -26,13 +26,13 @@ import numpy as np
 
 from runfiles.atomic import write_text_atomic
 
-from . import models
-from . import figures as F
-from .compare import block_mean_error
-from .formatting import and_list, md
-from .ledger import LedgerError, datasets_of_physics, load
-from .predictions import deviation
-from .statistics import per_R
+from postproc.base.formatting import and_list, md
+from postproc.pages import figures as F
+from postproc.stats import models
+from postproc.stats.compare import block_mean_error
+from postproc.stats.predictions import deviation
+from postproc.stats.statistics import per_R
+from postproc.storage.ledger import LedgerError, datasets_of_physics, load
 
 SHOWN = {"power_law": ("R_c", "gamma"), "essential": ("R_c", "b"), "exp_R2": ("a",), "exponential": ("R_0_10",)}
 MIN_NONNULL = 25     # non-null avalanches at an R before its ⟨s⟩ is set against a prediction in σ

@@ -1,6 +1,6 @@
 """The discharge rate during flow per hole size, fitted by the 2-D Beverloo law W = C (R − k)^{3/2}.
 
-    python -m postproc.beverloo data/fast14 [--json] [--figure F.png] [--phi 0.82]
+    python -m postproc.stats.beverloo data/fast14 [--json] [--figure F.png] [--phi 0.82]
 
 What the ledger's times are (runfiles/avalanches.py, templates/in.silo.j2).  Avalanche k of a run
 has `start` = the time of its `tap` event and `end` = the time of jam k+1.  The deck prints the
@@ -45,7 +45,7 @@ k in d_ave, with their standard errors, correlation and χ²/dof.  Conventions o
     a disk has mass m = ρ_s π d_ave²/4, so W = W_mass/m = C_B φ (4/π) sqrt(g/d_ave) (R − k)^{3/2},
     i.e. C_B φ = (π/4) C'  and  C_B = π C' / (4 φ).  φ is not in the ledger: C_B φ needs none;
     C_B is given for --phi, or else for the jam-weighted packing near the opening in the records
-    (postproc.packing), which is lower than the bulk packing (it includes the hole under the arch),
+    (postproc.frames.packing), which is lower than the bulk packing (it includes the hole under the arch),
     so that C_B is an upper bound.  (The mean disk mass exceeds m by < 1 % for the polydispersity
     used, delta_d/d_ave = 0.1.)
 
@@ -65,15 +65,15 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from runfiles.atomic import replace_with
 from decks.params import derive
+from runfiles.atomic import replace_with
 from settings.config import with_defaults
 
-from .bootstrap import resampled_sums, units
-from .formatting import emit
-from .ledger import DATASET_FILE, LedgerError, dataset_record, load
+from postproc.base.bootstrap import resampled_sums, units
+from postproc.base.formatting import emit
+from postproc.storage.ledger import DATASET_FILE, LedgerError, dataset_record, load
 
-BLOCK = 10          # avalanches per block of the block bootstrap (as postproc.compare)
+BLOCK = 10          # avalanches per block of the block bootstrap (as postproc.stats.compare)
 N_BOOT = 4000
 BOOT_SEED = 1
 MIN_R = 3           # two parameters: at least one degree of freedom
@@ -298,7 +298,7 @@ def conventions(f: dict, proto: Protocol, phi: float | None, phi_source: str) ->
 
 
 def records_packing(records) -> float | None:
-    """The jam-weighted packing near the opening over the records that hold it (postproc.packing)."""
+    """The jam-weighted packing near the opening over the records that hold it (postproc.frames.packing)."""
     have = [r["orifice_packing"] for r in records if r.get("orifice_packing", {}).get("jams", 0) > 0]
     if not have:
         return None

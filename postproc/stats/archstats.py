@@ -1,6 +1,6 @@
-"""What ends an avalanche and what restarts it, from the ledger's arch columns (postproc.arches):
+"""What ends an avalanche and what restarts it, from the ledger's arch columns (postproc.frames.arches):
 
-    python -m postproc.archstats data/<dataset> [--json]
+    python -m postproc.stats.archstats data/<dataset> [--json]
 
 Per R, over the runs harvested with their arches: the number of disks in the blocking arch (its
 distribution and mean ± s.e.), the largest angle, the fraction not convex, the span (cm), the aspect
@@ -32,9 +32,9 @@ import sys
 import numpy as np
 import pandas as pd
 
-from .binomial import binomial, cell
-from .formatting import emit
-from .ledger import LedgerError, load_arches
+from postproc.base.binomial import binomial, cell
+from postproc.base.formatting import emit
+from postproc.storage.ledger import LedgerError, load_arches
 
 ANGLE_BINS = (0.0, 180.0, 200.0, 220.0, 360.0)   # [deg]: convex, then defects of growing size
 SIZE_BINS = (0, 5, 7, 9, 1000)                     # disks in the arch

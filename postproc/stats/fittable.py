@@ -1,14 +1,14 @@
 """The paper's two fits of ⟨s⟩(R) done our way, beside its values: one table, as rows of cells
-(quantity, this fit, the paper's), that postproc.fit prints as text and postproc.report as Markdown.
+(quantity, this fit, the paper's), that postproc.stats.fit prints as text and postproc.pages.report as Markdown.
 
-The fits are the models' weighted least-squares fits (postproc.models `wls`, ModelFit dicts, or
+The fits are the models' weighted least-squares fits (postproc.stats.models `wls`, ModelFit dicts, or
 {"error": why}); R_c and R_0 are in units of d_ave, γ is a number.  An error is the square root of the
 covariance's diagonal.
 """
 
 from __future__ import annotations
 
-from .formatting import fmt
+from postproc.base.formatting import fmt
 
 Row = tuple[str, str, str]
 
@@ -18,7 +18,7 @@ def _pm(value, err) -> str:
 
 
 def power_law_rows(pl: dict, pp: dict) -> list[Row]:
-    """The weighted power law ⟨s⟩ = s0 / (R_c − R)^γ beside the paper's pp (postproc.paper.POWER_LAW)."""
+    """The weighted power law ⟨s⟩ = s0 / (R_c − R)^γ beside the paper's pp (postproc.base.paper.POWER_LAW)."""
     if "params" not in pl:
         return [("power law", str(pl.get("error")), "")]
     p, e = pl["params"], pl["errors"]
@@ -31,7 +31,7 @@ def power_law_rows(pl: dict, pp: dict) -> list[Row]:
 
 
 def exponential_rows(ex: dict, pe: dict) -> list[Row]:
-    """The weighted exponential ⟨s⟩ = s0 10^(R/R_0_10) beside the paper's pe (postproc.paper.EXPONENTIAL)."""
+    """The weighted exponential ⟨s⟩ = s0 10^(R/R_0_10) beside the paper's pe (postproc.base.paper.EXPONENTIAL)."""
     if "params" not in ex:
         return [("exponential", str(ex.get("error")), "")]
     p, e = ex["params"], ex["errors"]
@@ -41,7 +41,7 @@ def exponential_rows(ex: dict, pe: dict) -> list[Row]:
 
 
 def rows(models: dict, paper_values: dict) -> list[Row]:
-    """Both fits' rows: models as fits.json holds them, paper_values its `paper` (postproc.fit.PAPER)."""
+    """Both fits' rows: models as fits.json holds them, paper_values its `paper` (postproc.stats.fit.PAPER)."""
     return (power_law_rows(models["power_law"]["wls"], paper_values["power_law"])
             + exponential_rows(models["exponential"]["wls"], paper_values["exponential"]))
 

@@ -31,8 +31,8 @@ import numpy as np
 import pandas as pd
 from scipy import optimize, special, stats
 
-from . import paper
-from .bootstrap import draw, units
+from postproc.base import paper
+from postproc.base.bootstrap import draw, units
 
 MODELS = ("power_law", "exponential", "exp_R2", "essential")
 N_PARAMS = {"power_law": 3, "exponential": 2, "exp_R2": 2, "essential": 3}

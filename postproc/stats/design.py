@@ -1,13 +1,13 @@
 """The price of a decision between the models of ⟨s⟩(R): how many avalanches, at which R, and
 what they cost.
 
-    python -m postproc.design DATA... [--json] [--target-delta-aic 10] [--prob 0.95] [--R-max 5.0]
+    python -m postproc.stats.design DATA... [--json] [--target-delta-aic 10] [--prob 0.95] [--R-max 5.0]
                               [--truth data|paper] [--sims 100] [--plan-yaml F] [--question TRUTH:RIVAL ...]
                               [--at R ... [--N 25 50 ...]]
 
 DATA are ledger folders (data/<dataset>, whose records give the cost) or avalanche CSVs.
 
-The candidate truths are the four models of postproc.models (power law, exponential, exp_R2,
+The candidate truths are the four models of postproc.stats.models (power law, exponential, exp_R2,
 essential) with the maximum-likelihood parameters of the data (`--truth data`, needs three or
 more values of R).  With fewer, or with `--truth paper`, the truth is the paper's power law
 (R_c = 6.7, γ = 8.16) through the measured ⟨s⟩ at the R with most avalanches, and each rival is
@@ -58,11 +58,11 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from . import paper
-from .binomial import binomial_error
+from postproc.base import paper
+from postproc.base.avalanche_csv import TableError, read_tables
+from postproc.base.binomial import binomial_error
+from postproc.stats.models import MODELS, N_PARAMS, curve, fit_suff, log_mu, rc_lower_bound, start
 from runfiles.atomic import write_text_atomic
-from .models import MODELS, N_PARAMS, curve, fit_suff, log_mu, rc_lower_bound, start
-from .statistics import TableError, read_tables
 
 PAPER_R = paper.R_RANGE
 PAPER_POWER = paper.POWER_LAW
@@ -100,7 +100,7 @@ class Data:
 def load(paths, cost: float | None = None, cost_R: float | None = None) -> Data:
     """Avalanches of ledger folders or CSVs; the cost per avalanche from the ledger records (at the
     R with most core-seconds), or as given."""
-    from .ledger import LedgerError, dataset_record, load as load_ledger
+    from postproc.storage.ledger import LedgerError, dataset_record, load as load_ledger
 
     tables, records, presets = [], [], set()
     for p in map(Path, paths):
@@ -529,7 +529,7 @@ def questions_text(res: dict) -> str:
 def plan_yaml(best: dict, name: str = "design") -> str:
     """The design as an entry of config.yaml's campaign.plans (named by the preset it prices)."""
     c = best["cost"]
-    return (f"    {name}:  # postproc.design: {best['family']} to R = {best['R_hi']}, "
+    return (f"    {name}:  # postproc.stats.design: {best['family']} to R = {best['R_hi']}, "
             f"{c['core_hours']:.0f} core-h more\n"
             f"      R: [{', '.join(f'{r:g}' for r in c['R'])}]\n"
             f"      target: [{', '.join(str(t) for t in c['target_avalanches'])}]\n")

@@ -1,7 +1,7 @@
 """The ledger: the committed record of finished runs, from which the paper's figures are made.
 
     data/<dataset>/dataset.json            the data set: preset, physics hash, LIGGGHTS, the physics
-    data/<dataset>/R3.60/seed<seed>.csv    one run's avalanches (the columns of postproc.avalanches)
+    data/<dataset>/R3.60/seed<seed>.csv    one run's avalanches (the columns of runfiles.avalanches)
     data/<dataset>/R3.60/seed<seed>.json   its provenance record
 
 A run may be the finished prefix of its chain: the record says how many segments ended.  Every
@@ -10,14 +10,13 @@ same run with more segments, never fewer, and never by another physics.  A harve
 table as .seed<seed>.csv.pending, then the record (the commit point), then renames the table:
 `recover` finishes or undoes one that a kill stopped, and `check` names a committed pending table.
 
-    python -m postproc.ledger check data/fast            exit 1, naming the file, on any problem
-    python -m postproc.ledger table data/fast --out A.csv one table (refuses mixed physics)
-    python -m postproc.ledger summary data/fast [--json]  per R: avalanches, runs, nulls, ⟨s⟩, core-hours
-    python -m postproc.ledger packing data/fast --runs results/fast/runs [DIR ...]
+    python -m postproc.storage.ledger check data/fast            exit 1, naming the file, on any problem
+    python -m postproc.storage.ledger table data/fast --out A.csv one table (refuses mixed physics)
+    python -m postproc.storage.ledger packing data/fast --runs results/fast/runs [DIR ...]
                                                           φ near the opening, for records harvested without it
-    python -m postproc.ledger move data/fast data/other   every run of one data set into another of its physics
-    python -m postproc.ledger recover data/fast           finish or undo the harvests a kill stopped
-    python -m postproc.ledger amend-limits data/fast      drop the hash's fixed limits from an old dataset.json
+    python -m postproc.storage.ledger move data/fast data/other   every run of one data set into another of its physics
+    python -m postproc.storage.ledger recover data/fast           finish or undo the harvests a kill stopped
+    python -m postproc.storage.ledger amend-limits data/fast      drop the hash's fixed limits from an old dataset.json
 
 `check` refuses a record whose physics hash is not its data set's (or another record's), a table
 that does not match its record (avalanche or null count, R, seed, checksum), a table without a
@@ -32,7 +31,7 @@ for runs harvested with their arches, the arch that ended each avalanche
 
     arch_n          disks in the blocking arch of the jam that ended the avalanche (0: that frame has
                     no arch; empty: no dumped frame of that jam, see the record)
-    arch_max_angle  its largest angle [degrees] (postproc.arches; > 180 a defect); empty with < 3 disks
+    arch_max_angle  its largest angle [degrees] (postproc.frames.arches; > 180 a defect); empty with < 3 disks
     arch_convex     True when no angle exceeds 180 degrees (so for 1 or 2 disks); empty without an arch
     arch_span       horizontal distance between the centres of its end disks [cm]; empty without an arch
     tap_broke       did the next tap break it: the next avalanche is not null (empty on the last row)
@@ -66,13 +65,13 @@ from decks.provenance import BOOKKEEPING, LIMITS, without_limits
 from runfiles.names import TIMING
 from settings.config import with_defaults
 
+from postproc.base.avalanche_csv import TableError, read_tables
+from postproc.frames.arches import ArchInputError, Silo, check_frame, find_arch, frame_arrays
+from postproc.frames.packing import orifice_packing
 from runfiles.atomic import write_bytes_atomic, write_text_atomic
 from runfiles.avalanches import COLUMNS, SequenceError, run_table
 from runfiles.conservation import check_segment
-from .arches import ArchInputError, Silo, check_frame, find_arch, frame_arrays
-from .packing import orifice_packing
 from runfiles.parsers import DumpFormatError, ParseError, iter_dump_frames, read_events
-from .statistics import TableError, per_R, read_tables
 
 DATASET_FILE = "dataset.json"
 MOVED_FROM = "moved_from"  # a record's earlier data set names, oldest first (`move`)
@@ -226,7 +225,7 @@ TABLE_FORMS = (COLUMNS, COLUMNS + ARCH_COLUMNS_BEFORE_HEIGHT, TABLE_COLUMNS)
 @functools.lru_cache(maxsize=4096)
 def _dump_arches(path: str, mtime_ns: int, size: int, silo: Silo) -> tuple:
     """(timestep, n_disks, max_angle, convex, span, why no arch, height) of every frame of one jam dump
-    (postproc.arches), cached on the file's identity like the packing, so that a campaign harvesting a
+    (postproc.frames.arches), cached on the file's identity like the packing, so that a campaign harvesting a
     chain after each segment analyses each finished segment's dump once.  A malformed, truncated or
     mismatched dump raises."""
     out = []
@@ -713,7 +712,7 @@ def check(ledgers) -> list[str]:
             hashes.setdefault(ds.get("physics_hash"), str(ds_path))
             if held := recorded_limits(ds):
                 problems.append(f"{ds_path}: records {', '.join(held)}, the physics hash's fixed values, "
-                                f"not its runs' (each run records its own): python -m postproc.ledger amend-limits {ledger}")
+                                f"not its runs' (each run records its own): python -m postproc.storage.ledger amend-limits {ledger}")
         runs, found = _runs(ledger)
         problems += found
         for pending, _, rec_path in _pending_tables(ledger):
@@ -723,7 +722,7 @@ def check(ledgers) -> list[str]:
                 committed = False
             if committed:
                 problems.append(f"{pending}: the table that {rec_path.name} records, left by a harvest that stopped after "
-                                f"the record: python -m postproc.ledger recover {ledger}")
+                                f"the record: python -m postproc.storage.ledger recover {ledger}")
         for run in runs:
             h = run.record.get("physics_hash")
             if ds is not None and h != ds.get("physics_hash"):
@@ -803,31 +802,6 @@ def totals_of(records) -> dict[str, dict]:
         t["runs"] += 1
         t["core_seconds"] += rec["core_seconds"]
     return out
-
-
-def summary(table: pd.DataFrame, records: list[dict]) -> pd.DataFrame:
-    """Per R: avalanches, runs, null probability (statistics.per_R: with the error of postproc.nulls, as the
-    results pages give it), ⟨s⟩ ± s.e., core-hours, core-seconds per avalanche."""
-    stats = per_R(table)
-    cost = pd.DataFrame(records).groupby("R").agg(core_seconds=("core_seconds", "sum"),
-                                                  simulated_time_s=("simulated_time_s", "sum")).reset_index()
-    stats["R_key"] = stats["R"].round(6)
-    cost["R_key"] = cost["R"].round(6)
-    out = stats.merge(cost.drop(columns="R"), on="R_key", how="left").drop(columns="R_key")
-    out["core_hours"] = out["core_seconds"] / 3600.0
-    out["core_s_per_avalanche"] = out["core_seconds"] / out["n"]
-    return out
-
-
-def markdown(summ: pd.DataFrame) -> str:
-    lines = ["| R | avalanches | runs | null prob. | ⟨s⟩ ± s.e. | core-hours | core-s per avalanche |",
-             "|---|---|---|---|---|---|---|"]
-    for r in summ.itertuples():
-        lines.append(f"| {r.R:.2f} | {r.n} | {r.n_runs} | {r.null_prob:.3f} ± {r.null_prob_err:.3f} | "
-                     f"{r.mean:.1f} ± {r.sem:.1f} | {r.core_hours:.2f} | {r.core_s_per_avalanche:.1f} |")
-    tot_n, tot_h = int(summ["n"].sum()), float(summ["core_hours"].sum())
-    lines.append(f"| all | {tot_n} | {int(summ['n_runs'].sum())} | | | {tot_h:.2f} | |")
-    return "\n".join(lines)
 
 
 # ---------------------------------------------------------------- moving a data set
@@ -994,10 +968,6 @@ def main(argv=None) -> int:
     t = sub.add_parser("table", help="one avalanche table of the runs (refuses mixed physics)")
     t.add_argument("ledgers", nargs="+")
     t.add_argument("--out", required=True)
-    s = sub.add_parser("summary", help="per R: avalanches, runs, nulls, ⟨s⟩, cost")
-    s.add_argument("ledgers", nargs="+")
-    s.add_argument("--json", action="store_true")
-    s.add_argument("--out", default=None, help="write the Markdown table here too")
     k = sub.add_parser("packing", help="φ near the opening for records harvested without it, from their chains")
     k.add_argument("ledger")
     k.add_argument("--runs", nargs="+", required=True, help="folders of chains: R<R>/seed<seed>/seg<k>")
@@ -1054,18 +1024,8 @@ def main(argv=None) -> int:
     except LedgerError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 1
-    if args.cmd == "table":
-        out = Path(args.out)
-        write_text_atomic(out, table.to_csv(index=False))
-        print(f"{len(table)} avalanches from {len(records)} runs")
-        return 0
-    summ = summary(table, records)
-    if args.json:
-        print(summ.to_json(orient="records", indent=2))
-    else:
-        print(markdown(summ))
-    if args.out:
-        write_text_atomic(Path(args.out), markdown(summ) + "\n")
+    write_text_atomic(Path(args.out), table.to_csv(index=False))
+    print(f"{len(table)} avalanches from {len(records)} runs")
     return 0
 
 

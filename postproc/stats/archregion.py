@@ -1,10 +1,10 @@
 """Does the block of `protocol.unjam: local` hold the blocking arch?  The fraction of jams whose every
 arch disk has its centre inside the block over the opening, per R.
 
-    python -m postproc.archregion RUN_OR_DUMP ... [--margin M] [--height H] [--json]
+    python -m postproc.stats.archregion RUN_OR_DUMP ... [--margin M] [--height H] [--json]
 
 Each argument is a jams.dump or a folder searched for jams.dump files, each with its run's
-params.json beside it (postproc.arches finds the arches and checks the frames).  The block is the
+params.json beside it (postproc.frames.arches finds the arches and checks the frames).  The block is the
 deck's (decks/params.py: _unjam): |x| <= d_h/2 + M d_ave and -d_ave/2 <= y <= H d_ave, the bottom at
 y = 0.  Each run is measured against its own block, the `local_region` of its params.json; a run
 whose params predate it takes the config's protocol.local_margin and local_height.  --margin and
@@ -22,9 +22,8 @@ from pathlib import Path
 
 import numpy as np
 
-from postproc.binomial import cell
-from postproc.binomial import binomial
-from postproc.arches import Silo, check_frame, find_arch, frame_arrays, load_params
+from postproc.base.binomial import binomial, cell
+from postproc.frames.arches import Silo, check_frame, find_arch, frame_arrays, load_params
 from runfiles.parsers import ParseError, iter_dump_frames
 from settings.config import ConfigError, load_config
 
@@ -113,7 +112,7 @@ def coverage(paths, margin: float | None = None, height: float | None = None,
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m postproc.archregion", description=__doc__.split("\n\n")[0])
+    ap = argparse.ArgumentParser(prog="python -m postproc.stats.archregion", description=__doc__.split("\n\n")[0])
     ap.add_argument("paths", nargs="+", help="jams.dump files, or folders searched for them")
     ap.add_argument("--margin", type=float, help="block half-width beyond each edge [d_ave], for every run "
                     "(default: each run's own, or the config's for params without one)")

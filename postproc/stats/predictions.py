@@ -8,7 +8,7 @@ avalanches of one run), each replicate refitted from the full fit's θ.  They ar
 uncertainty: a measured mean is compared with them through its own error added in quadrature in ln ⟨s⟩
 (`deviation`).
 
-`python -m postproc.predictions data/<dataset> --out docs/predictions.json` writes the file once; it
+`python -m postproc.stats.predictions data/<dataset> --out docs/predictions.json` writes the file once; it
 refuses to overwrite a file that exists (tests/test_predictions.py refuses a change to the committed
 one once data at R_AT exist).
 """
@@ -25,7 +25,9 @@ from pathlib import Path
 
 import numpy as np
 
-from . import ledger, models, paper
+from postproc.base import paper
+from postproc.stats import models
+from postproc.storage import ledger
 
 R_FIT_MAX = paper.R_MAX         # the paper's largest hole [d_ave]: the fits use R ≤ this
 R_AT = (4.75, 5.0, 5.25)        # the predicted hole sizes [d_ave]
@@ -164,7 +166,7 @@ def frozen_problems(root: Path, path: str = "docs/predictions.json", data: str =
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m postproc.predictions", description=__doc__,
+    ap = argparse.ArgumentParser(prog="python -m postproc.stats.predictions", description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("dataset", help="the data set folder, e.g. data/published")
     ap.add_argument("--out", required=True, help="the file to write (refused if it exists)")

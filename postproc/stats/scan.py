@@ -1,7 +1,7 @@
 """One knob scanned: ⟨s⟩ at one R against the value of a physics parameter, over the variant data sets
 that change only that parameter from their base (e.g. κ: does ⟨s⟩ converge as the disks stiffen?).
 
-    python -m postproc.scan --knob contact.kn --R 3.6 --base data/fast data/fast_kn4e5 data/fast_kn1.3e6 ... \
+    python -m postproc.stats.scan --knob contact.kn --R 3.6 --base data/fast data/fast_kn4e5 data/fast_kn1.3e6 ... \
         [--json] [--figure F]
 
 The knob's value of each data set is read from its ledger's dataset.json (`physics`, the resolved
@@ -10,7 +10,7 @@ it was written).  A data set joins the scan when its physics differs from
 the base's in the knob alone; the guards (`protocol.max_*`: bounds that stop a run, not physics) and
 the keys given with `--allow` may differ too.  The others are listed as left out, with the keys in
 which they differ (with fewer than two points the scan says so and fits nothing).  For each point, with its counts: ⟨s⟩ (non-null) ± s.e. (the larger of the
-independent and the block-bootstrap error, as postproc.compare) and the null probability.  Then,
+independent and the block-bootstrap error, as postproc.stats.compare) and the null probability.  Then,
 with x the knob's value:
 - the local exponents d ln⟨s⟩ / d ln x between neighbouring values, each ± its error (independent
   data sets; two neighbouring exponents share a point, so they are correlated);
@@ -37,10 +37,10 @@ from decks.provenance import is_guard
 from runfiles.figure import save_figure
 from settings.config import with_defaults
 
-from .compare import block_mean_error
-from .formatting import emit
-from .ledger import DATASET_FILE, LedgerError, dataset_record, has_runs, load
-from .statistics import per_R
+from postproc.base.formatting import emit
+from postproc.stats.compare import block_mean_error
+from postproc.stats.statistics import per_R
+from postproc.storage.ledger import DATASET_FILE, LedgerError, dataset_record, has_runs, load
 
 
 def flatten(d: dict, prefix: str = "") -> dict:

@@ -1,4 +1,4 @@
-"""The command line of the fits of the mean avalanche size ⟨s⟩(R): postproc.models' results, printed
+"""The command line of the fits of the mean avalanche size ⟨s⟩(R): postproc.stats.models' results, printed
 beside the paper's.
 
     power law     ⟨s⟩ = s0 / (R_c - R)^γ
@@ -12,11 +12,11 @@ The paper's two fits are the models' `wls` fits: least squares of ⟨s⟩ itself
 error of the mean; parameter errors are the square roots of the covariance diagonal;
 χ²/dof = Σ((⟨s⟩ − model)/σ)² / (n − p).
 
-    python -m postproc.fit AVALANCHES.csv... [--json] [--out-json F] [--out-csv F]
+    python -m postproc.stats.fit AVALANCHES.csv... [--json] [--out-json F] [--out-csv F]
                            [--bootstrap N] [--lr-sims N]
 
 prints the per-R statistics, the paper's two fits beside its values, its power law with only s0
-fitted, and the four models of postproc.models (power law, exponential, exp_R2, essential)
+fitted, and the four models of postproc.stats.models (power law, exponential, exp_R2, essential)
 fitted both ways (weighted means, and maximum likelihood of the avalanches) ranked by AIC.
 The JSON (--json, --out-json) has `per_R`, `paper`, `paper_shape`, `models` (per model its
 `wls` and `mle` fits, and `bootstrap_intervals` with --bootstrap), `ranking`, `geometric_gof`,
@@ -31,11 +31,13 @@ import sys
 
 import numpy as np
 
-from . import fittable, paper
+from postproc.base import paper
+from postproc.base.avalanche_csv import TableError, read_tables, write_csv
+from postproc.base.formatting import fmt
+from postproc.stats import fittable
+from postproc.stats.models import RANK_METHOD, compare, paper_shape
+from postproc.stats.statistics import per_R
 from runfiles.atomic import write_text_atomic
-from .formatting import fmt
-from .models import RANK_METHOD, compare, paper_shape
-from .statistics import TableError, per_R, read_tables, write_csv
 
 PAPER = {
     "power_law": paper.POWER_LAW,
@@ -46,7 +48,7 @@ PAPER = {
 
 def analyse(table, n_boot: int = 0, n_lr: int = 0) -> dict:
     """Per-R statistics, the paper's values, its power law with s0 fitted, and every model fitted
-    both ways (postproc.models.compare) as plain data (what --json prints); with n_boot and n_lr the
+    both ways (postproc.stats.models.compare) as plain data (what --json prints); with n_boot and n_lr the
     block-bootstrap intervals and the probability that the preferred model is wrong."""
     stats = per_R(table)
     out = {"per_R": json.loads(stats.to_json(orient="records")), "paper": PAPER,
@@ -101,7 +103,7 @@ def text_summary(result: dict) -> str:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("tables", nargs="+", help="avalanche CSVs (postproc.avalanches --out)")
+    ap.add_argument("tables", nargs="+", help="avalanche CSVs (runfiles.avalanches --out)")
     ap.add_argument("--json", action="store_true", help="print JSON instead of a text table")
     ap.add_argument("--out-json", help="also write the JSON here")
     ap.add_argument("--out-csv", help="also write the per-R statistics here")

@@ -1,8 +1,8 @@
 """The null probability of one data set at one R, and its error: the one rule of every page.
 
 A null avalanche (s = 0) is one whose tap found the opening blocked again.  Its probability p = k/n is
-given with the larger of two errors: the binomial one (postproc.binomial, avalanches taken as
-independent) and a block bootstrap's (postproc.bootstrap: blocks of BLOCK consecutive avalanches of a
+given with the larger of two errors: the binomial one (postproc.base.binomial, avalanches taken as
+independent) and a block bootstrap's (postproc.base.bootstrap: blocks of BLOCK consecutive avalanches of a
 run resampled, N_BOOT times from a generator seeded SEED), since nulls come in clusters within a run
 and then the binomial error is too small.
 
@@ -16,8 +16,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .binomial import binomial, binomial_error, cell
-from .bootstrap import block_sizes, resampled_sums
+from postproc.base.binomial import binomial, binomial_error, cell
+from postproc.base.bootstrap import block_sizes, resampled_sums
 
 BLOCK = 10     # avalanches per block
 N_BOOT = 4000  # resamples

@@ -1,18 +1,18 @@
 """What each modelling choice does to the avalanches: every variant data set against its base, at one R.
 
-    python -m postproc.variants --base data/fast --R 3.6 data/fast_N1000 data/fast_N3000 ... \
+    python -m postproc.stats.variants --base data/fast --R 3.6 data/fast_N1000 data/fast_N3000 ... \
         [--json] [--figure docs/variants.png]
 
 For each variant ledger folder (issue 11: one knob changed from the base preset), with the counts:
 - ⟨s⟩ (non-null) ± s.e., and its ratio to the base's with the larger of the independent and the
-  block-bootstrap errors (postproc.compare), in σ from 1;
+  block-bootstrap errors (postproc.stats.compare), in σ from 1;
 - the null-avalanche probability with the larger of its binomial and block-bootstrap errors, its
   difference from the base's in σ, and Fisher's exact test (avalanches taken as independent);
 - the size distributions against the base's: Anderson–Darling k-sample p (ties handled);
 - the rate with tap and quiet time (beverloo.rate_with_tap_and_quiet): non-null disks per second of
   avalanche, from the tap to the jam, so it includes the tap and the jam test's fixed quiet time
   c t_0, the same for every variant; its error from a bootstrap over runs (none with one run);
-- the packing fraction near the opening in the jammed configurations (postproc.packing: a half disk
+- the packing fraction near the opening in the jammed configurations (postproc.frames.packing: a half disk
   of radius d_h on the opening), from the runs' records (n/a for records older than it);
 - the cost: core-seconds per avalanche in the ledger's provenance.
 A variant without runs at R is listed as missing.  `beyond_2sigma` flags |ratio − 1| > 2 σ.
@@ -30,12 +30,12 @@ import numpy as np
 
 from runfiles.figure import save_figure
 
-from .beverloo import rate_with_tap_and_quiet
-from .compare import compare
-from .formatting import emit
-from .ledger import LedgerError, has_runs, load
-from .nulls import null_probability_at
-from .statistics import per_R
+from postproc.base.formatting import emit
+from postproc.stats.beverloo import rate_with_tap_and_quiet
+from postproc.stats.compare import compare
+from postproc.stats.nulls import null_probability_at
+from postproc.stats.statistics import per_R
+from postproc.storage.ledger import LedgerError, has_runs, load
 
 
 def _at(table, records, R: float):
@@ -45,7 +45,7 @@ def _at(table, records, R: float):
 
 
 def packing(recs) -> tuple[float, float]:
-    """φ near the opening over the runs whose records hold it (postproc.packing): the jam-weighted
+    """φ near the opening over the runs whose records hold it (postproc.frames.packing): the jam-weighted
     mean and its standard error; NaN when none does (records written before it was measured)."""
     have = [r["orifice_packing"] for r in recs if r.get("orifice_packing", {}).get("jams", 0) > 1]
     if not have:
@@ -73,7 +73,7 @@ def describe(name: str, table, records, R: float) -> dict | None:
 
 
 def row(name: str, table, records, base_table, R: float) -> dict:
-    """A variant against its base (postproc.compare)."""
+    """A variant against its base (postproc.stats.compare)."""
     out = describe(name, table, records, R)
     if out is None:
         return {"variant": name, "R": R, "missing": True}

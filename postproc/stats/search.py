@@ -3,10 +3,10 @@ what the points that change only κ say about one factor on the stiffness ratio 
 
 - `point` gathers one data set's quantities, with the physics its ledger records (`dataset_config`),
   or `pooled` those of several data sets of one physics (`physics_of`);
-  `targets_of` sets each against postproc.paper's targets, in σ (the paper's error and ours combined).
+  `targets_of` sets each against postproc.base.paper's targets, in σ (the paper's error and ours combined).
 - The κ scan: the points whose physics is `fast14`'s with only κ (and the overlap guards) changed,
   data sets of the same κ pooled into one point.  From them:
-  - `kappa_scan`: the factor where the growth of ⟨s⟩ crosses the paper's (a power law in κ, postproc.models);
+  - `kappa_scan`: the factor where the growth of ⟨s⟩ crosses the paper's (a power law in κ, postproc.stats.models);
   - `kappa_windows`: where each target is met within MET_SIGMAS, its deviation interpolated linearly in
     ln κ between neighbouring points (a model of the scan between its points, not a measurement);
   - `kappa_chi2`: at each measured point, the χ² of the targets that do not share their data's means
@@ -26,14 +26,14 @@ from decks.params import wall_friction
 from decks.provenance import is_guard, physics_hash, physics_record
 from settings.config import PHYSICS_SECTIONS, STATED, deep_merge, resolve, with_defaults
 
-from . import paper
-from .binomial import binomial_error
-from .compare import block_mean_error, block_replicates, null_clustering
-from .ledger import DATASET_FILE, LedgerError, dataset_record, differing_keys, load
-from .models import compare as fit_models
-from .models import common_crossing, crossing_of_log_binomial, crossing_of_power_law, paper_shape
-from .nulls import null_probability_at
-from .statistics import per_R
+from postproc.base import paper
+from postproc.base.binomial import binomial_error
+from postproc.stats.compare import block_mean_error, block_replicates, null_clustering
+from postproc.stats.models import common_crossing, crossing_of_log_binomial, crossing_of_power_law, paper_shape
+from postproc.stats.models import compare as fit_models
+from postproc.stats.nulls import null_probability_at
+from postproc.stats.statistics import per_R
+from postproc.storage.ledger import DATASET_FILE, LedgerError, dataset_record, differing_keys, load
 
 MET_SIGMAS = 2.0   # a target is met within 2σ (the paper's error and ours combined)
 TARGETS = ("null_3.4", "null_4.4", "growth", "R_0_10", "shape")  # the targets with a deviation in σ
@@ -111,7 +111,7 @@ PAPER_KEYS = ("fits", "paper_shape")  # the fits over R, which the paper's numbe
 
 def in_paper_range(table: pd.DataFrame) -> pd.DataFrame:
     """The avalanches at or below the paper's largest hole size (R_RANGE): its numbers are fits over its
-    range, and the runs past it are the subject of postproc.predictions and postproc.verdict."""
+    range, and the runs past it are the subject of postproc.stats.predictions and postproc.pages.verdict."""
     return table[paper.in_range(table["R"])]
 
 
@@ -320,7 +320,7 @@ def kappa_series(kpoints: list[dict], kn_paper: float) -> dict:
 
 def kappa_scan(kpoints: list[dict], kn_paper: float) -> dict | None:
     """The growth target met by κ alone: ln growth against ln(κ/κ_paper) over the κ points, and the factor on
-    the stiffness ratio where it crosses the paper's growth (postproc.models)."""
+    the stiffness ratio where it crosses the paper's growth (postproc.stats.models)."""
     use = [p for p in kpoints if "growth" in p]
     if len(use) < 2:
         return None
@@ -456,7 +456,7 @@ def target_of(key: str) -> tuple[float, float]:
 def kappa_crossings(kpoints: list[dict], kn_paper: float) -> dict | None:
     """κ alone, each INDEPENDENT target met by itself: a power law in κ/κ_paper over the κ points within
     CROSSING_SPAN of the least-χ² point (crossing_of: the nulls' counts by a binomial fit with a log link, the
-    growth by least squares of its ln), and its crossing of the paper's value (postproc.models), marked
+    growth by least squares of its ln), and its crossing of the paper's value (postproc.stats.models), marked
     `resolved` (its slope RESOLVED_SLOPE errors from 0) and `inside` the points' span or not; then the
     crossings whose slopes are resolved together, their weighted mean and whether they agree
     (common_crossing; None with fewer than two).  None with fewer than three points for a target."""

@@ -12,7 +12,7 @@ import math
 
 import numpy as np
 
-from .binomial import binomial_error
+from postproc.base.binomial import binomial_error
 
 R_RANGE = np.round(np.arange(3.4, 4.55, 0.1), 2)  # R = 3.4 ... 4.5 in steps of 0.1 (hole / d_ave)
 R_MAX = float(R_RANGE.max())  # the paper's largest hole: its fits are over R <= this

@@ -1,8 +1,8 @@
 """The sections of the results pages, computed from the committed ledger data/ alone: each returns
 markdown lines or text that postproc.pages assembles into docs/results.md and docs/results/*.md.
 
-Every number is computed here from the ledger's tables (postproc.statistics, postproc.models,
-postproc.compare, postproc.variants) and the paper's targets (postproc.paper), so that a number changes
+Every number is computed here from the ledger's tables (postproc.stats.statistics, postproc.stats.models,
+postproc.stats.compare, postproc.stats.variants) and the paper's targets (postproc.base.paper), so that a number changes
 only with the data.
 
 Which data sets go where, from config.yaml's presets:
@@ -10,7 +10,7 @@ Which data sets go where, from config.yaml's presets:
 - the search for the paper's numbers is every data set whose preset is built on `fast14` (`fast14` in
   its chain of `base`s) that measures one of the targets, and `published`, the best point found;
 - the unjamming protocols: each data set with `protocol.unjam: local` against its base at the R both
-  hold; the arches: every data set whose runs were harvested with them (postproc.archstats);
+  hold; the arches: every data set whose runs were harvested with them (postproc.stats.archstats);
 - the variants are the data sets whose preset is built on `fast`, set against it at analysis.variants_R.
 """
 
@@ -25,16 +25,17 @@ import numpy as np
 from decks.benchmark import STRAIGHTFORWARD
 from settings.config import BEST, VARIANTS_BASE, plan_dataset, resolve
 
-from . import archstats, paper
-from . import beverloo as B
-from . import search as S
-from . import variants as V
-from .pages import tables as T
-from .compare import compare as compare_sets
-from . import ledger as L
-from .ledger import load, load_arches
-from .models import small_s
-from .search import MET_SIGMAS, STATED
+from postproc.base import paper
+from postproc.pages import tables as T
+from postproc.stats import archstats
+from postproc.stats import beverloo as B
+from postproc.stats import search as S
+from postproc.stats import variants as V
+from postproc.stats.compare import compare as compare_sets
+from postproc.stats.models import small_s
+from postproc.stats.search import MET_SIGMAS, STATED
+from postproc.storage import ledger as L
+from postproc.storage.ledger import load, load_arches
 
 
 
@@ -431,7 +432,7 @@ def variants_table(points: dict, raw: dict, names: list[str]) -> list[str]:
     rows = [V.base_row(VARIANTS_BASE, base["table"], base["records"], R)]
     for name in names:
         rows.append(V.row(name, points[name]["table"], points[name]["records"], base["table"], R))
-    return [f"Each variant against `{VARIANTS_BASE}` at R = {R:.2f} (postproc.variants). Ratio errors are the larger "
+    return [f"Each variant against `{VARIANTS_BASE}` at R = {R:.2f} (postproc.stats.variants). Ratio errors are the larger "
             "of the independent and block-bootstrap ones, and ** marks a ratio beyond 2σ.", "", *T.variants(rows)]
 
 
@@ -456,7 +457,7 @@ def against_base_cells(points: dict, raw: dict, names: list[str], selected) -> l
 
 
 def compare_cells(points: dict, n: str, base: str) -> list[dict]:
-    """Data set `n` against `base` at every R both hold (postproc.compare)."""
+    """Data set `n` against `base` at every R both hold (postproc.stats.compare)."""
     out = []
     for R in sorted(set(points[n]["R"]) & set(points[base]["R"])):
         c = compare_sets(points[n]["table"], points[base]["table"], R)
@@ -469,7 +470,7 @@ def compare_cells(points: dict, n: str, base: str) -> list[dict]:
     return out
 
 
-AGAINST_BASE_NOTE = ("Errors are the larger of the independent and block-bootstrap ones (postproc.compare). The power "
+AGAINST_BASE_NOTE = ("Errors are the larger of the independent and block-bootstrap ones (postproc.stats.compare). The power "
                      "is the change of the ratio detected with 80 % probability at 2σ. The small-s count is the "
                      "non-null avalanches with s ≤ 0.1 ⟨s⟩, over the geometric law's count.")
 
@@ -489,7 +490,7 @@ def _value(v) -> str:
 
 
 def null_ratio_cell(a: dict, b: dict) -> str:
-    """The ratio of two null probabilities (postproc.nulls.null_probability) with its error (independent
+    """The ratio of two null probabilities (postproc.stats.nulls.null_probability) with its error (independent
     relative errors); where A has no nulls, the bound its 68 % interval gives; where B has none, no ratio."""
     if b["nulls"] == 0:
         return f"no ratio (0 of {b['n']} in the base)"
@@ -660,7 +661,7 @@ def engine_costs(table_csv: Path, data: Path) -> list[str]:
 
 
 def arch_results(data: Path, names: list[str]) -> dict:
-    """postproc.archstats of every data set that has runs harvested with their arches."""
+    """postproc.stats.archstats of every data set that has runs harvested with their arches."""
     out = {}
     for n in names:
         table, older = load_arches([Path(data) / n])
@@ -674,7 +675,7 @@ FLOW_MIN_R = 5  # hole sizes with flow for the page's Beverloo fit: 3 degrees of
 
 
 def flow_results(points: dict, data: Path) -> dict:
-    """postproc.beverloo of every data set with FLOW_MIN_R hole sizes or more that have a non-null
+    """postproc.stats.beverloo of every data set with FLOW_MIN_R hole sizes or more that have a non-null
     avalanche, fitted over those; each result names the hole sizes left out because all their avalanches
     were null (`all_null`).  A data set it cannot fit gets the reason (str) in place of its result."""
     out = {}
@@ -745,7 +746,7 @@ def flow_summary(flows: dict) -> list[str]:
     fitted = {n: r for n, r in flows.items() if not isinstance(r, str)}
     if not fitted:
         return []
-    out = ["The flow rate (postproc.beverloo) is fitted by W = C (R − k)^{3/2}. W is the discharge rate during "
+    out = ["The flow rate (postproc.stats.beverloo) is fitted by W = C (R − k)^{3/2}. W is the discharge rate during "
            "flow, the tap and the jam test's quiet time subtracted. Two estimates give it: Σs/Στ, and 1/slope of each "
            "avalanche's duration against its size. No constant per-avalanche overhead biases the second. Where "
            "χ²/dof > 1 the constants' errors are multiplied by sqrt(χ²/dof). C_B takes the packing near the opening "

@@ -1,6 +1,6 @@
 """Do two data sets give the same avalanches at one R?  (E.g. the `fast` preset against `paper`.)
 
-    python -m postproc.compare data/fast data/paper --R 3.6 [--json] [--block 10]
+    python -m postproc.stats.compare data/fast data/paper --R 3.6 [--json] [--block 10]
 
 A is the candidate, B the reference.  Reported, with the counts:
 - ⟨s⟩_A/⟨s⟩_B over non-null avalanches, with its error two ways: from the standard errors
@@ -30,10 +30,10 @@ import sys
 import numpy as np
 from scipy import stats
 
-from .binomial import binomial_error
-from .bootstrap import block_sizes, resampled_sums
-from .nulls import null_error_of_blocks, null_probability
-from .ledger import LedgerError, load
+from postproc.base.binomial import binomial_error
+from postproc.base.bootstrap import block_sizes, resampled_sums
+from postproc.stats.nulls import null_error_of_blocks, null_probability
+from postproc.storage.ledger import LedgerError, load
 
 Z_POWER = 1.96 + 0.8416  # two-sided 5 % test, 80 % power
 
