@@ -49,7 +49,7 @@ protocol:
   local_spread: 0.0      # local: each disk's kick is turned from the vertical by a uniform random angle in
                          # [-local_spread, local_spread] degrees, per disk and kick (0: straight up)
   local_margin: 2.5      # local: the block reaches this many d_ave beyond each edge of the opening, and from
-  local_height: 4.5      # d_ave/2 below the bottom to this many d_ave above it (python -m postproc.archregion on
+  local_height: 4.5      # d_ave/2 below the bottom to this many d_ave above it (python -m postproc.stats.archregion on
                          # the jams of fast14_kn1e6 and fast14_kn4e5: every disk of 960 of 961 arches, R = 3.4-4.4)
   reinject_below: 1.3    # a disk is re-injected once its centre is this many d_ave below the bottom
   reinject_above: 5.5    # ... at this many d_ave above the surface of the packing
@@ -76,11 +76,11 @@ output:
 analysis:
   histogram_bin: 4       # bin width of n(s) [disks]
   figure_R: 3.6          # R of the histogram and cumulative figures (nearest swept R is used)
-  bootstrap: 200         # block-bootstrap replicates of the models' parameter intervals (postproc.models)
+  bootstrap: 200         # block-bootstrap replicates of the models' parameter intervals (postproc.stats.models)
   lr_sims: 100           # simulations of the likelihood ratio per rival model: P(the preferred model is wrong)
   variants_R: 3.6        # R of `snakemake variants`: each variant ledger (a preset with a `base`) against its base's
   variant_scans: [contact.kn, disks.n]  # ... and ⟨s⟩ against each of these knobs (κ [dyn/cm], N) over the variants
-                         # that change only it: local exponents and a power law (postproc.scan)
+                         # that change only it: local exponents and a power law (postproc.stats.scan)
 
 roles:                   # the presets the results pages (snakemake docs) and the engines benchmark are built around
   stated: fast14         # the paper's stated physics at the campaign's time step

@@ -331,7 +331,7 @@ def markdown(tab: pd.DataFrame, ov: dict, meta: dict) -> str:
                 f"differ only by chaos): {floor}. Errors below it are not resolved by {meta['avalanches']} avalanches."]
     out += ["", "Pareto front (*): cost per simulated second against the largest of the restitution (16 phases), "
             "mean-overlap and packing-fraction errors. ⟨s⟩ of a few avalanches resolves only gross changes; whether "
-            "a preset keeps ⟨s⟩ within 10 % is the campaign's validation (`python -m postproc.compare`)."]
+            "a preset keeps ⟨s⟩ within 10 % is the campaign's validation (`python -m postproc.stats.compare`)."]
     if STRAIGHTFORWARD in set(tab.setting):
         base = tab[tab.setting == STRAIGHTFORWARD].iloc[0]
         for _, r in tab[(tab.failed == "") & (tab.setting != STRAIGHTFORWARD)].iterrows():

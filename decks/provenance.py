@@ -45,7 +45,7 @@ BOOKKEEPING = {
 LIMITS = tuple(f"protocol.{key}" for key in BOOKKEEPING["protocol"])
 # The guards: every key that checks or ends a run without changing what is integrated.  Besides the
 # limits, the overlap bounds [d_ave] that a jammed configuration is checked against in Python (not in the
-# deck, so not in the hash: a data set holds one value of each, postproc.ledger.open_dataset) and the speed
+# deck, so not in the hash: a data set holds one value of each, postproc.storage.ledger.open_dataset) and the speed
 # [v_0] past which the integration blew up (rendered into the deck, so in the hash).
 GUARDS = frozenset({"protocol.max_overlap", "protocol.max_wall_overlap", "protocol.max_speed", *LIMITS})
 

@@ -108,7 +108,7 @@ properties:
       bootstrap: {type: integer, minimum: 0, default: 200, description: "Block-bootstrap replicates of the models' parameter intervals (0: none)."}
       lr_sims: {type: integer, minimum: 0, default: 100, description: "Parametric-bootstrap simulations of the likelihood ratio per rival model (0: none)."}
       variants_R: {type: number, exclusiveMinimum: 0, default: 3.6, description: "R at which the variant data sets are set against their base (snakemake variants)."}
-      variant_scans: {type: array, items: {type: string, pattern: "^[a-z_]+\\.[a-z_0-9]+$"}, default: [contact.kn, disks.n], description: "Physics keys (section.key) scanned by snakemake variants: ⟨s⟩ against each over the variants that change only it (postproc.scan)."}
+      variant_scans: {type: array, items: {type: string, pattern: "^[a-z_]+\\.[a-z_0-9]+$"}, default: [contact.kn, disks.n], description: "Physics keys (section.key) scanned by snakemake variants: ⟨s⟩ against each over the variants that change only it (postproc.stats.scan)."}
   roles:
     type: object
     additionalProperties: false
