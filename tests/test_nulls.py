@@ -6,7 +6,7 @@ import pandas as pd
 
 from postproc.stats import nulls as N
 from postproc.base.binomial import binomial_error
-from postproc.storage.ledger import markdown
+from postproc.stats.summary import markdown
 from postproc.stats.statistics import per_R
 
 

@@ -9,7 +9,8 @@ import pandas as pd
 import pytest
 from scipy import stats
 
-from postproc import pages, paper
+from postproc import pages
+from postproc.base import paper
 from postproc.pages import results as res
 from postproc.pages import assemble
 from postproc.pages import tables as T
