@@ -3,8 +3,11 @@ command's result as it prints it."""
 
 from __future__ import annotations
 
+import argparse
+import functools
 import json
 import math
+import sys
 
 
 def fmt(value, digits: int = 4, err=None) -> str:
@@ -15,6 +18,22 @@ def fmt(value, digits: int = 4, err=None) -> str:
     if err is not None and isinstance(err, (int, float)) and math.isfinite(err):
         text += f" ± {err:.2g}"
     return text
+
+
+def pm(value, err, digits: int | None = 3) -> str:
+    """A value ± its error for a page's cell: to `digits` decimals, or to the error's first significant
+    digit where `digits` would round a non-zero error to 0; with digits=None, to the error's second
+    significant digit or to the units, whichever is finer.  The value alone without a finite error, and
+    '–' without a finite value."""
+    if value is None or not math.isfinite(value):
+        return "–"
+    if digits is None:
+        digits = max(0, 1 - math.floor(math.log10(err))) if err is not None and math.isfinite(err) and err > 0 else 0
+    if err is None or not math.isfinite(err):
+        return f"{value:.{digits}f}"
+    if 0 < err and round(err, digits) == 0:
+        digits = -math.floor(math.log10(err))
+    return f"{value:.{digits}f} ± {err:.{digits}f}"
 
 
 def md(head: list[str], rows: list[list[str]]) -> list[str]:
@@ -33,3 +52,29 @@ def emit(result, as_json: bool, text, figure=None, figure_path=None) -> int:
         figure(result, figure_path)
     print(json.dumps(result, indent=2) if as_json else text(result))
     return 0
+
+
+def refuses(*errors):
+    """A command's main whose refusals, raised as one of `errors`, print as 'error: …' on stderr and exit 1."""
+    def wrap(main):
+        @functools.wraps(main)
+        def run(argv=None) -> int:
+            try:
+                return main(argv)
+            except errors as exc:
+                print(f"error: {exc}", file=sys.stderr)
+                return 1
+        return run
+    return wrap
+
+
+def ledgers_command(doc: str, figure: str | None = None) -> argparse.ArgumentParser:
+    """The parser of a command over data sets of one physics: its module's docstring as the help, the
+    data set folders (data/<dataset>), --json for the result as JSON, and --figure where `figure` says
+    what the figure shows."""
+    ap = argparse.ArgumentParser(description=doc, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("ledgers", nargs="+", help="data set folders (data/<dataset>) of one physics")
+    ap.add_argument("--json", action="store_true", help="print the result as JSON")
+    if figure:
+        ap.add_argument("--figure", default=None, help=f"write {figure} here")
+    return ap

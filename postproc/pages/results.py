@@ -87,10 +87,6 @@ def built_on(raw: dict, preset: str, base: str) -> bool:
 
 # ---------------------------------------------------------------- formatting
 
-def _pm(v: float, e: float, d: int = 3) -> str:
-    return f"{v:.{d}f} ± {e:.{d}f}"
-
-
 SHORT = {"null_3.4": "the nulls at R = 3.4", "null_4.4": "the nulls at R = 4.4", "growth": "the growth",
          "R_0_10": "R_0", "shape": "the paper's shape", "clustering": "the clustering"}  # a target as a sentence names it
 

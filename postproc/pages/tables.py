@@ -6,7 +6,7 @@ from __future__ import annotations
 import math
 
 from postproc.base import binomial, paper
-from postproc.base.formatting import md
+from postproc.base.formatting import md, pm
 from postproc.pages.answer import sigmas
 from postproc.stats import archstats
 from postproc.stats import beverloo as B
@@ -17,18 +17,6 @@ from postproc.stats.nulls import null_cell
 def with_sigma(text: str, z: float | None) -> str:
     """A cell's value, and its deviation in σ on a second line."""
     return text if z is None or not math.isfinite(z) else f"{text}<br>({sigmas(z)})"
-
-
-def pm(v: float, e: float, d: int = 3) -> str:
-    """A value ± its error to d decimals, or to the error's first significant digit where d would round a
-    non-zero error to 0; the value alone without a finite error, and '–' without a finite value."""
-    if v is None or not math.isfinite(v):
-        return "–"
-    if e is None or not math.isfinite(e):
-        return f"{v:.{d}f}"
-    if 0 < e and round(e, d) == 0:
-        d = -math.floor(math.log10(e))
-    return f"{v:.{d}f} ± {e:.{d}f}"
 
 
 def num(v: float, d: int = 2) -> str:

@@ -26,7 +26,7 @@ import numpy as np
 
 from runfiles.atomic import write_text_atomic
 
-from postproc.base.formatting import and_list, md
+from postproc.base.formatting import and_list, md, pm
 from postproc.pages import figures as F
 from postproc.stats import models
 from postproc.stats.compare import block_mean_error
@@ -109,11 +109,6 @@ def rc_lower_bound(table, fit) -> dict:
     return models.rc_lower_bound(Rs, n, S, np.array(fit.extra["theta"], dtype=float))
 
 
-def _pm(v: float, e: float) -> str:
-    d = max(0, 1 - int(math.floor(math.log10(e)))) if e > 0 else 0
-    return f"{v:.{d}f} ± {e:.{d}f}"
-
-
 RULED_OUT = 10.0   # ΔAIC beyond which a model is ruled out against the first
 NOT_APART = 2.0    # ΔAIC within which a model is not told apart from the first
 
@@ -134,7 +129,7 @@ def answer(pred: dict, meas: dict, fitted: dict, bound: dict | None, top: float)
             continue
         z = {k: deviation(pred["models"][k]["at"][R], m["mean"], m["sem"]) for k in models.MODELS}
         near = sorted(z, key=lambda k: abs(z[k]))
-        out.append(f"At R = {R}, {m['n']} avalanches in {runs} give ⟨s⟩ = {_pm(m['mean'], m['sem'])}, "
+        out.append(f"At R = {R}, {m['n']} avalanches in {runs} give ⟨s⟩ = {pm(m['mean'], m['sem'], None)}, "
                    f"{z[near[0]]:+.1f}σ from `{near[0]}`'s frozen prediction; "
                    + and_list([f"`{k}`'s is {z[k]:+.1f}σ" for k in near[1:]]) + ".")
     if not fitted:
@@ -176,7 +171,7 @@ def predictions_table(pred: dict, meas: dict) -> list[str]:
     Rs = list(pred["R"])
     rows = [["avalanches", *(str(meas[R]["n"]) if R in meas else "0" for R in Rs)],
             ["runs", *(str(meas[R]["runs"]) if R in meas else "0" for R in Rs)],
-            ["measured ⟨s⟩", *(_pm(meas[R]["mean"], meas[R]["sem"]) if R in meas else "not measured" for R in Rs)]]
+            ["measured ⟨s⟩", *(pm(meas[R]["mean"], meas[R]["sem"], None) if R in meas else "not measured" for R in Rs)]]
     for model in models.MODELS:
         cells = []
         for R in Rs:
@@ -191,7 +186,7 @@ def predictions_table(pred: dict, meas: dict) -> list[str]:
 
 def _param(fk, n: str) -> str:
     e = fk.errors.get(n)
-    return f"{n} = {_pm(fk.params[n], e)}" if e and math.isfinite(e) else f"{n} = {fk.params[n]:.3g}"
+    return f"{n} = {pm(fk.params[n], e, None)}" if e and math.isfinite(e) else f"{n} = {fk.params[n]:.3g}"
 
 
 def build(data: Path, pred: dict) -> tuple[str, dict]:

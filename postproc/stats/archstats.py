@@ -25,7 +25,6 @@ own effect does not pass for the angle's).
 
 from __future__ import annotations
 
-import argparse
 import math
 import sys
 
@@ -33,7 +32,7 @@ import numpy as np
 import pandas as pd
 
 from postproc.base.binomial import binomial, cell
-from postproc.base.formatting import emit
+from postproc.base.formatting import emit, ledgers_command, refuses
 from postproc.storage.ledger import LedgerError, load_arches
 
 ANGLE_BINS = (0.0, 180.0, 200.0, 220.0, 360.0)   # [deg]: convex, then defects of growing size
@@ -206,20 +205,12 @@ def markdown(res: dict, intro: bool = True) -> str:
     return "\n".join(out)
 
 
+@refuses(LedgerError)
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("ledgers", nargs="+", help="ledger folders data/<dataset> of one physics")
-    ap.add_argument("--json", action="store_true")
-    args = ap.parse_args(argv)
-    try:
-        table, older = load_arches(args.ledgers)
-    except LedgerError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 1
+    args = ledgers_command(__doc__).parse_args(argv)
+    table, older = load_arches(args.ledgers)
     if table.empty:
-        print(f"error: no run of {', '.join(args.ledgers)} was harvested with its arches ({older} older runs)",
-              file=sys.stderr)
-        return 1
+        raise LedgerError(f"no run of {', '.join(args.ledgers)} was harvested with its arches ({older} older runs)")
     return emit(analyse(table, older), args.json, markdown)
 
 

@@ -56,7 +56,6 @@ confirmed'.
 
 from __future__ import annotations
 
-import argparse
 import math
 import sys
 from dataclasses import asdict, dataclass
@@ -70,7 +69,7 @@ from runfiles.atomic import replace_with
 from settings.config import with_defaults
 
 from postproc.base.bootstrap import resampled_sums, units
-from postproc.base.formatting import emit
+from postproc.base.formatting import emit, ledgers_command, pm
 from postproc.storage.ledger import DATASET_FILE, LedgerError, dataset_record, load
 
 BLOCK = 10          # avalanches per block of the block bootstrap (as postproc.stats.compare)
@@ -364,10 +363,6 @@ def analyse(table: pd.DataFrame, records: list[dict], physics: dict, phi: float 
             "published": PUBLISHED}
 
 
-def _pm(v, e, d=1) -> str:
-    return f"{v:.{d}f}" + ("" if not math.isfinite(e) else f" ± {e:.{d}f}")
-
-
 def rates_lines(res: dict) -> list[str]:
     """The flow time's subtraction and the table of the rate per R."""
     p = res["protocol"]
@@ -379,8 +374,8 @@ def rates_lines(res: dict) -> list[str]:
     for r in res["per_R"]:
         runs = "–" if not math.isfinite(r["err_runs"]) else f"{r['err_runs']:.1f}"
         out.append(f"| {r['R']:.2f} | {r['avalanches']} ({r['non_null']}, {r['runs']}) | {r['disks']} | "
-                   f"{_pm(r['W'], r['fit_err'])} | {runs}, {r['err_blocks']:.1f} | {r['W_with_tap_and_quiet']:.1f} | "
-                   f"{_pm(r['W_slope'], r['W_slope_err'])} | {r['overhead_intercept_s']:.3f} | "
+                   f"{pm(r['W'], r['fit_err'], 1)} | {runs}, {r['err_blocks']:.1f} | {r['W_with_tap_and_quiet']:.1f} | "
+                   f"{pm(r['W_slope'], r['W_slope_err'], 1)} | {r['overhead_intercept_s']:.3f} | "
                    f"{r['nulls']}: {'' if not math.isfinite(r['null_excess_s']) else format(r['null_excess_s'], '.3f')} |")
     out.append(f"\nW's error is the larger of the bootstrap over runs and over blocks of {BLOCK} avalanches (a bootstrap "
                "over 2 runs has one degree of freedom). Subtracted per avalanche: "
@@ -396,12 +391,12 @@ ESTIMATES = (("W = Σs/Στ", "fit"), ("W_slope", "fit_slope"))
 
 def fit_row(name: str, f: dict) -> str:
     """One fit's cells, from `rate` on (FIT_HEAD's columns)."""
-    cb = "n/a" if not math.isfinite(f["CB"]) else f"{_pm(f['CB'], f['CB_err'], 3)} (φ = {f['phi']:.3f})"
+    cb = "n/a" if not math.isfinite(f["CB"]) else f"{pm(f['CB'], f['CB_err'], 3)} (φ = {f['phi']:.3f})"
     scaled = "" if f["err_scale"] == 1.0 else f"; errors × {f['err_scale']:.2f}"
-    return (f"| {name} | {_pm(f['C'], f['C_err'])} | {_pm(f['k'], f['k_err'], 2)} | {f['corr_Ck']:+.3f} | "
+    return (f"| {name} | {pm(f['C'], f['C_err'], 1)} | {pm(f['k'], f['k_err'], 2)} | {f['corr_Ck']:+.3f} | "
             f"{f['chi2']:.1f}/{f['dof']} = {f['chi2_dof']:.2f} ({f['p_value']:.2g}{scaled}) | "
-            f"{_pm(f['C_prime'], f['C_prime_err'], 3)} | "
-            f"{_pm(f['CB_phi'], f['CB_phi_err'], 3)} | {cb} |")
+            f"{pm(f['C_prime'], f['C_prime_err'], 3)} | "
+            f"{pm(f['CB_phi'], f['CB_phi_err'], 3)} | {cb} |")
 
 
 def fits_lines(res: dict) -> list[str]:
@@ -477,10 +472,7 @@ def figure(res: dict, path) -> None:
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("ledgers", nargs="+", help="ledger folders (data/<dataset>) of one physics")
-    ap.add_argument("--json", action="store_true")
-    ap.add_argument("--figure", default=None, help="write W against R with the fits here")
+    ap = ledgers_command(__doc__, figure="W against R with the fits")
     ap.add_argument("--phi", type=float, default=None, help="bulk 2-D packing fraction for C_B (default: the records')")
     args = ap.parse_args(argv)
     try:

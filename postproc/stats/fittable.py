@@ -13,17 +13,13 @@ from postproc.base.formatting import fmt
 Row = tuple[str, str, str]
 
 
-def _pm(value, err) -> str:
-    return f"{fmt(value)} ± {fmt(err, 2)}"
-
-
 def power_law_rows(pl: dict, pp: dict) -> list[Row]:
     """The weighted power law ⟨s⟩ = s0 / (R_c − R)^γ beside the paper's pp (postproc.base.paper.POWER_LAW)."""
     if "params" not in pl:
         return [("power law", str(pl.get("error")), "")]
     p, e = pl["params"], pl["errors"]
-    rows = [("power law R_c", _pm(p["R_c"], e["R_c"]), f"{pp['R_c']} ± {pp['R_c_err']}"),
-            ("power law γ", _pm(p["gamma"], e["gamma"]), f"{pp['gamma']} ± {pp['gamma_err']}"),
+    rows = [("power law R_c", fmt(p["R_c"], 4, e["R_c"]), f"{pp['R_c']} ± {pp['R_c_err']}"),
+            ("power law γ", fmt(p["gamma"], 4, e["gamma"]), f"{pp['gamma']} ± {pp['gamma_err']}"),
             ("power law χ²/dof", fmt(pl["chi2_dof"], 3), f"{pp['chi2_dof']}")]
     if pl["at_bound"]:
         rows.append(("power law", "at the bound of its search (γ or R_c): these data do not constrain a divergence", ""))
@@ -35,8 +31,8 @@ def exponential_rows(ex: dict, pe: dict) -> list[Row]:
     if "params" not in ex:
         return [("exponential", str(ex.get("error")), "")]
     p, e = ex["params"], ex["errors"]
-    return [("exponential R_0, base 10: ⟨s⟩ = s0·10^(R/R_0)", _pm(p["R_0_10"], e["R_0_10"]), f"{pe['R_0_10']}"),
-            ("exponential R_0, natural: ⟨s⟩ = s0·e^(R/R_0)", _pm(p["R_0"], e["R_0"]), fmt(pe["R_0"])),
+    return [("exponential R_0, base 10: ⟨s⟩ = s0·10^(R/R_0)", fmt(p["R_0_10"], 4, e["R_0_10"]), f"{pe['R_0_10']}"),
+            ("exponential R_0, natural: ⟨s⟩ = s0·e^(R/R_0)", fmt(p["R_0"], 4, e["R_0"]), fmt(pe["R_0"])),
             ("exponential χ²/dof", fmt(ex["chi2_dof"], 3), f"{pe['chi2_dof']}")]
 
 

@@ -25,7 +25,6 @@ with x the knob's value:
 
 from __future__ import annotations
 
-import argparse
 import math
 import sys
 from pathlib import Path
@@ -37,9 +36,10 @@ from decks.provenance import is_guard
 from runfiles.figure import save_figure
 from settings.config import with_defaults
 
-from postproc.base.formatting import emit
+from postproc.base.formatting import emit, refuses
 from postproc.stats.compare import block_mean_error
 from postproc.stats.statistics import per_R
+from postproc.stats.variants import against_base_command
 from postproc.storage.ledger import DATASET_FILE, LedgerError, dataset_record, has_runs, load
 
 
@@ -240,21 +240,14 @@ def figure(res: dict, path) -> None:
     save_figure(fig, path)
 
 
+@refuses(LedgerError)
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("variants", nargs="+", help="variant ledger folders (data/<preset>); those that change more are left out")
-    ap.add_argument("--base", required=True, help="the base ledger folder (e.g. data/fast)")
+    ap = against_base_command(__doc__, "variant ledger folders (data/<preset>); those that change more are left out",
+                              "⟨s⟩ against the knob")
     ap.add_argument("--knob", required=True, help="the physics key scanned, dotted (contact.kn, disks.n)")
-    ap.add_argument("--R", type=float, required=True)
     ap.add_argument("--allow", action="append", default=[], help="a key that may differ as well (repeatable)")
-    ap.add_argument("--json", action="store_true")
-    ap.add_argument("--figure", default=None)
     args = ap.parse_args(argv)
-    try:
-        res = scan(args.knob, args.base, args.variants, args.R, tuple(args.allow))
-    except LedgerError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 1
+    res = scan(args.knob, args.base, args.variants, args.R, tuple(args.allow))
     return emit(res, args.json, markdown, figure, args.figure)
 
 

@@ -6,12 +6,12 @@ core-hours, from its ledger (the ledger's summary.md).
 
 from __future__ import annotations
 
-import argparse
 import sys
 from pathlib import Path
 
 import pandas as pd
 
+from postproc.base.formatting import ledgers_command, md, refuses
 from postproc.stats.statistics import per_R
 from postproc.storage.ledger import LedgerError, load
 from runfiles.atomic import write_text_atomic
@@ -32,28 +32,18 @@ def summary(table: pd.DataFrame, records: list[dict]) -> pd.DataFrame:
 
 
 def markdown(summ: pd.DataFrame) -> str:
-    lines = ["| R | avalanches | runs | null prob. | ⟨s⟩ ± s.e. | core-hours | core-s per avalanche |",
-             "|---|---|---|---|---|---|---|"]
-    for r in summ.itertuples():
-        lines.append(f"| {r.R:.2f} | {r.n} | {r.n_runs} | {r.null_prob:.3f} ± {r.null_prob_err:.3f} | "
-                     f"{r.mean:.1f} ± {r.sem:.1f} | {r.core_hours:.2f} | {r.core_s_per_avalanche:.1f} |")
-    tot_n, tot_h = int(summ["n"].sum()), float(summ["core_hours"].sum())
-    lines.append(f"| all | {tot_n} | {int(summ['n_runs'].sum())} | | | {tot_h:.2f} | |")
-    return "\n".join(lines)
+    rows = [[f"{r.R:.2f}", str(r.n), str(r.n_runs), f"{r.null_prob:.3f} ± {r.null_prob_err:.3f}", f"{r.mean:.1f} ± {r.sem:.1f}",
+             f"{r.core_hours:.2f}", f"{r.core_s_per_avalanche:.1f}"] for r in summ.itertuples()]
+    rows.append(["all", str(int(summ["n"].sum())), str(int(summ["n_runs"].sum())), "", "", f"{summ['core_hours'].sum():.2f}", ""])
+    return "\n".join(md(["R", "avalanches", "runs", "null prob.", "⟨s⟩ ± s.e.", "core-hours", "core-s per avalanche"], rows))
 
 
+@refuses(LedgerError)
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("ledgers", nargs="+", help="data set folders (data/<dataset>), of one physics")
-    ap.add_argument("--json", action="store_true")
+    ap = ledgers_command(__doc__)
     ap.add_argument("--out", default=None, help="write the Markdown table here too")
     args = ap.parse_args(argv)
-    try:
-        table, records = load(args.ledgers)
-    except LedgerError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 1
-    summ = summary(table, records)
+    summ = summary(*load(args.ledgers))
     print(summ.to_json(orient="records", indent=2) if args.json else markdown(summ))
     if args.out:
         write_text_atomic(Path(args.out), markdown(summ) + "\n")

@@ -30,7 +30,7 @@ import numpy as np
 
 from runfiles.figure import save_figure
 
-from postproc.base.formatting import emit
+from postproc.base.formatting import emit, refuses
 from postproc.stats.beverloo import rate_with_tap_and_quiet
 from postproc.stats.compare import compare
 from postproc.stats.nulls import null_probability_at
@@ -145,27 +145,29 @@ def figure(rows: list[dict], path) -> None:
     save_figure(fig, path)
 
 
-def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("variants", nargs="+", help="variant ledger folders (data/<preset>)")
+def against_base_command(doc: str, variants_help: str, figure: str) -> argparse.ArgumentParser:
+    """The parser of a command setting variant data sets against a base at one R (variants, scan)."""
+    ap = argparse.ArgumentParser(description=doc, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("variants", nargs="+", help=variants_help)
     ap.add_argument("--base", required=True, help="the base ledger folder (e.g. data/fast)")
     ap.add_argument("--R", type=float, required=True)
-    ap.add_argument("--json", action="store_true")
-    ap.add_argument("--figure", default=None, help="write the ratio figure here")
-    args = ap.parse_args(argv)
-    try:
-        bt, brec = load([args.base])
-        rows = [base_row(Path(args.base).name, bt, brec, args.R)]
-        for folder in args.variants:
-            name = Path(folder).name
-            if not has_runs(folder):
-                rows.append({"variant": name, "R": args.R, "missing": True})
-                continue
-            t, rec = load([folder])
-            rows.append(row(name, t, rec, bt, args.R))
-    except LedgerError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 1
+    ap.add_argument("--json", action="store_true", help="print the result as JSON")
+    ap.add_argument("--figure", default=None, help=f"write {figure} here")
+    return ap
+
+
+@refuses(LedgerError)
+def main(argv=None) -> int:
+    args = against_base_command(__doc__, "variant ledger folders (data/<preset>)", "the ratio figure").parse_args(argv)
+    bt, brec = load([args.base])
+    rows = [base_row(Path(args.base).name, bt, brec, args.R)]
+    for folder in args.variants:
+        name = Path(folder).name
+        if not has_runs(folder):
+            rows.append({"variant": name, "R": args.R, "missing": True})
+            continue
+        t, rec = load([folder])
+        rows.append(row(name, t, rec, bt, args.R))
     return emit(rows, args.json, markdown, figure, args.figure)
 
 
