@@ -111,7 +111,19 @@ def calibrated_gamman(kn: float, meff: float, restitution: float, dt: float, pha
         raise ValueError(f"no damping reaches restitution {restitution:g} at dt = {dt:.3g} s "
                          f"(ω_0 dt = {w0 * dt:.3g}): the undamped velocity-Verlet collision already has "
                          f"{excess(lo) + restitution:.4f}")
-    if excess(hi) > 0:
-        raise ValueError(f"no damping up to ζ = 0.6 brings the velocity-Verlet restitution down to {restitution:g} "
-                         f"at dt = {dt:.3g} s (ω_0 dt = {w0 * dt:.3g}; the map is unstable from 2)")
-    return brentq(excess, lo, hi, xtol=1e-12 * w0, rtol=1e-12)
+    try:
+        if excess(hi) < 0:
+            return brentq(excess, lo, hi, xtol=1e-12 * w0, rtol=1e-12)
+    except ValueError:
+        pass  # at ζ = 0.6 the collision does not end: the step is large for this damping
+    # Near the stability edge the discrete restitution is not monotonic in γ_n (it rises again towards
+    # ζ = 0.6): the least damping that reaches it, found on a grid of ζ
+    zetas = np.linspace(0.0, 0.6, 61)
+    for z0, z1 in zip(zetas[:-1], zetas[1:]):
+        try:
+            if excess(2.0 * z1 * w0) < 0:
+                return brentq(excess, 2.0 * z0 * w0, 2.0 * z1 * w0, xtol=1e-12 * w0, rtol=1e-12)
+        except ValueError:
+            break
+    raise ValueError(f"no damping up to ζ = 0.6 brings the velocity-Verlet restitution down to {restitution:g} "
+                     f"at dt = {dt:.3g} s (ω_0 dt = {w0 * dt:.3g}; the map is unstable from 2)")

@@ -127,8 +127,25 @@ def test_calibrated_damping_gives_epsilon_in_a_collision_integrated_here():
 
 def test_no_damping_reaches_epsilon_near_the_stability_edge():
     kn, meff = 4e6, 0.0785
-    with pytest.raises(ValueError, match=r"no damping up to ζ = 0.6 .*ω_0 dt = 1.5"):
-        calibrated_gamman(kn, meff, 0.9, 1.5 / math.sqrt(kn / meff))
+    with pytest.raises(ValueError, match=r"no damping up to ζ = 0.6 .*ω_0 dt = 1.8"):
+        calibrated_gamman(kn, meff, 0.9, 1.8 / math.sqrt(kn / meff))
     cfg = paper(dt_over_tcoll=0.2, calibrate_damping=True)
     with pytest.raises(ConfigError, match="time.dt_over_tcoll"):  # the time step bound comes first
         derive(cfg, 3.6, 1)
+
+
+@pytest.mark.parametrize("omega_dt", [1.0, 1.23, 1.5])
+def test_the_least_damping_that_reaches_epsilon_where_the_restitution_is_not_monotonic(omega_dt):
+    """Towards the stability edge the discrete restitution falls with γ_n and then rises again: at
+    ω_0 dt = 1 a collision damped to ζ = 0.6 does not even end, so that the bracket [0, ζ = 0.6] fails.
+    The calibration takes the least γ_n that reaches ε.  Its phases then spread past 1 (a collision
+    gains energy), which is why the config bounds the step (postproc.pages.speed tabulates it)."""
+    kn, meff = 4e6, 0.0785
+    w0 = math.sqrt(kn / meff)
+    dt = omega_dt / w0
+    g = calibrated_gamman(kn, meff, 0.9, dt)
+    e = discrete_restitution(kn, meff, g, dt)
+    assert e.mean() == pytest.approx(0.9, abs=1e-9)
+    less = np.linspace(0.0, g, 40, endpoint=False)  # no smaller damping reaches it
+    assert all(discrete_restitution(kn, meff, x, dt).mean() > 0.9 for x in less)
+    assert (e.max() > 1.0) == (omega_dt > 1.1)
