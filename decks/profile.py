@@ -48,6 +48,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from runfiles import blocks
 from runfiles.atomic import write_text_atomic
 from runfiles.parsers import read_engine_log, read_events
 from settings.config import REPO, deep_merge, load_config
@@ -225,10 +226,7 @@ def _loop_share_note(table: pd.DataFrame) -> list[str]:
 
 def replace_block(page: str, block: str) -> str:
     """The page with the text between its profile markers replaced (an error without both markers)."""
-    if page.count(PAGE_BEGIN) != 1 or page.count(PAGE_END) != 1 or page.index(PAGE_BEGIN) > page.index(PAGE_END):
-        raise ValueError(f"the page needs one '{PAGE_BEGIN}' line followed by one '{PAGE_END}' line")
-    head, rest = page.split(PAGE_BEGIN, 1)
-    return head + block + rest.split(PAGE_END, 1)[1]
+    return blocks.replace_block(page, PAGE_BEGIN, PAGE_END, block)
 
 
 def page_main(args) -> int:

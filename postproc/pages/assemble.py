@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from runfiles import blocks
 from settings.config import BEST, VALIDATION, plan_dataset, resolve
 
 from postproc.base import paper
@@ -284,10 +285,7 @@ def _trimmed(lines: list[str]) -> list[str]:
 
 def replace_block(readme: str, block: str) -> str:
     """The README with the text between its results markers replaced (an error without both markers)."""
-    if readme.count(BEGIN) != 1 or readme.count(END) != 1 or readme.index(BEGIN) > readme.index(END):
-        raise ValueError(f"the README needs one '{BEGIN}' line followed by one '{END}' line")
-    head, rest = readme.split(BEGIN, 1)
-    return head + block + rest.split(END, 1)[1]
+    return blocks.replace_block(readme, BEGIN, END, block, "the README")
 
 
 def source_note(source: str) -> str:
