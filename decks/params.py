@@ -214,6 +214,23 @@ def _discrete_summary(kn, meffs, gamman, n_classes, dt) -> dict:
     return {"phases": PHASES, "phase_mean": [min(means), max(means)], "phase_range": [min(lows), max(highs)]}
 
 
+def worst_phase_restitution(p: "RunParams") -> dict:
+    """Over every pair the decks damp (each two classes and each class on the wall, class-centre masses,
+    the decks' γ_n): the largest head-on restitution of the velocity-Verlet map over PHASES contact
+    starts, its pair, and the smallest.  Above 1, a collision of that pair can gain energy."""
+    m = disk_mass(p.class_diameters, p.density)
+    pairs = [(f"classes {a + 1}-{b + 1}", float(m[a] * m[b] / (m[a] + m[b])), a, b)
+             for a in range(p.n_classes) for b in range(a, p.n_classes)]
+    pairs += [(f"class {a + 1} on the wall", float(m[a]), a, p.wall_type - 1) for a in range(p.n_classes)]
+    worst = {"max": -math.inf, "min": math.inf, "pair": None}
+    for name, meff, a, b in pairs:
+        _, lo, hi = _discrete_of(p.kn, meff, float(p.gamman[a][b]), p.dt)
+        if hi > worst["max"]:
+            worst.update(max=hi, pair=name)
+        worst["min"] = min(worst["min"], lo)
+    return worst
+
+
 def wall_friction(contact: dict) -> float:
     """The disk-wall Coulomb μ of a config's `contact` section: contact.wall_friction, or the disks' μ."""
     return contact["friction"] if contact["wall_friction"] is None else contact["wall_friction"]
@@ -240,9 +257,10 @@ def _check_hole(R: float, d_ave: float, d_min: float, d_max: float, width: float
     return hole
 
 
-def _time_step(tm: dict, kn: float, k_stiff: float, m_ave: float, m_min: float) -> dict:
+def _time_step(tm: dict, kn: float, k_stiff: float, m_ave: float, m_min: float, guard: bool = True) -> dict:
     """t_coll, dt (as the deck writes it, DECK_DIGITS, so that the tap closes with LIGGGHTS' own dt)
-    and the velocity-Verlet limit; refuses a dt at or beyond STABLE_FRACTION of that limit.
+    and the velocity-Verlet limit; refuses a dt at or beyond that limit, and with `guard` at or beyond
+    STABLE_FRACTION of it.
     `k_stiff` is the stiffest ω² m_eff of a contact of the two smallest disks: max(κ, 3 k_t) for the
     dashpot (normal ω² = κ/m_eff; tangential with rolling disks, I = m r²/2: ω² = 3 k_t/m_eff)."""
     t_coll = math.pi * math.sqrt(m_ave / kn)
@@ -255,7 +273,7 @@ def _time_step(tm: dict, kn: float, k_stiff: float, m_ave: float, m_min: float) 
             f"limit 2/ω_max = {dt_stable:.3e} s of the stiffest contact (two smallest disks, κ = {kn:g}); "
             f"use dt_over_tcoll < {STABLE_FRACTION * dt_stable / t_coll:.4f}"
         )
-    if dt >= STABLE_FRACTION * dt_stable:
+    if guard and dt >= STABLE_FRACTION * dt_stable:
         raise ConfigError(
             f"time.dt_over_tcoll = {tm['dt_over_tcoll']}: dt = {dt:.3e} s is {dt / dt_stable:.2f} of the velocity-Verlet "
             f"stability limit 2/ω_max = {dt_stable:.3e} s; from about 0.4 of it a collision can gain energy "
@@ -486,8 +504,10 @@ def _walls_and_grid(dk: dict, pr: dict, width: float, d_max: float, g: float, v0
             "grid": {"spacing": spacing, "ncols": ncols, "nrows": nrows, "top": grid_top}}
 
 
-def derive(cfg: dict, R: float, seed: int) -> RunParams:
-    """All derived quantities of one run; raises ConfigError naming the key at fault."""
+def derive(cfg: dict, R: float, seed: int, step_guard: bool = True) -> RunParams:
+    """All derived quantities of one run; raises ConfigError naming the key at fault.  `step_guard`
+    False lets dt past STABLE_FRACTION of the velocity-Verlet limit, for the probes that measure what
+    such a step does (postproc.frames.held); no run is ever rendered with it."""
     dk, ct, si, tm, pr, sw = (cfg[k] for k in ("disks", "contact", "silo", "time", "protocol", "sweep"))
     d_ave, delta_d, sigma = dk["d_ave"], dk["delta_d"], dk["density"]
     if delta_d >= d_ave:
@@ -508,14 +528,14 @@ def derive(cfg: dict, R: float, seed: int) -> RunParams:
             raise ConfigError("time.calibrate_damping calibrates the dashpot, and contact.normal_model = hysteresis "
                               "has none: set it false")
         hy = _hysteresis(dk, ct, d_min, d_max, v0)
-        ts = _time_step(tm, kn, hy["k_stiff"], m_ave, m_min)
+        ts = _time_step(tm, kn, hy["k_stiff"], m_ave, m_min, step_guard)
         contact = _no_dashpot(dk, d_min, d_max, hy["restitution_v0_range"])
         # loading at the softest k_n the smallest disk can meet, stiffer beyond δ_lim: a bound on δ_max per speed
         v_tunnel = TUNNEL_MARGIN * 0.5 * d_min / math.sqrt(m_min / hy["kn_range"][0])
         contact_time = hy["contact_time"]
     else:
         hy = {}
-        ts = _time_step(tm, kn, max(kn, 3.0 * kt), m_ave, m_min)
+        ts = _time_step(tm, kn, max(kn, 3.0 * kt), m_ave, m_min, step_guard)
         contact = _contact(dk, ct, tm, d_min, d_max, ts["dt"])
         # a head-on wall impact of the smallest disk at v_tunnel would overlap by a whole radius
         # (1 % below: the smallest class's damping is that of its centre); δ_max is linear in v

@@ -119,3 +119,31 @@ rule profile:
         " && cp results/profile/meta.json docs/engines/profile_meta.json"
         " && python -m decks.profile page --table docs/engines/profile.csv --meta docs/engines/profile_meta.json"
         " --page docs/speed.md) > {log} 2>&1"
+
+
+rule heldjam:
+    """The held jam and the step past the config's bound: the committed `published` jam (tests/data/published_jam)
+    held 30 s without a tap at each step of HELD_STEPS [t_coll] (postproc.frames.held), then the speed page's
+    section on the step (postproc.pages.speed): `snakemake --cores 2 heldjam`.  Copies the holds into
+    docs/engines/heldjam.json, from which the page's section is written again without the engine."""
+    input:
+        jam="tests/data/published_jam/jam.dump",
+        params="tests/data/published_jam/params.json",
+        config="config.yaml",
+        code=sorted({*code_of("postproc.frames.held"), *code_of("postproc.pages.speed")}),
+    output:
+        "results/heldjam/heldjam.json",
+    params:
+        steps="0.02 0.14 0.2 0.25",
+    log:
+        "logs/heldjam/heldjam.log",
+    benchmark:
+        "benchmarks/heldjam/heldjam.tsv"
+    conda:
+        "../envs/silo.yaml"
+    shell:
+        "(python -m postproc.frames.held --dump {input.jam} --params {input.params} --config {input.config}"
+        " --preset published --dt-over-tcoll {params.steps} --json > {output}"
+        " && mkdir -p docs/engines && cp {output} docs/engines/heldjam.json"
+        " && python -m postproc.pages.speed --held docs/engines/heldjam.json --jam tests/data/published_jam"
+        " --config {input.config} --page docs/speed.md) > {log} 2>&1"
