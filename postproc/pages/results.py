@@ -34,6 +34,7 @@ from postproc.stats import variants as V
 from postproc.stats.compare import compare as compare_sets
 from postproc.stats.models import small_s
 from postproc.stats.search import MET_SIGMAS, STATED
+from postproc.stats.summary import summary
 from postproc.storage import ledger as L
 from postproc.storage.ledger import load, load_arches
 
@@ -400,9 +401,9 @@ def speed_ranges(records: list[dict]) -> dict[float, str]:
 
 
 def per_R_costs(p: dict) -> list[str]:
-    """Per R: the campaign's rate there (ledger.summary: the core-seconds of all ranks of its runs over their
+    """Per R: the campaign's rate there (postproc.stats.summary: the core-seconds of all ranks of its runs over their
     avalanches), the range of its runs' cost per simulated second and the CPUs those were measured on."""
-    rate = {round(float(r.R), 2): r.core_s_per_avalanche for r in L.summary(p["table"], p["records"]).itertuples()}
+    rate = {round(float(r.R), 2): r.core_s_per_avalanche for r in summary(p["table"], p["records"]).itertuples()}
     cpus, speeds = machines(p["records"]), speed_ranges(p["records"])
     rows = []
     for r in p["per_R"].itertuples():
