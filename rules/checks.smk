@@ -145,5 +145,5 @@ rule heldjam:
         "(python -m postproc.frames.held --dump {input.jam} --params {input.params} --config {input.config}"
         " --preset published --dt-over-tcoll {params.steps} --json > {output}"
         " && mkdir -p docs/engines && cp {output} docs/engines/heldjam.json"
-        " && python -m postproc.pages.speed --held docs/engines/heldjam.json --jam tests/data/published_jam"
-        " --config {input.config} --page docs/speed.md) > {log} 2>&1"
+        " && python -m postproc.pages.speed --held docs/engines/heldjam.json --config {input.config}"
+        " --page docs/speed.md) > {log} 2>&1"
