@@ -52,7 +52,7 @@ rule docs:
         templates=sorted(str(p) for p in Path("templates").rglob("*.j2")),
         engines="docs/engines/table.csv",  # the engines benchmark as committed (snakemake benchmark_engines)
         engine_runs=sorted(str(p) for p in Path("docs/engines/runs").glob("*/*")),  # and its runs, for their spread
-        beyond="docs/beyond.md",  # the verdict past the paper's range, which the README links
+        beyond="docs/beyond.json",  # the verdict past the paper's range, which the answer states and links
         readme_source="README.in.md",  # the hand-written README, its results block empty
     output:
         pages=[f"docs/{name}" for name in RESULTS_PAGES],
@@ -70,12 +70,13 @@ rule docs:
     shell:
         "python -m postproc.pages --data data --config {input.config} --engines {input.engines}"
         " --docs docs --readme-source {input.readme_source} --readme {output.readme} --flow-figure {output.flow}"
-        " {params.figures} > {log} 2>&1"
+        " --beyond {input.beyond} {params.figures} > {log} 2>&1"
 
 
 rule beyond:
-    """docs/beyond.md and docs/fig4_beyond.png: the avalanches past the paper's range against the predictions
-    frozen in docs/predictions.json, and the four models refitted over every R (postproc.pages.verdict)."""
+    """docs/beyond.md, docs/fig4_beyond.png and docs/beyond.json: the avalanches past the paper's range against
+    the predictions frozen in docs/predictions.json, and the four models refitted over every R
+    (postproc.pages.verdict); the README's answer states the json's few numbers."""
     input:
         ledgers=[f for d in LEDGERS for f in files_of_ledger(d)],
         predictions="docs/predictions.json",
@@ -83,10 +84,11 @@ rule beyond:
     output:
         page="docs/beyond.md",
         figure="docs/fig4_beyond.png",
+        summary="docs/beyond.json",  # what the README says of it (postproc.pages.verdict.summary)
     log:
         "logs/docs/beyond.log",
     conda:
         "../envs/silo.yaml"
     shell:
         "python -m postproc.pages.verdict --data data --predictions {input.predictions} --out {output.page}"
-        " --figure {output.figure} > {log} 2>&1"
+        " --figure {output.figure} --summary {output.summary} > {log} 2>&1"

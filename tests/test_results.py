@@ -1,6 +1,7 @@
 """docs/results.md, its pages under docs/results/ and the README's results table are what the committed
 ledger generates, and every relative link of the documentation resolves."""
 
+import json
 import math
 import re
 from pathlib import Path
@@ -25,7 +26,9 @@ DOCS = [REPO / "README.md"] + sorted((REPO / "docs").glob("*.md")) + sorted((REP
 
 @pytest.fixture(scope="module")
 def generated():
-    return assemble.build(REPO / "data", read_raw(REPO / "config.yaml"), REPO / "docs" / "engines" / "table.csv")
+    beyond = json.loads((REPO / "docs" / "beyond.json").read_text(encoding="utf-8"))
+    return assemble.build(REPO / "data", read_raw(REPO / "config.yaml"), REPO / "docs" / "engines" / "table.csv",
+                          beyond)
 
 
 @pytest.mark.parametrize("name", pages.files())

@@ -17,9 +17,12 @@ REPO = Path(__file__).resolve().parent.parent
 
 def test_the_committed_verdict_page_is_what_the_ledger_and_the_predictions_give():
     pred = json.loads((REPO / "docs" / "predictions.json").read_text(encoding="utf-8"))
-    page, _ = verdict.build(REPO / "data", pred)
+    page, fig = verdict.build(REPO / "data", pred)
     assert (REPO / "docs" / "beyond.md").read_text(encoding="utf-8") == page, \
         "docs/beyond.md is stale: run `snakemake --cores 2 docs` and commit it"
+    committed = json.loads((REPO / "docs" / "beyond.json").read_text(encoding="utf-8"))
+    assert committed == json.loads(json.dumps(fig["summary"])), \
+        "docs/beyond.json is stale: run `snakemake --cores 2 docs` and commit it"
 
 
 def _table(model, theta, Rs, per_R, seed):
@@ -83,9 +86,26 @@ def test_the_answer_names_the_nearest_prediction_first_and_what_the_aic_rules_ou
 
 
 def test_the_answer_says_a_divergence_is_decided_only_beyond_the_aic_that_decides_it():
-    fit = lambda aic: type("Fit", (), {"aic": aic})()  # noqa: E731
-    four = lambda pl, e2: {"power_law": fit(pl), "essential": fit(pl + 3), "exp_R2": fit(e2), "exponential": fit(e2 + 20)}  # noqa: E731
+    four = lambda pl, e2: {"power_law": pl, "essential": pl + 3, "exp_R2": e2, "exponential": e2 + 20}  # noqa: E731
     assert verdict.divergence_text(four(100.0, 115.0)) == "So the data favour a finite R_c: `power_law` leads `exp_R2` by 15.0 in AIC."
     assert verdict.divergence_text(four(105.0, 100.0)) == ("So the data favour no finite R_c: `exp_R2` leads `power_law` "
                                                          "by 5.0 in AIC, short of the 10 that would decide it.")
     assert verdict.divergence_text(four(100.0, 101.5)).startswith("So the data do not decide")
+
+
+def test_the_readmes_brief_puts_the_nearest_prediction_first_and_counts_what_is_too_early():
+    """A summary with one R measured at exp_R2's prediction and one too early: the brief gives the first's
+    deviations nearest first, says the second is too early, then the divergence and the bound."""
+    s = {"at": {"4.75": {"n": 200, "runs": 4, "mean": 4300.0, "sem": 290.0,
+                         "sigmas": {"power_law": -1.2, "exponential": 3.0, "exp_R2": 0.2, "essential": -1.1}},
+                "5.00": {"n": 20, "runs": 1, "mean": 9000.0, "sem": 2000.0, "sigmas": None}},
+         "aic": {"power_law": 100.1, "essential": 100.0, "exp_R2": 101.2, "exponential": 138.4},
+         "rc_bound": "6.53"}
+    head, blank, text = verdict.brief(s, "docs/beyond.md")
+    assert head.endswith("([beyond.md](docs/beyond.md)).") and blank == ""
+    assert ("At R = 4.75, ⟨s⟩ = 4300 ± 290 (200 avalanches) is +0.2σ from `exp_R2`'s prediction, -1.1σ from "
+            "`essential`'s, -1.2σ from `power_law`'s and +3.0σ from `exponential`'s.") in text
+    assert "At R = 5.00, ⟨s⟩ = 9000 ± 2000 (20 avalanches) is too early for a σ." in text
+    assert "`essential` and `exp_R2` differ by 1.2 in AIC." in text
+    assert text.endswith("R_c ≥ 6.53 (one-sided 95 %).")
+    assert max(len(x.split()) for x in text.split(". ")) < 40

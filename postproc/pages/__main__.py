@@ -3,7 +3,7 @@
     python -m postproc.pages [--data data] [--config config.yaml] [--docs docs]
         [--readme-source README.in.md --readme README.md]
         [--engines docs/engines/table.csv] [--flow-figure docs/flow_fast14.png]
-        [--figures fast14=results/ledger/fast14/figures ...]
+        [--figures fast14=results/ledger/fast14/figures ...] [--beyond docs/beyond.json]
 
 The README is written whole from its hand-written source, README.in.md, with the results block filled
 in, so that the docs rule can declare it as an output.  Every input is read and every page built before
@@ -14,6 +14,7 @@ together (runfiles.atomic.write_together), so that a failure leaves the old file
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 from pathlib import Path
 
@@ -39,6 +40,8 @@ def main(argv=None) -> int:
     ap.add_argument("--figures", action="append", default=[], metavar="DATASET=FOLDER",
                     help="copy a data set's ledger figures (results/ledger/<it>/figures) into --docs as the paper's "
                          "Figs. 1-4 (fig1_<it>.png ...)")
+    ap.add_argument("--beyond", help="the verdict past the paper's range (docs/beyond.json, written by "
+                                     "postproc.pages.verdict --summary), said after the answer")
     args = ap.parse_args(argv)
     try:
         copies = {}  # every figure is read before anything is written
@@ -48,8 +51,14 @@ def main(argv=None) -> int:
                 raise ValueError(f"--figures {spec}: expected DATASET=FOLDER")
             for src, shown in figure_names(dataset).items():
                 copies[shown] = (Path(folder) / src).read_bytes()
+        beyond = None
+        if args.beyond:
+            try:
+                beyond = json.loads(Path(args.beyond).read_text(encoding="utf-8"))
+            except json.JSONDecodeError as exc:
+                raise ValueError(f"{args.beyond}: not JSON ({exc})") from None
         pages, block, flows, repro = build(Path(args.data), read_raw(args.config),
-                                           Path(args.engines) if args.engines else None)
+                                           Path(args.engines) if args.engines else None, beyond)
         if bool(args.readme) != bool(args.readme_source):
             raise ValueError("--readme and --readme-source go together")
         if args.readme:

@@ -1,7 +1,7 @@
 """Past the paper's range: the measured ⟨s⟩ against the frozen predictions, and the models refitted.
 
     python -m postproc.pages.verdict [--data data] [--predictions docs/predictions.json] [--out docs/beyond.md]
-                               [--figure docs/fig4_beyond.png]
+                               [--figure docs/fig4_beyond.png] [--summary docs/beyond.json]
 
 The data are every data set of the predictions' physics (by physics hash), pooled.  The page gives:
 - per predicted R, the measured ⟨s⟩ of the non-null avalanches (error: the larger of the i.i.d. and the
@@ -9,7 +9,8 @@ The data are every data set of the predictions' physics (by physics hash), poole
 - the four models fitted by maximum likelihood over every R, ranked by AIC, and the block-bootstrap
   probability that another model ranks first (`ranking_wrong`);
 - the power law's one-sided 95 % lower bound on R_c from its profile likelihood (`rc_lower_bound`);
-- Fig. 4 over every R, with the frozen 68 % and 95 % bands.
+- Fig. 4 over every R, with the frozen 68 % and 95 % bands;
+- with --summary, the README's few numbers of it (`summary`), which `brief` words.
 The likelihood treats avalanches as independent geometric sizes; consecutive avalanches of a run are
 correlated, so the profile bound is narrower than a bootstrap's (the page says so).
 """
@@ -144,19 +145,19 @@ def answer(pred: dict, meas: dict, fitted: dict, bound: dict | None, top: float)
         out.append(f"A ΔAIC over {RULED_OUT:g} rules out {and_list(out_of)}.")
     if close:
         out.append(f"A ΔAIC under {NOT_APART:g} does not tell {and_list(close)} apart from `{order[0]}`.")
-    out.append(divergence_text(fitted))
+    out.append(divergence_text({k: f.aic for k, f in fitted.items()}))
     if bound is not None:
         out.append(f"If ⟨s⟩ diverges as a power law, R_c ≥ {_rc_bound_text(bound, top)} (one-sided 95 %, "
                    "profile likelihood).")
     return out
 
 
-def divergence_text(fitted: dict) -> str:
+def divergence_text(aic: dict) -> str:
     """Whether the data decide between the best model with a finite R_c (a parameter R_c in SHOWN) and the
-    best without one, by the ΔAIC between them."""
-    finite = min((k for k in fitted if "R_c" in SHOWN[k]), key=lambda k: fitted[k].aic)
-    none = min((k for k in fitted if "R_c" not in SHOWN[k]), key=lambda k: fitted[k].aic)
-    d = fitted[finite].aic - fitted[none].aic
+    best without one, by the ΔAIC between them (aic: model -> its AIC)."""
+    finite = min((k for k in aic if "R_c" in SHOWN[k]), key=aic.get)
+    none = min((k for k in aic if "R_c" not in SHOWN[k]), key=aic.get)
+    d = aic[finite] - aic[none]
     if abs(d) < NOT_APART:
         return (f"So the data do not decide whether ⟨s⟩ diverges at a finite R_c: `{finite}` and `{none}` differ "
                 f"by {abs(d):.1f} in AIC.")
@@ -164,6 +165,42 @@ def divergence_text(fitted: dict) -> str:
     says = "a finite R_c" if d < 0 else "no finite R_c"
     return (f"So the data favour {says}: `{lead}` leads `{other}` by {abs(d):.1f} in AIC"
             + ("." if abs(d) > RULED_OUT else f", short of the {RULED_OUT:g} that would decide it."))
+
+
+def summary(pred: dict, meas: dict, fitted: dict, bound: dict | None, top: float) -> dict:
+    """What the README says of the verdict, as plain data (docs/beyond.json): per measured R its count,
+    ⟨s⟩ and, where there are enough avalanches, its deviation in σ from each model's frozen prediction;
+    each model's AIC over every R; the power law's lower bound on R_c (None without a fit)."""
+    at = {}
+    for R, m in meas.items():
+        z = ({k: deviation(pred["models"][k]["at"][R], m["mean"], m["sem"]) for k in models.MODELS}
+             if m["enough"] else None)
+        at[R] = {"n": m["n"], "runs": m["runs"], "mean": m["mean"], "sem": m["sem"], "sigmas": z}
+    return {"physics_hash": pred["physics_hash"], "top": top, "at": at,
+            "aic": {k: f.aic for k, f in fitted.items()},
+            "rc_bound": None if bound is None else _rc_bound_text(bound, top)}
+
+
+def brief(s: dict, link: str) -> list[str]:
+    """The README's lines on the verdict from its `summary` (link: the verdict page, relative to the
+    README): one short sentence per measured R, then whether ⟨s⟩ diverges and the bound on R_c."""
+    out = [f"**Past R = 4.5**, where the paper has no data, each model's ⟨s⟩ was frozen before the runs "
+           f"([{link.rsplit('/', 1)[-1]}]({link})).", ""]
+    said = []
+    for R, m in s["at"].items():
+        head = f"At R = {R}, ⟨s⟩ = {pm(m['mean'], m['sem'], None)} ({m['n']} avalanches)"
+        z = m["sigmas"]
+        if z is None:
+            said.append(f"{head} is too early for a σ.")
+            continue
+        near = sorted(z, key=lambda k: abs(z[k]))
+        said.append(f"{head} is " + and_list([f"{z[near[0]]:+.1f}σ from `{near[0]}`'s prediction",
+                                              *(f"{z[k]:+.1f}σ from `{k}`'s" for k in near[1:])]) + ".")
+    if s["aic"]:
+        said.append(divergence_text(s["aic"]))
+    if s["rc_bound"] is not None:
+        said.append(f"If ⟨s⟩ diverges as a power law, R_c ≥ {s['rc_bound']} (one-sided 95 %).")
+    return out + [" ".join(said)] if said else out[:1]
 
 
 def predictions_table(pred: dict, meas: dict) -> list[str]:
@@ -214,7 +251,7 @@ def build(data: Path, pred: dict) -> tuple[str, dict]:
               "The σ combines the measurement's error with the band's half on the measurement's side.",
               f"A deviation needs {MIN_NONNULL} non-null avalanches from {MIN_RUNS_SIGMA} runs or more.", "",
               *predictions_table(pred, meas), "", "The 95 % bands are in the file.", ""]
-    fig = {"stats": st, "pred": pred, "fitted": {}}
+    fig = {"stats": st, "pred": pred, "fitted": {}, "summary": summary(pred, meas, fitted, bound, top)}
     if meas:
         rank = ranking_wrong(table, fitted)
         order = sorted(fitted, key=lambda k: fitted[k].aic)
@@ -255,12 +292,15 @@ def main(argv=None) -> int:
     ap.add_argument("--predictions", default="docs/predictions.json")
     ap.add_argument("--out", help="write the page here (docs/beyond.md); else print it")
     ap.add_argument("--figure", help="write Fig. 4 with the frozen bands here (docs/fig4_beyond.png)")
+    ap.add_argument("--summary", help="write what the README says of the verdict here (docs/beyond.json)")
     args = ap.parse_args(argv)
     try:
         pred = json.loads(Path(args.predictions).read_text(encoding="utf-8"))
         page, fig = build(Path(args.data), pred)
         if args.figure:
             F.beyond_figure(fig["stats"], fig["pred"], fig["fitted"], args.figure)
+        if args.summary:
+            write_text_atomic(args.summary, json.dumps(fig["summary"], indent=1, ensure_ascii=False) + "\n")
         if args.out:
             write_text_atomic(args.out, page)
         else:
