@@ -109,3 +109,31 @@ def test_the_readmes_brief_puts_the_nearest_prediction_first_and_counts_what_is_
     assert "`essential` and `exp_R2` differ by 1.2 in AIC." in text
     assert text.endswith("R_c ≥ 6.53 (one-sided 95 %).")
     assert max(len(x.split()) for x in text.split(". ")) < 40
+
+
+def test_the_conservation_table_sums_the_measured_runs_and_counts_the_unmeasured():
+    """Two runs measured at R = 5.00 and one older run without the measurement: the row counts three runs,
+    two measured, sums their jams and problems, and gives the larger of the two longest avalanches."""
+    c = lambda jams, exits, sig, spread, problems: {"jams": jams, "disks": [2000], "fill_height_spread_d": spread,  # noqa: E731
+                                                    "longest_flow": {"exits": exits, "seconds": 1.0, "sigmas": sig},
+                                                    "problems": problems}
+    recs = [{"R": 5.0, "conservation": c(30, 44860, -0.4, 0.58, [])},
+            {"R": 5.0, "conservation": c(32, 120052, -0.6, 0.65, ["seg002: lost a disk"])}, {"R": 5.0}]
+    lines = verdict.conservation_table(recs, ["4.75", "5.00"])
+    assert lines[0] == "## The silo through the largest avalanches"
+    assert "| R = 5.00 | 3 | 2 | 62 | 2000 | 120052 | -0.6σ | 0.65 | 1 |" in lines
+    assert not any(line.startswith("| R = 4.75") for line in lines)
+    assert verdict.conservation_table([], ["5.00"]) == []
+
+
+def test_the_committed_runs_past_the_papers_range_kept_every_disk_through_avalanches_of_over_1e4():
+    """The check of re-injection over the committed runs past R = 4.5: every run measured kept its disks,
+    its fill and a steady flow, and the runs at R = 5 hold an avalanche of more than 10^4 disks."""
+    pred = json.loads((REPO / "docs" / "predictions.json").read_text(encoding="utf-8"))
+    from postproc.storage.ledger import datasets_of_physics, load
+    _, records = load(datasets_of_physics(REPO / "data", pred["physics_hash"]))
+    past = [r["conservation"] for r in records if float(r["R"]) > 4.5 and "conservation" in r]
+    assert past and all(c["problems"] == [] and len(c["disks"]) == 1 for c in past), past
+    at5 = [r["conservation"]["longest_flow"]["exits"] for r in records
+           if abs(float(r["R"]) - 5.0) < 1e-6 and "conservation" in r]
+    assert max(at5) > 10_000

@@ -10,6 +10,7 @@ The data are every data set of the predictions' physics (by physics hash), poole
   probability that another model ranks first (`ranking_wrong`);
 - the power law's one-sided 95 % lower bound on R_c from its profile likelihood (`rc_lower_bound`);
 - Fig. 4 over every R, with the frozen 68 % and 95 % bands;
+- what re-injection conserved through the avalanches at the predicted R (`conservation_table`);
 - with --summary, the README's few numbers of it (`summary`), which `brief` words.
 The likelihood treats avalanches as independent geometric sizes; consecutive avalanches of a run are
 correlated, so the profile bound is narrower than a bootstrap's (the page says so).
@@ -221,6 +222,35 @@ def predictions_table(pred: dict, meas: dict) -> list[str]:
     return md(["", *(f"R = {R}" for R in Rs)], rows)
 
 
+def conservation_table(records: list[dict], Rs) -> list[str]:
+    """What re-injection conserved at each predicted R, over the runs whose records measured it
+    (postproc.storage.ledger.run_conservation): the disks of every jam, the largest avalanche, the change of
+    its flow between its halves, the fill height's largest spread and the problems named."""
+    rows = []
+    for R in Rs:
+        at = [r for r in records if abs(float(r["R"]) - float(R)) < 1e-6]
+        done = [r["conservation"] for r in at if "conservation" in r]
+        if not at:
+            continue
+        flows = [c["longest_flow"] for c in done if c["longest_flow"]]
+        big = max(flows, key=lambda f: f["exits"]) if flows else None
+        disks = sorted({d for c in done for d in c["disks"]})
+        rows.append([f"R = {R}", str(len(at)), str(len(done)), str(sum(c["jams"] for c in done)),
+                     " or ".join(map(str, disks)) if disks else "not measured",
+                     str(big["exits"]) if big else "not measured",
+                     f"{big['sigmas']:+.1f}σ" if big else "not measured",
+                     f"{max(c['fill_height_spread_d'] for c in done):.2f}" if done else "not measured",
+                     str(sum(len(c["problems"]) for c in done))])
+    if not rows:
+        return []
+    return ["## The silo through the largest avalanches", "",
+            "Re-injection must keep every disk and the fill height through avalanches many times the silo's "
+            "content, with a steady flow. `runs measured` counts the records that hold this measurement.", "",
+            *md(["R", "runs", "runs measured", "jams", "disks in each jam", "largest avalanche (exits)",
+                 "its flow, second half against first", "fill height's largest spread (d_ave)", "problems"], rows),
+            ""]
+
+
 def _param(fk, n: str) -> str:
     e = fk.errors.get(n)
     return f"{n} = {pm(fk.params[n], e, None)}" if e and math.isfinite(e) else f"{n} = {fk.params[n]:.3g}"
@@ -231,7 +261,7 @@ def build(data: Path, pred: dict) -> tuple[str, dict]:
     folders = datasets_of_physics(data, pred["physics_hash"])
     if not folders:
         raise VerdictError(f"no data set under {data} has the predictions' physics {pred['physics_hash'][:12]}")
-    table, _ = load(folders)
+    table, records = load(folders)
     names = ", ".join(f"`{p.name}`" for p in folders)
     st = per_R(table)
     meas = measured(table, st, pred["R"])
@@ -283,6 +313,7 @@ def build(data: Path, pred: dict) -> tuple[str, dict]:
                       "([literature.md](literature.md))."]
         lines += ["", "![Fig. 4 over every R, with the frozen bands](fig4_beyond.png)", ""]
         fig["fitted"] = {k: v.to_dict() for k, v in fitted.items()}
+    lines += conservation_table(records, pred["R"])
     return "\n".join(lines).rstrip("\n") + "\n", fig
 
 
