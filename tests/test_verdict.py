@@ -74,23 +74,23 @@ def test_the_answer_names_the_nearest_prediction_first_and_what_the_aic_rules_ou
             "5.00": {"n": 20, "runs": 1, "mean": 9000.0, "sem": 2000.0, "enough": False}}
     fit = lambda aic: type("Fit", (), {"aic": aic})()  # noqa: E731
     fitted = {"power_law": fit(101.0), "exponential": fit(112.0), "exp_R2": fit(100.0), "essential": fit(104.0)}
-    text = " ".join(verdict.answer(pred, meas, fitted, {"bound": 6.6, "at_top": False, "mle": 7.3}, 5.0))
+    text = " ".join(verdict.answer(pred, meas, fitted, {"bound": 6.6, "at_top": False, "mle": 7.3}, (3.4, 5.0)))
     assert "give ⟨s⟩ = 4000 ± 300, +0.0σ from `exp_R2`'s frozen prediction; `essential`'s is" in text
     assert "`exponential`'s is +2.4σ." in text
     assert "At R = 5.00, 20 avalanches in 1 run are too few for a σ" in text
-    assert "`exp_R2` ranks first by AIC, and `power_law` is +1.0, `essential` is +4.0 and `exponential` is +12.0." in text
-    assert "So the data do not decide whether ⟨s⟩ diverges at a finite R_c: `power_law` and `exp_R2` differ by 1.0" in text
+    assert "Over R = 3.40–5.00, by maximum likelihood, `exp_R2` ranks first by AIC, and `power_law` is +1.0, `essential` is +4.0 and `exponential` is +12.0." in text
+    assert text.startswith("The data do not decide whether ⟨s⟩ diverges at a finite R_c: `power_law` and `exp_R2` differ by 1.0")
     assert "A ΔAIC over 10 rules out `exponential`." in text
     assert "A ΔAIC under 2 does not tell `power_law` apart from `exp_R2`." in text
-    assert text.endswith("R_c ≥ 6.60 (one-sided 95 %, profile likelihood).")
+    assert "in AIC. If ⟨s⟩ diverges as a power law, R_c ≥ 6.60 (one-sided 95 %, profile likelihood). At R = 4.75" in text
 
 
 def test_the_answer_says_a_divergence_is_decided_only_beyond_the_aic_that_decides_it():
     four = lambda pl, e2: {"power_law": pl, "essential": pl + 3, "exp_R2": e2, "exponential": e2 + 20}  # noqa: E731
-    assert verdict.divergence_text(four(100.0, 115.0)) == "So the data favour a finite R_c: `power_law` leads `exp_R2` by 15.0 in AIC."
-    assert verdict.divergence_text(four(105.0, 100.0)) == ("So the data favour no finite R_c: `exp_R2` leads `power_law` "
+    assert verdict.divergence_text(four(100.0, 115.0)) == "The data favour a finite R_c: `power_law` leads `exp_R2` by 15.0 in AIC."
+    assert verdict.divergence_text(four(105.0, 100.0)) == ("The data favour no finite R_c: `exp_R2` leads `power_law` "
                                                          "by 5.0 in AIC, short of the 10 that would decide it.")
-    assert verdict.divergence_text(four(100.0, 101.5)).startswith("So the data do not decide")
+    assert verdict.divergence_text(four(100.0, 101.5)).startswith("The data do not decide")
 
 
 def test_the_readmes_brief_puts_the_nearest_prediction_first_and_counts_what_is_too_early():
@@ -100,14 +100,16 @@ def test_the_readmes_brief_puts_the_nearest_prediction_first_and_counts_what_is_
                          "sigmas": {"power_law": -1.2, "exponential": 3.0, "exp_R2": 0.2, "essential": -1.1}},
                 "5.00": {"n": 20, "runs": 1, "mean": 9000.0, "sem": 2000.0, "sigmas": None}},
          "aic": {"power_law": 100.1, "essential": 100.0, "exp_R2": 101.2, "exponential": 138.4},
-         "rc_bound": "6.53"}
-    head, blank, text = verdict.brief(s, "docs/beyond.md")
-    assert head.endswith("([beyond.md](docs/beyond.md)).") and blank == ""
+         "rc_bound": "6.53", "datasets": ["published"]}
+    head, _, laws, _, text = verdict.brief(s, "docs/beyond.md")
+    assert "`published`'s disks" in head and "([beyond.md](docs/beyond.md))." in head
+    assert laws.startswith("The models: `power_law` s0/(R_c − R)^γ, ")
     assert ("At R = 4.75, ⟨s⟩ = 4300 ± 290 (200 avalanches) is +0.2σ from `exp_R2`'s prediction, -1.1σ from "
             "`essential`'s, -1.2σ from `power_law`'s and +3.0σ from `exponential`'s.") in text
     assert "At R = 5.00, ⟨s⟩ = 9000 ± 2000 (20 avalanches) is too early for a σ." in text
     assert "`essential` and `exp_R2` differ by 1.2 in AIC." in text
-    assert text.endswith("R_c ≥ 6.53 (one-sided 95 %).")
+    assert text.startswith("The data do not decide whether ⟨s⟩ diverges at a finite R_c: `essential` and `exp_R2`")
+    assert "in AIC. If ⟨s⟩ diverges as a power law, R_c ≥ 6.53 (one-sided 95 %). At R = 4.75" in text
     assert max(len(x.split()) for x in text.split(". ")) < 40
 
 

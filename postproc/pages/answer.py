@@ -132,7 +132,9 @@ def block(stated: dict, best: dict, stated_name: str, best_name: str, kn_paper: 
     tr = rows(stated, best)
     n = [paper_range_count(p) for p in (stated, best)]
     factor = best["kn"] / kn_paper
-    out = [f"| the paper's number | the paper | stated physics, `{stated_name}` | κ ×{factor:.3g}, `{best_name}` |",
+    out = ["Under each of our values, its distance from the paper's in σ: (ours − the paper's) over the two errors "
+           "combined in quadrature.", "",
+           f"| the paper's number | the paper | stated physics, `{stated_name}` | κ ×{factor:.3g}, `{best_name}` |",
            "|---|---|---|---|"]
     out += [f"| {r['label']} | {r['paper']} | {cell(r['ours'][0])} | {cell(r['ours'][1])} |" for r in tr]
     lo, hi = float(paper.R_RANGE.min()), float(paper.R_RANGE.max())
@@ -140,5 +142,5 @@ def block(stated: dict, best: dict, stated_name: str, best_name: str, kn_paper: 
             f"| runs, R = {lo:g}–{hi:g} | not given | {n[0][1]} | {n[1][1]} |", ""]
     out += [" ".join(sentences(tr, stated, best, stated_name, best_name, kn_paper)), "",
             f"![Fig. 4: ⟨s⟩ against R for both physics, with the paper's power law]({figure})", "",
-            f"Each σ combines the paper's error and ours. The detail is in [{detail.rsplit('/', 1)[-1]}]({detail})."]
+            f"The detail is in [{detail.rsplit('/', 1)[-1]}]({detail})."]
     return out

@@ -119,10 +119,16 @@ def _rc_bound_text(bound: dict, top: float) -> str:
     return f"none above R = {top:g}" if bound["at_top"] else f"{bound['bound']:.2f}"
 
 
-def answer(pred: dict, meas: dict, fitted: dict, bound: dict | None, top: float) -> list[str]:
-    """The page's answer in short sentences: each measured R against the frozen predictions (nearest
-    first), the ranking of the models over every R, and the power law's lower bound on R_c."""
+def answer(pred: dict, meas: dict, fitted: dict, bound: dict | None, span: tuple[float, float]) -> list[str]:
+    """The page's answer in short sentences: whether ⟨s⟩ diverges and the power law's lower bound on R_c
+    first, then each measured R against the frozen predictions (nearest first), then the ranking of the
+    models over the R of `span` (lowest, highest)."""
     out = []
+    if fitted:
+        out.append(divergence_text({k: f.aic for k, f in fitted.items()}))
+    if bound is not None:
+        out.append(f"If ⟨s⟩ diverges as a power law, R_c ≥ {_rc_bound_text(bound, span[1])} (one-sided 95 %, "
+                   "profile likelihood).")
     for R, m in meas.items():
         runs = f"{m['runs']} run{'s' if m['runs'] != 1 else ''}"
         if not m["enough"]:
@@ -138,7 +144,7 @@ def answer(pred: dict, meas: dict, fitted: dict, bound: dict | None, top: float)
         return out
     order = sorted(fitted, key=lambda k: fitted[k].aic)
     d = {k: fitted[k].aic - fitted[order[0]].aic for k in order}
-    out.append(f"Over every R, by maximum likelihood, `{order[0]}` ranks first by AIC, and "
+    out.append(f"Over R = {span[0]:.2f}–{span[1]:.2f}, by maximum likelihood, `{order[0]}` ranks first by AIC, and "
                + and_list([f"`{k}` is {d[k]:+.1f}" for k in order[1:]]) + ".")
     out_of = [f"`{k}`" for k in order if d[k] > RULED_OUT]
     close = [f"`{k}`" for k in order[1:] if d[k] < NOT_APART]
@@ -146,10 +152,6 @@ def answer(pred: dict, meas: dict, fitted: dict, bound: dict | None, top: float)
         out.append(f"A ΔAIC over {RULED_OUT:g} rules out {and_list(out_of)}.")
     if close:
         out.append(f"A ΔAIC under {NOT_APART:g} does not tell {and_list(close)} apart from `{order[0]}`.")
-    out.append(divergence_text({k: f.aic for k, f in fitted.items()}))
-    if bound is not None:
-        out.append(f"If ⟨s⟩ diverges as a power law, R_c ≥ {_rc_bound_text(bound, top)} (one-sided 95 %, "
-                   "profile likelihood).")
     return out
 
 
@@ -160,34 +162,40 @@ def divergence_text(aic: dict) -> str:
     none = min((k for k in aic if "R_c" not in SHOWN[k]), key=aic.get)
     d = aic[finite] - aic[none]
     if abs(d) < NOT_APART:
-        return (f"So the data do not decide whether ⟨s⟩ diverges at a finite R_c: `{finite}` and `{none}` differ "
+        return (f"The data do not decide whether ⟨s⟩ diverges at a finite R_c: `{finite}` and `{none}` differ "
                 f"by {abs(d):.1f} in AIC.")
     lead, other = (finite, none) if d < 0 else (none, finite)
     says = "a finite R_c" if d < 0 else "no finite R_c"
-    return (f"So the data favour {says}: `{lead}` leads `{other}` by {abs(d):.1f} in AIC"
+    return (f"The data favour {says}: `{lead}` leads `{other}` by {abs(d):.1f} in AIC"
             + ("." if abs(d) > RULED_OUT else f", short of the {RULED_OUT:g} that would decide it."))
 
 
-def summary(pred: dict, meas: dict, fitted: dict, bound: dict | None, top: float) -> dict:
+def summary(pred: dict, meas: dict, fitted: dict, bound: dict | None, top: float, datasets: list[str]) -> dict:
     """What the README says of the verdict, as plain data (docs/beyond.json): per measured R its count,
     ⟨s⟩ and, where there are enough avalanches, its deviation in σ from each model's frozen prediction;
-    each model's AIC over every R; the power law's lower bound on R_c (None without a fit)."""
+    each model's AIC over every R; the power law's lower bound on R_c (None without a fit); the data sets."""
     at = {}
     for R, m in meas.items():
         z = ({k: deviation(pred["models"][k]["at"][R], m["mean"], m["sem"]) for k in models.MODELS}
              if m["enough"] else None)
         at[R] = {"n": m["n"], "runs": m["runs"], "mean": m["mean"], "sem": m["sem"], "sigmas": z}
-    return {"physics_hash": pred["physics_hash"], "top": top, "at": at,
+    return {"physics_hash": pred["physics_hash"], "datasets": datasets, "top": top, "at": at,
             "aic": {k: f.aic for k, f in fitted.items()},
             "rc_bound": None if bound is None else _rc_bound_text(bound, top)}
 
 
 def brief(s: dict, link: str) -> list[str]:
     """The README's lines on the verdict from its `summary` (link: the verdict page, relative to the
-    README): one short sentence per measured R, then whether ⟨s⟩ diverges and the bound on R_c."""
-    out = [f"**Past R = 4.5**, where the paper has no data, each model's ⟨s⟩ was frozen before the runs "
-           f"([{link.rsplit('/', 1)[-1]}]({link})).", ""]
+    README): whether ⟨s⟩ diverges and the bound on R_c, then one short sentence per measured R."""
+    out = [f"**Past R = 4.5**, where the paper has no data, each model's ⟨s⟩ on {and_list([f'`{d}`' for d in s['datasets']])}'s disks was frozen "
+           f"before the runs ([{link.rsplit('/', 1)[-1]}]({link})). Each σ below is the distance from a frozen "
+           "prediction.", "",
+           "The models: " + and_list([f"`{k}` {models.FORMULAS[k]}" for k in models.MODELS]) + ".", ""]
     said = []
+    if s["aic"]:
+        said.append(divergence_text(s["aic"]))
+    if s["rc_bound"] is not None:
+        said.append(f"If ⟨s⟩ diverges as a power law, R_c ≥ {s['rc_bound']} (one-sided 95 %).")
     for R, m in s["at"].items():
         head = f"At R = {R}, ⟨s⟩ = {pm(m['mean'], m['sem'], None)} ({m['n']} avalanches)"
         z = m["sigmas"]
@@ -197,29 +205,7 @@ def brief(s: dict, link: str) -> list[str]:
         near = sorted(z, key=lambda k: abs(z[k]))
         said.append(f"{head} is " + and_list([f"{z[near[0]]:+.1f}σ from `{near[0]}`'s prediction",
                                               *(f"{z[k]:+.1f}σ from `{k}`'s" for k in near[1:])]) + ".")
-    if s["aic"]:
-        said.append(divergence_text(s["aic"]))
-    if s["rc_bound"] is not None:
-        said.append(f"If ⟨s⟩ diverges as a power law, R_c ≥ {s['rc_bound']} (one-sided 95 %).")
     return out + [" ".join(said)] if said else out[:1]
-
-
-def predictions_table(pred: dict, meas: dict) -> list[str]:
-    """The frozen predictions against the measurements: a column per predicted R, a row per model."""
-    Rs = list(pred["R"])
-    rows = [["avalanches", *(str(meas[R]["n"]) if R in meas else "0" for R in Rs)],
-            ["runs", *(str(meas[R]["runs"]) if R in meas else "0" for R in Rs)],
-            ["measured ⟨s⟩", *(pm(meas[R]["mean"], meas[R]["sem"], None) if R in meas else "not measured" for R in Rs)]]
-    for model in models.MODELS:
-        cells = []
-        for R in Rs:
-            p, m = pred["models"][model]["at"][R], meas.get(R)
-            lo, hi = p["bands"]["68"]
-            dev = (f"<br>({deviation(p, m['mean'], m['sem']):+.1f}σ)" if m and m["enough"] else
-                   "<br>(too few for a σ)" if m else "")
-            cells.append(f"{p['mean']:.0f} ({lo:.0f}–{hi:.0f}){dev}")
-        rows.append([f"`{model}`", *cells])
-    return md(["", *(f"R = {R}" for R in Rs)], rows)
 
 
 def conservation_table(records: list[dict], Rs) -> list[str]:
@@ -273,24 +259,24 @@ def build(data: Path, pred: dict) -> tuple[str, dict]:
              f"[predictions.json](predictions.json) (commit {pred['commit'][:12]}, data set digest "
              f"{pred['dataset_digest']}). Do not edit.", ""]
     if meas:
-        lines += ["## The answer", "", " ".join(answer(pred, meas, fitted, bound, top)), ""]
+        lines += ["## The answer", "", " ".join(answer(pred, meas, fitted, bound, (float(table["R"].min()), top))), ""]
     else:
         lines += ["No avalanches at the predicted R yet. The frozen predictions:", ""]
     lines += ["## The measured ⟨s⟩ against the frozen predictions", "",
               "Each model's cell: its prediction with its 68 % band, and the measurement's deviation from it in σ. "
               "The σ combines the measurement's error with the band's half on the measurement's side.",
               f"A deviation needs {MIN_NONNULL} non-null avalanches from {MIN_RUNS_SIGMA} runs or more.", "",
-              *predictions_table(pred, meas), "", "The 95 % bands are in the file.", ""]
-    fig = {"stats": st, "pred": pred, "fitted": {}, "summary": summary(pred, meas, fitted, bound, top)}
+              *predictions_table(pred, meas), "", "The 95 % bands are in predictions.json.", ""]
+    fig = {"stats": st, "pred": pred, "fitted": {}, "summary": summary(pred, meas, fitted, bound, top, [p.name for p in folders])}
     if meas:
         rank = ranking_wrong(table, fitted)
         order = sorted(fitted, key=lambda k: fitted[k].aic)
-        wrong = (f"another model ranks first in {rank['p_wrong']:.0%} of them" if rank["replicates"]
+        wrong = (f"a model other than `{order[0]}` ranks first in {rank['p_wrong']:.0%} of them" if rank["replicates"]
                  else "no replicate could refit all four models")
         rows = []
         for k in order:
             fk, shown = fitted[k], SHOWN[k]
-            rows.append([f"`{k}`", f"{fk.aic - fitted[order[0]].aic:.1f}", str(rank["first"][k]),
+            rows.append([f"`{k}`, {models.FORMULAS[k]}", f"{fk.aic - fitted[order[0]].aic:.1f}", str(rank["first"][k]),
                          *(_param(fk, n) for n in shown), *("–" for _ in range(2 - len(shown)))])
         boot = (f"{np.percentile(rank['rc_draws'], 5):.2f}" if len(rank["rc_draws"]) >= 20 else "not measured")
         lines += [f"## The four models over R = {table['R'].min():.2f}–{top:.2f}", "",
@@ -301,8 +287,7 @@ def build(data: Path, pred: dict) -> tuple[str, dict]:
                   "|---|---|---|",
                   f"| profile likelihood | {_rc_bound_text(bound, top)} | every avalanche independent of the others |",
                   f"| block bootstrap, 5th percentile of R_c | {boot} | blocks of {models.BLOCK} consecutive "
-                  "avalanches (or whole runs) independent |", "",
-                  f"The maximum-likelihood R_c is {bound['mle']:.2f}.", ""]
+                  "avalanches (or whole runs) independent |", ""]
         lines += ["## What the literature claims", "",
                   "| work | claims | its laws here | replicates that rank one of them first |", "|---|---|---|---|"]
         for work, claim, supports in LITERATURE:

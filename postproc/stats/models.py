@@ -36,6 +36,8 @@ from postproc.base.bootstrap import draw, units
 
 MODELS = ("power_law", "exponential", "exp_R2", "essential")
 N_PARAMS = {"power_law": 3, "exponential": 2, "exp_R2": 2, "essential": 3}
+FORMULAS = {"power_law": "s0/(R_c − R)^γ", "exponential": "s0·10^(R/R_0)", "exp_R2": "s0·e^(aR²)",
+            "essential": "s0·e^(b/(R_c − R))"}  # ⟨s⟩ of each model, as the pages write it (R_0 in base 10)
 RC_SPAN = 100.0  # R_c is searched in (max R, max R + RC_SPAN)
 GAMMA_MAX = 200.0  # and the power law's γ in [0, GAMMA_MAX]; a fit at a bound is flagged (at_bound)
 
