@@ -27,6 +27,8 @@ contact:
                          # hysteresis: LIGGGHTS hooke/hysteresis, no dashpot, a stiffer unloading line sets
                          # ε at v_0 (nearest to the paper's Walton-Braun law; decks/hysteresis.py, README)
   hysteresis_kmax: 3.0   # hysteresis: cap of the unloading stiffness, in k_n (LIGGGHTS kn2kcMax; > 1/ε²)
+  lammps_pair: granular  # engine lammps: granular (pair granular, a damping per size-class pair) or hooke_history
+                         # (the classic gran/hooke/history kernel: one damping, so disks.size_classes: 1)
 
 silo:
   width: 15.0            # bottom size D [cm]

@@ -22,9 +22,11 @@ under the same load in one invocation. For each setting:
   run (contacts, walls, gravity, integration only) from the same restart file.
 
 With --engines the settings are instead LIGGGHTS and LAMMPS at config.yaml's roles.validation and
-roles.stated (`paper` and `fast14`), and the deck a user of LAMMPS would write straightforwardly from the paper (STRAIGHTFORWARD: one damping for all
-pairs, the paper's dt, no calibration); the reference is LIGGGHTS at `paper`, and each setting's cost
-is also given as a ratio to the straightforward deck's.
+roles.stated (`paper` and `fast14`), the deck a user of LAMMPS would write straightforwardly from the paper (STRAIGHTFORWARD: one damping for all
+pairs, the paper's dt, no calibration), and the kernel ceiling (KERNEL_CEILING: LAMMPS' classic
+gran/hooke/history at the campaign's settings, one damping); the reference is LIGGGHTS at `paper`, and
+each setting's cost is also given as a ratio to the straightforward deck's.  Each row gives the head-on
+restitution's range over every disk pair its dampings allow.
 
 Writes table.csv, table.md and cost_error.png (cost against error, Pareto front marked).
 """
@@ -83,12 +85,17 @@ SETTINGS = [
 # (setting, the role of its base: the paper's or the campaign's settings, overrides); the bases are
 # config.yaml's roles.validation and roles.stated unless --engine-bases names others
 STRAIGHTFORWARD = f"LAMMPS {VALIDATION}, one damping for all pairs"
+# the fastest stock kernel on the campaign's packing and step: LAMMPS' classic gran/hooke/history, which
+# holds one damping for every pair (so one size class, and walls of one fix each)
+KERNEL_CEILING = f"LAMMPS {STATED}, classic gran/hooke/history, one damping"
 ENGINE_SETTINGS = [
     (f"LIGGGHTS {VALIDATION}", "paper", {}),
     (f"LAMMPS {VALIDATION}", "paper", {"engine": "lammps"}),
     (STRAIGHTFORWARD, "paper", {"engine": "lammps", "disks": {"size_classes": 1}}),
     (f"LIGGGHTS {STATED}", "campaign", {}),
     (f"LAMMPS {STATED}", "campaign", {"engine": "lammps"}),
+    (KERNEL_CEILING, "campaign", {"engine": "lammps", "disks": {"size_classes": 1},
+                                  "contact": {"lammps_pair": "hooke_history"}}),
 ]
 OVERHEAD_REPEATS = 3
 BAND_D = (2.0, 12.0)  # packing fraction measured in this band above the bottom, in d_ave
@@ -205,6 +212,9 @@ def measure(res: dict) -> dict:
         "packing_fraction": float(np.mean(phis)) if phis else np.nan,
         "max_overlap_d": ov_max / p.d_ave if ov_all else np.nan, "mean_overlap_d": float(np.mean(ov_all)) / p.d_ave if ov_all else np.nan,
         "restitution": phase_mean, "restitution_one_phase": col["restitution_n"], "contact_time": col["contact_time"],
+        # the head-on restitution's range over every possible disk pair and disk on the wall, with the deck's
+        # dampings (params.restitution_spread): what one damping for all pairs changes
+        "restitution_pairs_min": p.restitution_spread[0], "restitution_pairs_max": p.restitution_spread[1],
         "damping_calibrated": p.damping_calibrated,
         "wall_s": res["wall"],
     }

@@ -95,6 +95,7 @@ class RunParams:
     restitution: float
     wall_friction: float   # disk-wall μ (contact.wall_friction, or the disks' μ)
     normal_model: str      # "dashpot" (hooke/stiffness) or "hysteresis" (hooke/hysteresis, no dashpot)
+    lammps_pair: str       # LAMMPS' pair style: "granular" or "hooke_history" (gran/hooke/history, one damping)
     n_classes: int
     class_edges: list
     class_diameters: list
@@ -523,6 +524,15 @@ def derive(cfg: dict, R: float, seed: int, step_guard: bool = True) -> RunParams
     if engine == "lammps" and ct["normal_model"] == "hysteresis":
         raise ConfigError("contact.normal_model = hysteresis is LIGGGHTS' hooke/hysteresis, which LAMMPS does not have: "
                           "use engine: liggghts, or normal_model: dashpot")
+    if ct["lammps_pair"] == "hooke_history":
+        if engine != "lammps":
+            raise ConfigError("contact.lammps_pair = hooke_history is LAMMPS' gran/hooke/history kernel: use engine: "
+                              "lammps, or lammps_pair: granular")
+        if ct["normal_model"] != "dashpot":
+            raise ConfigError("contact.lammps_pair = hooke_history has a dashpot: set contact.normal_model: dashpot")
+        if dk["delta_d"] > 0 and dk["size_classes"] != 1:
+            raise ConfigError(f"contact.lammps_pair = hooke_history has one damping for every pair, and "
+                              f"disks.size_classes = {dk['size_classes']} asks one per class pair: set it to 1")
     if ct["normal_model"] == "hysteresis":
         if tm["calibrate_damping"]:
             raise ConfigError("time.calibrate_damping calibrates the dashpot, and contact.normal_model = hysteresis "
@@ -554,7 +564,7 @@ def derive(cfg: dict, R: float, seed: int, step_guard: bool = True) -> RunParams
         n=dk["n"], d_ave=d_ave, delta_d=delta_d, d_min=d_min, d_max=d_max, density=sigma, m_ave=m_ave,
         kn=kn, kt=kt, friction=ct["friction"], restitution=eps,
         wall_friction=wall_friction(ct),
-        normal_model=ct["normal_model"], **contact, contact_time_disk=contact_time, hysteresis=hy,
+        normal_model=ct["normal_model"], lammps_pair=ct["lammps_pair"], **contact, contact_time_disk=contact_time, hysteresis=hy,
         **ts, gravity=g, width=width, hole=hole, **walls,
         jam_c=c, v_jam=v0 / c, jam_quiet_time=c * proto["t0"], v_relax=pr["relax_speed"] * v0, v_slow=v0,
         tap_amplitude=pr["tap_amplitude"], tap_frequency=1.0 / proto["tap_period"],

@@ -74,7 +74,7 @@ def contact_tables(p: RunParams, keep=None) -> dict:
     friction = [[p.wall_friction if wall in (a, b) else p.friction for b in range(p.n_types)] for a in range(p.n_types)]
     # LAMMPS' linear_history damps the tangential motion with a multiple of the normal damping
     xgammat = [[gt / gn if gn else 0.0 for gn, gt in zip(rn, rt)] for rn, rt in zip(p.gamman, p.gammat)]
-    out = {"n": len(keep), "law": p.normal_model, "kn": sub(const(p.kn)), "kt": sub(const(p.kt)),
+    out = {"n": len(keep), "law": p.normal_model, "pair": p.lammps_pair, "kn": sub(const(p.kn)), "kt": sub(const(p.kt)),
            "gamman": sub(p.gamman), "gammat": sub(p.gammat), "xgammat": sub(xgammat), "friction": sub(friction),
            "note": note}
     if p.normal_model == "hysteresis":

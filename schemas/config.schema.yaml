@@ -37,6 +37,7 @@ properties:
       wall_friction: {type: [number, "null"], minimum: 0, default: null, description: "Disk-wall Coulomb friction; null: the disks' μ."}
       normal_model: {enum: [dashpot, hysteresis], default: dashpot, description: "dashpot: hooke/stiffness with a viscous dashpot giving ε; hysteresis: hooke/hysteresis without a dashpot, ε at v_0 from the unloading line (decks/hysteresis.py)."}
       hysteresis_kmax: {type: number, exclusiveMinimum: 1, default: 3.0, description: "hysteresis: the unloading stiffness's cap kn2kcMax, in units of the loading k_n; must exceed 1/ε²."}
+      lammps_pair: {enum: [granular, hooke_history], default: granular, description: "engine lammps: the pair style of the disks. granular: pair granular hooke + linear_history, a damping per size-class pair; hooke_history: LAMMPS' classic gran/hooke/history kernel, one damping for every pair (disks.size_classes: 1), whose Coulomb cap counts the normal damping."}
   silo:
     type: object
     additionalProperties: false

@@ -54,10 +54,16 @@ def test_the_engines_benchmark_prices_both_engines_against_the_straightforward_d
                          cwd=REPO, capture_output=True, text=True)
     assert out.returncode == 0, out.stdout[-3000:] + out.stderr[-3000:]
     tab = pd.read_csv(tmp_path / "table.csv")
-    assert list(tab.engine) == ["liggghts", "lammps", "lammps", "liggghts", "lammps"]
+    assert list(tab.engine) == ["liggghts", "lammps", "lammps", "liggghts", "lammps", "lammps"]
     assert (tab.core_s_per_avalanche > 0).all() and (tab.disk_steps_per_s > 0).all()
     # the LAMMPS decks' collisions are LAMMPS': the same normal law, so the same restitution as LIGGGHTS'
     assert tab.restitution_one_phase[1] == pytest.approx(tab.restitution_one_phase[0], rel=1e-9)
+    # the classic kernel's head-on collision is pair granular's with one damping; that one damping widens
+    # the restitution's range over the disk pairs, which a damping per size-class pair keeps narrow
+    assert tab.setting[5].endswith("classic gran/hooke/history, one damping")
+    assert tab.restitution_one_phase[5] == pytest.approx(tab.restitution_one_phase[2], rel=1e-9)
+    spread = tab.restitution_pairs_max - tab.restitution_pairs_min
+    assert spread[5] > 3 * spread[1] and spread[5] == pytest.approx(spread[2], rel=1e-9)
     md = (tmp_path / "table.md").read_text()
     assert "against the straightforward LAMMPS deck" in md and "Workflow overhead" not in md
     # the CPU the costs were measured on, as each ledger run records its own (costs of two CPUs differ)

@@ -72,3 +72,48 @@ def test_the_repositorys_workflow_plans_a_lammps_sweep_beside_its_liggghts_ledge
     text = out.stdout + out.stderr
     assert out.returncode == 0, text[-3000:]
     assert "results/quick@lammps/" in text and "results/quick/" not in text
+
+
+# ---- the classic kernel (contact.lammps_pair: hooke_history), the engines benchmark's kernel-ceiling row
+
+def classic_config(**over):
+    return deep_merge(lammps_config(disks={"size_classes": 1}, contact={"lammps_pair": "hooke_history"}), over)
+
+
+def test_the_classic_kernel_is_one_pair_style_line_and_refuses_what_it_cannot_hold():
+    p = derive(classic_config(), 3.0, 3)
+    deck = render_files(p)["in.silo"]
+    line = next(x for x in deck.splitlines() if x.startswith("pair_style"))
+    style, *values = line.split()[1:]
+    assert style == "gran/hooke/history" and values[-1] == "1"
+    assert [float(v) for v in values[:-1]] == pytest.approx([p.kn, p.kt, p.gamman[0][0], p.gammat[0][0], p.friction],
+                                                            rel=1e-9)
+    assert "pair_coeff      * *" in deck and "pair_style      granular" not in deck
+    assert physics_hash(classic_config(), "v") != physics_hash(lammps_config(disks={"size_classes": 1}), "v")
+    with pytest.raises(ConfigError, match="use engine: lammps"):
+        derive(deep_merge(load_config(TINY_CONFIG), {"contact": {"lammps_pair": "hooke_history"}}), 3.0, 3)
+    with pytest.raises(ConfigError, match="disks.size_classes = 4 asks one per class pair"):
+        derive(classic_config(disks={"size_classes": 4}), 3.0, 3)
+
+
+def test_the_classic_kernel_collides_head_on_exactly_as_pair_granular_with_one_damping():
+    """A head-on collision never reaches the Coulomb cap, where the two kernels differ: in real LAMMPS runs
+    both give the same restitution and contact time, to rounding."""
+    from decks.refdem import scenes as S
+    out = []
+    for cfg in (lammps_config(disks={"size_classes": 1}), classic_config()):
+        p = derive(cfg, 3.0, 3)
+        sc = S.disk_disk(p, p.v0, phase=0.5)
+        out.append(S.collision_observables(S.run_lammps(sc, p), sc))
+    assert 0.5 < out[0]["restitution_n"] < 1.0
+    assert out[1]["restitution_n"] == pytest.approx(out[0]["restitution_n"], rel=1e-9)
+    assert out[1]["contact_time"] == pytest.approx(out[0]["contact_time"], rel=1e-9)
+
+
+def test_a_silo_run_with_the_classic_kernel_ends_after_its_avalanches(tmp_path):
+    p = derive(classic_config(), 3.0, 3)
+    with open(tmp_path / "log.txt", "w") as log:
+        run = run_chain(p, tmp_path, log)
+    ev = chain_events(segments(run))
+    assert (ev.kind == "error").sum() == 0 and ev.reason.iloc[-1] == "done"
+    assert len(run_table(run)) == p.avalanches

@@ -631,12 +631,14 @@ def engine_costs(table_csv: Path, data: Path) -> list[str]:
     cost, saving = [], []
     for _, r in tab.iterrows():
         if r["failed"]:
-            cost.append([r["setting"], f"failed: {r['failed']}", "", "", "", ""])
+            cost.append([r["setting"], f"failed: {r['failed']}", "", "", "", "", ""])
             continue
         c = float(r["core_s_per_sim_s"])
         av = per_av.get(r["setting"])
+        spread = (f"{float(r['restitution_pairs_min']):.3f}–{float(r['restitution_pairs_max']):.3f}"
+                  if str(r.get("restitution_pairs_min", "")) not in ("", "nan") else "not measured")
         cost.append([r["setting"], f"{float(r['dt_over_tcoll']):.3g}", f"{c:.3g}", f"{float(r['disk_steps_per_s']):.3g}",
-                     f"{float(r['mean_s']):.3g} ± {float(r['sem_s']):.2g}", str(int(float(r["avalanches"])))])
+                     f"{float(r['mean_s']):.3g} ± {float(r['sem_s']):.2g}", str(int(float(r["avalanches"]))), spread])
         per_sim = f"{base_cost / c:.2f}" if base_cost else "–"
         if base_cost and av and base_av:
             ratio = base_av[0] / av[0]
@@ -649,7 +651,7 @@ def engine_costs(table_csv: Path, data: Path) -> list[str]:
             f"setting, {meta['jobs']} at a time (`snakemake --cores 2 benchmark_engines`; the full table: "
             "[engines/table.md](../engines/table.md)).", "",
             *T.md(["setting", "dt / t_coll", "core-s per simulated s", "disk-steps per core-s", "⟨s⟩ ± s.e.",
-                   "avalanches"], cost), "",
+                   "avalanches", "head-on ε over disk pairs"], cost), "",
             "Per avalanche, the cost is the core-seconds per simulated second times the simulated time from one jam "
             "to the next. That time is the mean over the preset's ledger at this R. The ± is its standard error "
             f"alone, not the timing's. {benchmark_spread(Path(table_csv).parent / 'runs')}", "",
