@@ -208,6 +208,24 @@ def brief(s: dict, link: str) -> list[str]:
     return out + [" ".join(said)] if said else out[:1]
 
 
+def predictions_table(pred: dict, meas: dict) -> list[str]:
+    """The frozen predictions against the measurements: a column per predicted R, a row per model."""
+    Rs = list(pred["R"])
+    rows = [["avalanches", *(str(meas[R]["n"]) if R in meas else "0" for R in Rs)],
+            ["runs", *(str(meas[R]["runs"]) if R in meas else "0" for R in Rs)],
+            ["measured ⟨s⟩", *(pm(meas[R]["mean"], meas[R]["sem"], None) if R in meas else "not measured" for R in Rs)]]
+    for model in models.MODELS:
+        cells = []
+        for R in Rs:
+            p, m = pred["models"][model]["at"][R], meas.get(R)
+            lo, hi = p["bands"]["68"]
+            dev = (f"<br>({deviation(p, m['mean'], m['sem']):+.1f}σ)" if m and m["enough"] else
+                   "<br>(too few for a σ)" if m else "")
+            cells.append(f"{p['mean']:.0f} ({lo:.0f}–{hi:.0f}){dev}")
+        rows.append([f"`{model}`", *cells])
+    return md(["", *(f"R = {R}" for R in Rs)], rows)
+
+
 def conservation_table(records: list[dict], Rs) -> list[str]:
     """What re-injection conserved at each predicted R, over the runs whose records measured it
     (postproc.storage.ledger.run_conservation): the disks of every jam, the largest avalanche, the change of
