@@ -123,8 +123,11 @@ def test_the_conservation_table_sums_the_measured_runs_and_counts_the_unmeasured
             {"R": 5.0, "conservation": c(32, 120052, -0.6, 0.65, ["seg002: lost a disk"])}, {"R": 5.0}]
     lines = verdict.conservation_table(recs, ["4.75", "5.00"])
     assert lines[0] == "## The silo through the largest avalanches"
-    assert "| R = 5.00 | 3 | 2 | 62 | 2000 | 120052 | -0.6σ | 0.65 | 1 |" in lines
-    assert not any(line.startswith("| R = 4.75") for line in lines)
+    assert "|  | R = 5.00 |" in lines  # no column for an R without runs
+    for row in ("| runs | 3 |", "| runs measured | 2 |", "| jams | 62 |", "| disks in each jam | 2000 |",
+                "| largest avalanche (exits) | 120052 |", "| its flow, second half against first | -0.6σ |",
+                "| fill height's largest spread (d_ave) | 0.65 |", "| problems | 1 |"):
+        assert row in lines, (row, lines)
     assert verdict.conservation_table([], ["5.00"]) == []
 
 

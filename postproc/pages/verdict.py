@@ -229,30 +229,31 @@ def predictions_table(pred: dict, meas: dict) -> list[str]:
 def conservation_table(records: list[dict], Rs) -> list[str]:
     """What re-injection conserved at each predicted R, over the runs whose records measured it
     (postproc.storage.ledger.run_conservation): the disks of every jam, the largest avalanche, the change of
-    its flow between its halves, the fill height's largest spread and the problems named."""
-    rows = []
+    its flow between its halves, the fill height's largest spread and the problems named.  A column per R."""
+    cols = {}
     for R in Rs:
         at = [r for r in records if abs(float(r["R"]) - float(R)) < 1e-6]
-        done = [r["conservation"] for r in at if "conservation" in r]
         if not at:
             continue
+        done = [r["conservation"] for r in at if "conservation" in r]
         flows = [c["longest_flow"] for c in done if c["longest_flow"]]
         big = max(flows, key=lambda f: f["exits"]) if flows else None
         disks = sorted({d for c in done for d in c["disks"]})
-        rows.append([f"R = {R}", str(len(at)), str(len(done)), str(sum(c["jams"] for c in done)),
-                     " or ".join(map(str, disks)) if disks else "not measured",
-                     str(big["exits"]) if big else "not measured",
-                     f"{big['sigmas']:+.1f}σ" if big else "not measured",
-                     f"{max(c['fill_height_spread_d'] for c in done):.2f}" if done else "not measured",
-                     str(sum(len(c["problems"]) for c in done))])
-    if not rows:
+        cols[R] = [str(len(at)), str(len(done)), str(sum(c["jams"] for c in done)),
+                   " or ".join(map(str, disks)) if disks else "not measured",
+                   str(big["exits"]) if big else "not measured",
+                   f"{big['sigmas']:+.1f}σ" if big else "not measured",
+                   f"{max(c['fill_height_spread_d'] for c in done):.2f}" if done else "not measured",
+                   str(sum(len(c["problems"]) for c in done))]
+    if not cols:
         return []
+    names = ["runs", "runs measured", "jams", "disks in each jam", "largest avalanche (exits)",
+             "its flow, second half against first", "fill height's largest spread (d_ave)", "problems"]
+    rows = [[name, *(cols[R][i] for R in cols)] for i, name in enumerate(names)]
     return ["## The silo through the largest avalanches", "",
             "Re-injection must keep every disk and the fill height through avalanches many times the silo's "
             "content, with a steady flow. `runs measured` counts the records that hold this measurement.", "",
-            *md(["R", "runs", "runs measured", "jams", "disks in each jam", "largest avalanche (exits)",
-                 "its flow, second half against first", "fill height's largest spread (d_ave)", "problems"], rows),
-            ""]
+            *md(["", *(f"R = {R}" for R in cols)], rows), ""]
 
 
 def _param(fk, n: str) -> str:
