@@ -50,7 +50,7 @@ from runfiles.atomic import replace_with
 from runfiles.names import TIMING
 
 from settings.config import REPO, STATED, VALIDATION, deep_merge, load_config
-from .params import derive
+from .params import derive, restitution_over_pairs
 from .provenance import machine
 from .refdem import scenes as S
 from .refdem.crosscheck import phase_mean_restitution
@@ -213,8 +213,8 @@ def measure(res: dict) -> dict:
         "max_overlap_d": ov_max / p.d_ave if ov_all else np.nan, "mean_overlap_d": float(np.mean(ov_all)) / p.d_ave if ov_all else np.nan,
         "restitution": phase_mean, "restitution_one_phase": col["restitution_n"], "contact_time": col["contact_time"],
         # the head-on restitution's range over every possible disk pair and disk on the wall, with the deck's
-        # dampings (params.restitution_spread): what one damping for all pairs changes
-        "restitution_pairs_min": p.restitution_spread[0], "restitution_pairs_max": p.restitution_spread[1],
+        # dampings at its step (params.restitution_over_pairs): what one damping for all pairs changes
+        **dict(zip(("restitution_pairs_min", "restitution_pairs_max"), restitution_over_pairs(p))),
         "damping_calibrated": p.damping_calibrated,
         "wall_s": res["wall"],
     }

@@ -232,6 +232,22 @@ def worst_phase_restitution(p: "RunParams") -> dict:
     return worst
 
 
+def restitution_over_pairs(p: "RunParams") -> tuple[float, float]:
+    """(smallest, largest) phase-mean head-on restitution of the velocity-Verlet map at the deck's dt, over
+    every disk pair the diameters allow (each class's edge diameters, with their classes' γ_n) and every
+    disk on the wall: the range of ε that a deck's dampings give.  With hysteresis (no dashpot), its
+    restitution_spread."""
+    if p.normal_model == "hysteresis":
+        return tuple(p.restitution_spread)
+    ends = [(a, float(disk_mass(d, p.density))) for a in range(p.n_classes)
+            for d in (p.class_edges[a], p.class_edges[a + 1])]
+    values = []
+    for i, (a, m_i) in enumerate(ends):
+        values.append(_discrete_of(p.kn, m_i, float(p.gamman[a][p.wall_type - 1]), p.dt)[0])
+        values += [_discrete_of(p.kn, m_i * m_j / (m_i + m_j), float(p.gamman[a][b]), p.dt)[0] for b, m_j in ends[i:]]
+    return min(values), max(values)
+
+
 def wall_friction(contact: dict) -> float:
     """The disk-wall Coulomb μ of a config's `contact` section: contact.wall_friction, or the disks' μ."""
     return contact["friction"] if contact["wall_friction"] is None else contact["wall_friction"]
@@ -528,8 +544,6 @@ def derive(cfg: dict, R: float, seed: int, step_guard: bool = True) -> RunParams
         if engine != "lammps":
             raise ConfigError("contact.lammps_pair = hooke_history is LAMMPS' gran/hooke/history kernel: use engine: "
                               "lammps, or lammps_pair: granular")
-        if ct["normal_model"] != "dashpot":
-            raise ConfigError("contact.lammps_pair = hooke_history has a dashpot: set contact.normal_model: dashpot")
         if dk["delta_d"] > 0 and dk["size_classes"] != 1:
             raise ConfigError(f"contact.lammps_pair = hooke_history has one damping for every pair, and "
                               f"disks.size_classes = {dk['size_classes']} asks one per class pair: set it to 1")

@@ -111,14 +111,17 @@ def calibrated_gamman(kn: float, meff: float, restitution: float, dt: float, pha
         raise ValueError(f"no damping reaches restitution {restitution:g} at dt = {dt:.3g} s "
                          f"(ω_0 dt = {w0 * dt:.3g}): the undamped velocity-Verlet collision already has "
                          f"{excess(lo) + restitution:.4f}")
+    zetas = np.linspace(0.0, 0.6, 61)
     try:
         if excess(hi) < 0:
-            return brentq(excess, lo, hi, xtol=1e-12 * w0, rtol=1e-12)
+            g = brentq(excess, lo, hi, xtol=1e-12 * w0, rtol=1e-12)
+            # the bracket's root is the least one unless a grid point below it already reaches ε
+            if not any(excess(2.0 * z * w0) < 0 for z in zetas[1:] if 2.0 * z * w0 < g):
+                return g
     except ValueError:
         pass  # at ζ = 0.6 the collision does not end: the step is large for this damping
     # Near the stability edge the discrete restitution is not monotonic in γ_n (it rises again towards
     # ζ = 0.6): the least damping that reaches it, found on a grid of ζ
-    zetas = np.linspace(0.0, 0.6, 61)
     for z0, z1 in zip(zetas[:-1], zetas[1:]):
         try:
             if excess(2.0 * z1 * w0) < 0:

@@ -122,15 +122,16 @@ rule profile:
 
 
 rule heldjam:
-    """The held jam and the step past the config's bound: the committed `published` jam (tests/data/published_jam)
-    held 30 s without a tap at each step of HELD_STEPS [t_coll] (postproc.frames.held), then the speed page's
+    """The held jam and the step past the config's bound: the committed `published` jam (docs/engines/heldjam_jam)
+    held 30 s without a tap at each step of params.steps [t_coll] (postproc.frames.held), then the speed page's
     section on the step (postproc.pages.speed): `snakemake --cores 2 heldjam`.  Copies the holds into
     docs/engines/heldjam.json, from which the page's section is written again without the engine."""
     input:
-        jam="tests/data/published_jam/jam.dump",
-        params="tests/data/published_jam/params.json",
+        jam="docs/engines/heldjam_jam/jam.dump",
+        params="docs/engines/heldjam_jam/params.json",
         config="config.yaml",
         code=sorted({*code_of("postproc.frames.held"), *code_of("postproc.pages.speed")}),
+        templates=sorted(str(p) for p in Path("templates").glob("*.j2")),  # the held deck and the macros it takes
     output:
         "results/heldjam/heldjam.json",
     params:

@@ -149,3 +149,20 @@ def test_the_least_damping_that_reaches_epsilon_where_the_restitution_is_not_mon
     less = np.linspace(0.0, g, 40, endpoint=False)  # no smaller damping reaches it
     assert all(discrete_restitution(kn, meff, x, dt).mean() > 0.9 for x in less)
     assert (e.max() > 1.0) == (omega_dt > 1.1)
+
+
+def test_the_restitution_over_disk_pairs_is_the_discrete_map_and_one_damping_widens_it():
+    """restitution_over_pairs: at the paper's small step it is the continuous range (restitution_spread) to
+    2e-4; at fast14's step the class-centre collisions lie inside it; one damping for all pairs widens it."""
+    from settings.config import deep_merge, load_config
+    from decks.params import derive, restitution_over_pairs
+    paper = derive(load_config(REPO / "config.yaml", "paper"), 3.6, 1)
+    lo, hi = restitution_over_pairs(paper)
+    assert lo == pytest.approx(paper.restitution_spread[0], abs=2e-4) and hi == pytest.approx(paper.restitution_spread[1], abs=2e-4)
+    fast = derive(load_config(REPO / "config.yaml", "fast14"), 3.6, 1)
+    lo, hi = restitution_over_pairs(fast)
+    centre = fast.restitution_discrete["phase_mean"]
+    assert lo <= centre[0] <= centre[1] <= hi and lo < fast.restitution < hi
+    one = derive(deep_merge(load_config(REPO / "config.yaml", "fast14"), {"disks": {"size_classes": 1}}), 3.6, 1)
+    lo1, hi1 = restitution_over_pairs(one)
+    assert hi1 - lo1 > 2 * (hi - lo)

@@ -1,6 +1,6 @@
 """The held jam (decks.heldjam, postproc.frames.held): a jam of the ledger's physics held 30 s without a tap.
 
-The fixture tests/data/published_jam/ is the last jam of a `published` run at R = 4.75 (seed 531881778,
+The jam docs/engines/heldjam_jam/ is the last jam of a `published` run at R = 4.75 (seed 531881778,
 segment 3, jam 41): its arch of 12 disks has an angle of 207°, a defect, so that it is a fragile one.
 """
 import json
@@ -13,7 +13,7 @@ from postproc.pages.speed import section
 from settings.config import load_config
 
 REPO = Path(__file__).parent.parent
-DATA = REPO / "tests" / "data" / "published_jam"
+DATA = REPO / "docs" / "engines" / "heldjam_jam"
 PARAMS = json.loads((DATA / "params.json").read_text())
 
 

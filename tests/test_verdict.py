@@ -94,8 +94,8 @@ def test_the_answer_says_a_divergence_is_decided_only_beyond_the_aic_that_decide
 
 
 def test_the_readmes_brief_puts_the_nearest_prediction_first_and_counts_what_is_too_early():
-    """A summary with one R measured at exp_R2's prediction and one too early: the brief gives the first's
-    deviations nearest first, says the second is too early, then the divergence and the bound."""
+    """A summary with one R measured at exp_R2's prediction and one too early: the brief gives the divergence
+    and the bound first, then the first R's deviations nearest first, and says the second is too early."""
     s = {"at": {"4.75": {"n": 200, "runs": 4, "mean": 4300.0, "sem": 290.0,
                          "sigmas": {"power_law": -1.2, "exponential": 3.0, "exp_R2": 0.2, "essential": -1.1}},
                 "5.00": {"n": 20, "runs": 1, "mean": 9000.0, "sem": 2000.0, "sigmas": None}},

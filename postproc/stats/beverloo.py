@@ -137,7 +137,7 @@ def read_physics(ledgers) -> dict:
         if not isinstance(physics, dict):
             raise LedgerError(f"{folder / DATASET_FILE}: no readable `physics`")
         if out is not None and physics != out:
-            raise LedgerError(f"{path}: another physics than {ledgers[0]}: the flow rates would mix them")
+            raise LedgerError(f"{folder}: another physics than {ledgers[0]}: the flow rates would mix them")
         out = physics
     if out is None:
         raise LedgerError("no ledger given")
