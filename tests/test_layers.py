@@ -119,3 +119,17 @@ def test_the_deck_code_is_every_project_module_the_renderer_loads():
     missing = [f for f in project if f not in code and not f.endswith("__init__.py")]
     assert not missing, f"the renderer loads {missing}, which deck_code() does not hash"
     assert "decks/hysteresis.py" in code  # contact.j2 writes numbers decks/hysteresis.py computes
+
+
+def test_production_never_imports_the_tests():
+    """No module of the packages imports the test suite (tests, conftest, a test_ module or its helpers)."""
+    helpers = {p.stem for p in (REPO / "tests").glob("*.py")}
+    wrong = []
+    for package in PACKAGES:
+        for path in sorted((REPO / package).rglob("*.py")):
+            for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+                names = ([a.name for a in node.names] if isinstance(node, ast.Import) else
+                         [node.module] if isinstance(node, ast.ImportFrom) and node.level == 0 and node.module else [])
+                wrong += [f"{path.relative_to(REPO)}:{node.lineno} imports {n}" for n in names
+                          if n.split(".")[0] == "tests" or n.split(".")[0] in helpers]
+    assert not wrong, "\n".join(wrong)
