@@ -11,12 +11,13 @@ import sys
 
 
 def fmt(value, digits: int = 4, err=None) -> str:
-    """A number for reports and summaries: 'n/a' when missing or not finite, `value ± err` when an error is given."""
+    """A number for reports and summaries: 'n/a' when missing or not finite, `value ± err` when an error is
+    given, and `value ± n/a` when the error given is missing or not finite (a fit at its bound)."""
     if value is None or (isinstance(value, float) and not math.isfinite(value)):
         return "n/a"
     text = f"{value:.{digits}g}"
-    if err is not None and isinstance(err, (int, float)) and math.isfinite(err):
-        text += f" ± {err:.2g}"
+    if err is not None:
+        text += f" ± {err:.2g}" if isinstance(err, (int, float)) and math.isfinite(err) else " ± n/a"
     return text
 
 
