@@ -68,13 +68,15 @@ def test_the_answer_names_the_nearest_prediction_first_and_what_the_aic_rules_ou
     """A measurement exactly at exp_R2's frozen prediction, and fits whose AICs are known: the answer puts
     exp_R2 first at 0σ, rules out the model 12 above, and does not tell apart the one 1 above."""
     band = lambda m: {"mean": m, "bands": {"68": [0.9 * m, 1.1 * m]}}  # noqa: E731
-    pred = {"models": {"power_law": {"at": {"4.75": band(5000.0)}}, "exponential": {"at": {"4.75": band(3000.0)}},
+    pred = {"physics_hash": "h",
+            "models": {"power_law": {"at": {"4.75": band(5000.0)}}, "exponential": {"at": {"4.75": band(3000.0)}},
                        "exp_R2": {"at": {"4.75": band(4000.0)}}, "essential": {"at": {"4.75": band(4500.0)}}}}
     meas = {"4.75": {"n": 160, "runs": 4, "mean": 4000.0, "sem": 300.0, "enough": True},
             "5.00": {"n": 20, "runs": 1, "mean": 9000.0, "sem": 2000.0, "enough": False}}
     fit = lambda aic: type("Fit", (), {"aic": aic})()  # noqa: E731
     fitted = {"power_law": fit(101.0), "exponential": fit(112.0), "exp_R2": fit(100.0), "essential": fit(104.0)}
-    text = " ".join(verdict.answer(pred, meas, fitted, {"bound": 6.6, "at_top": False, "mle": 7.3}, (3.4, 5.0)))
+    s = verdict.summary(pred, meas, fitted, {"bound": 6.6, "at_top": False, "mle": 7.3}, 5.0, ["d"])
+    text = " ".join(verdict.answer(s, 3.4))
     assert "give ⟨s⟩ = 4000 ± 300, +0.0σ from `exp_R2`'s frozen prediction; `essential`'s is" in text
     assert "`exponential`'s is +2.4σ." in text
     assert "At R = 5.00, 20 avalanches in 1 run are too few for a σ" in text

@@ -119,32 +119,32 @@ def _rc_bound_text(bound: dict, top: float) -> str:
     return f"none above R = {top:g}" if bound["at_top"] else f"{bound['bound']:.2f}"
 
 
-def answer(pred: dict, meas: dict, fitted: dict, bound: dict | None, span: tuple[float, float]) -> list[str]:
-    """The page's answer in short sentences: whether ⟨s⟩ diverges and the power law's lower bound on R_c
-    first, then each measured R against the frozen predictions (nearest first), then the ranking of the
-    models over the R of `span` (lowest, highest)."""
+def answer(s: dict, low: float) -> list[str]:
+    """The page's answer in short sentences, from the verdict's `summary` and the lowest R fitted: whether
+    ⟨s⟩ diverges and the power law's lower bound on R_c first, then each measured R against the frozen
+    predictions (nearest first), then the ranking of the models over the R fitted."""
     out = []
-    if fitted:
-        out.append(divergence_text({k: f.aic for k, f in fitted.items()}))
-    if bound is not None:
-        out.append(f"If ⟨s⟩ diverges as a power law, R_c ≥ {_rc_bound_text(bound, span[1])} (one-sided 95 %, "
-                   "profile likelihood).")
-    for R, m in meas.items():
+    if s["aic"]:
+        out.append(divergence_text(s["aic"]))
+    if s["rc_bound"] is not None:
+        out.append(f"If ⟨s⟩ diverges as a power law, R_c ≥ {s['rc_bound']} (one-sided 95 %, profile likelihood).")
+    for R, m in s["at"].items():
         runs = f"{m['runs']} run{'s' if m['runs'] != 1 else ''}"
-        if not m["enough"]:
+        z = m["sigmas"]
+        if z is None:
             out.append(f"At R = {R}, {m['n']} avalanches in {runs} are too few for a σ "
                        f"({MIN_NONNULL} non-null from {MIN_RUNS_SIGMA} runs are needed).")
             continue
-        z = {k: deviation(pred["models"][k]["at"][R], m["mean"], m["sem"]) for k in models.MODELS}
-        near = sorted(z, key=lambda k: abs(z[k]))
+        near = nearest_first(z)
         out.append(f"At R = {R}, {m['n']} avalanches in {runs} give ⟨s⟩ = {pm(m['mean'], m['sem'], None)}, "
                    f"{z[near[0]]:+.1f}σ from `{near[0]}`'s frozen prediction; "
                    + and_list([f"`{k}`'s is {z[k]:+.1f}σ" for k in near[1:]]) + ".")
-    if not fitted:
+    if not s["aic"]:
         return out
-    order = sorted(fitted, key=lambda k: fitted[k].aic)
-    d = {k: fitted[k].aic - fitted[order[0]].aic for k in order}
-    out.append(f"Over R = {span[0]:.2f}–{span[1]:.2f}, by maximum likelihood, `{order[0]}` ranks first by AIC, and "
+    aic = s["aic"]
+    order = sorted(aic, key=aic.get)
+    d = {k: aic[k] - aic[order[0]] for k in order}
+    out.append(f"Over R = {low:.2f}–{s['top']:.2f}, by maximum likelihood, `{order[0]}` ranks first by AIC, and "
                + and_list([f"`{k}` is {d[k]:+.1f}" for k in order[1:]]) + ".")
     out_of = [f"`{k}`" for k in order if d[k] > RULED_OUT]
     close = [f"`{k}`" for k in order[1:] if d[k] < NOT_APART]
@@ -153,6 +153,11 @@ def answer(pred: dict, meas: dict, fitted: dict, bound: dict | None, span: tuple
     if close:
         out.append(f"A ΔAIC under {NOT_APART:g} does not tell {and_list(close)} apart from `{order[0]}`.")
     return out
+
+
+def nearest_first(z: dict) -> list[str]:
+    """The models of a measured R's deviations, the nearest prediction first."""
+    return sorted(z, key=lambda k: abs(z[k]))
 
 
 def divergence_text(aic: dict) -> str:
@@ -202,14 +207,15 @@ def brief(s: dict, link: str) -> list[str]:
         if z is None:
             said.append(f"{head} is too early for a σ.")
             continue
-        near = sorted(z, key=lambda k: abs(z[k]))
+        near = nearest_first(z)
         said.append(f"{head} is " + and_list([f"{z[near[0]]:+.1f}σ from `{near[0]}`'s prediction",
                                               *(f"{z[k]:+.1f}σ from `{k}`'s" for k in near[1:])]) + ".")
     return out + [" ".join(said)] if said else out[:1]
 
 
 def predictions_table(pred: dict, meas: dict) -> list[str]:
-    """The frozen predictions against the measurements: a column per predicted R, a row per model."""
+    """The frozen predictions against the measurements (the verdict's `summary`'s `at`): a column per
+    predicted R, a row per model."""
     Rs = list(pred["R"])
     rows = [["avalanches", *(str(meas[R]["n"]) if R in meas else "0" for R in Rs)],
             ["runs", *(str(meas[R]["runs"]) if R in meas else "0" for R in Rs)],
@@ -219,7 +225,7 @@ def predictions_table(pred: dict, meas: dict) -> list[str]:
         for R in Rs:
             p, m = pred["models"][model]["at"][R], meas.get(R)
             lo, hi = p["bands"]["68"]
-            dev = (f"<br>({deviation(p, m['mean'], m['sem']):+.1f}σ)" if m and m["enough"] else
+            dev = (f"<br>({m['sigmas'][model]:+.1f}σ)" if m and m["sigmas"] else
                    "<br>(too few for a σ)" if m else "")
             cells.append(f"{p['mean']:.0f} ({lo:.0f}–{hi:.0f}){dev}")
         rows.append([f"`{model}`", *cells])
@@ -277,16 +283,17 @@ def build(data: Path, pred: dict) -> tuple[str, dict]:
              f"Generated by `snakemake --cores 2 docs` from {names} and the predictions frozen in "
              f"[predictions.json](predictions.json) (commit {pred['commit'][:12]}, data set digest "
              f"{pred['dataset_digest']}). Do not edit.", ""]
+    s = summary(pred, meas, fitted, bound, top, [p.name for p in folders])
     if meas:
-        lines += ["## The answer", "", " ".join(answer(pred, meas, fitted, bound, (float(table["R"].min()), top))), ""]
+        lines += ["## The answer", "", " ".join(answer(s, float(table["R"].min()))), ""]
     else:
         lines += ["No avalanches at the predicted R yet. The frozen predictions:", ""]
     lines += ["## The measured ⟨s⟩ against the frozen predictions", "",
               "Each model's cell: its prediction with its 68 % band, and the measurement's deviation from it in σ. "
               "The σ combines the measurement's error with the band's half on the measurement's side.",
               f"A deviation needs {MIN_NONNULL} non-null avalanches from {MIN_RUNS_SIGMA} runs or more.", "",
-              *predictions_table(pred, meas), "", "The 95 % bands are in predictions.json.", ""]
-    fig = {"stats": st, "pred": pred, "fitted": {}, "summary": summary(pred, meas, fitted, bound, top, [p.name for p in folders])}
+              *predictions_table(pred, s["at"]), "", "The 95 % bands are in predictions.json.", ""]
+    fig = {"stats": st, "pred": pred, "fitted": {}, "summary": s}
     if meas:
         rank = ranking_wrong(table, fitted)
         order = sorted(fitted, key=lambda k: fitted[k].aic)
