@@ -121,6 +121,33 @@ rule profile:
         " --page docs/speed.md) > {log} 2>&1"
 
 
+rule cuts:
+    """Overhead cuts: each candidate edit of the deck (decks.render.CUTS) priced alone against the deck as it
+    is, side by side, with `published` at R = 3.6 in each engine: `snakemake --cores 2 cuts`.  Copies its
+    table and meta into docs/engines/ (cuts.csv, cuts_meta.json) and writes the speed page's section from
+    them.  CUTS_NOTE, if set, is what else ran on the machine meanwhile (the page says it)."""
+    input:
+        config="config.yaml",
+        code=code_of("decks.cuts"),
+        templates=sorted(str(p) for p in Path("templates").glob("*.j2")),
+    output:
+        multiext("results/cuts/", "table.md", "table.csv", "meta.json"),
+    log:
+        "logs/cuts/cuts.log",
+    benchmark:
+        "benchmarks/cuts/cuts.tsv"
+    conda:
+        "../envs/silo.yaml"
+    threads: 2
+    shell:
+        "(python -m decks.cuts run --config {input.config} --preset published --R 3.6 --jobs {threads}"
+        " --note \"${{CUTS_NOTE:-}}\" --out results/cuts"
+        " && mkdir -p docs/engines && cp results/cuts/table.csv docs/engines/cuts.csv"
+        " && cp results/cuts/meta.json docs/engines/cuts_meta.json"
+        " && python -m decks.cuts page --table docs/engines/cuts.csv --meta docs/engines/cuts_meta.json"
+        " --page docs/speed.md) > {log} 2>&1"
+
+
 rule heldjam:
     """The held jam and the step past the config's bound: the committed `published` jam (docs/engines/heldjam_jam)
     held 30 s without a tap at each step of params.steps [t_coll] (postproc.frames.held), then the speed page's
