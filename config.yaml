@@ -75,6 +75,11 @@ sweep:
 output:
   jam_dump_every: 1      # dump every k-th jammed configuration (positions, radii, velocities)
 
+overhead:                # deck edits that change no physics (decks/overhead.py, PURE_OVERHEAD): the runs render
+  cuts:                  # them and the physics hash does not; `snakemake --cores 2 cuts` prices each (docs/speed.md)
+    liggghts: []
+    lammps: [tap_constant]
+
 analysis:
   histogram_bin: 4       # bin width of n(s) [disks]
   figure_R: 3.6          # R of the histogram and cumulative figures (nearest swept R is used)

@@ -38,6 +38,7 @@ from pathlib import Path
 
 import yaml
 
+from decks.overhead import PURE_OVERHEAD
 from decks.params import derive
 from decks.proc import die_with_parent, signal_tree
 from decks.provenance import HASHED_FILES, engine_version, machine, normalise, physics_hash, physics_record, project_commit
@@ -203,12 +204,20 @@ class Campaign:
                 raise PhysicsChanged(changed)
             # Snakemake renders results/<target>/decks/ with the target's name as the deck's preset
             # (rules/common.smk: deck_config), P@ENGINE for an engine other than LIGGGHTS
-            want = render_files(derive(dict(self.cfg, preset=target_name(self.cfg)), float(R), seed))
+            p = derive(dict(self.cfg, preset=target_name(self.cfg)), float(R), seed)
+            want = render_files(p)
         except L.LedgerError:
             raise
         except Exception as exc:  # noqa: BLE001 - any failure to render is a changed template, not a crash
             raise PhysicsChanged(f"{changed} ({type(exc).__name__}: {exc})") from None
         deck = self.deck_dir(R, seed)
+        # the deck cuts the run was rendered with (decks/overhead.py): another set of them is the same physics
+        run_cuts = tuple(json.loads((deck / "params.json").read_text(encoding="utf-8")).get("cuts", ()))
+        if run_cuts != p.cuts:
+            if not set(run_cuts) <= PURE_OVERHEAD:
+                raise L.LedgerError(f"{deck / 'params.json'}: the deck cuts {', '.join(run_cuts)} are not all in "
+                                    "decks.overhead.PURE_OVERHEAD, so nothing of the run is added")
+            want = render_files(p, cuts=run_cuts)
         for name in HASHED_FILES:
             have = (deck / name).read_text(encoding="utf-8")
             if normalise(have) != normalise(want[name]):
@@ -218,7 +227,8 @@ class Campaign:
         if whole:
             have, want = json.loads((deck / "params.json").read_text(encoding="utf-8")), json.loads(want["params.json"])
             # a key the run's params.json lacks came with newer code; its deck files are checked above
-            keys = sorted(k for k in have.keys() | want.keys() if k in have and have.get(k) != want.get(k))
+            keys = sorted(k for k in have.keys() | want.keys()
+                          if k in have and k != "cuts" and have.get(k) != want.get(k))
             if keys:
                 raise L.LedgerError(f"{deck / 'params.json'} is not what the campaign's config renders for R = {R}, "
                                     f"seed = {seed} (it differs in {', '.join(keys)}): the run is not continued")

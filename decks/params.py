@@ -41,6 +41,7 @@ import numpy as np
 
 from settings.config import ConfigError
 from . import hysteresis as H
+from .overhead import kept_cuts
 from .springdashpot import PHASES, SpringDashpot, calibrated_gamman, discrete_restitution
 
 THERMO_CHECKS = 100     # thermo line every this many checks
@@ -172,6 +173,7 @@ class RunParams:
     segment_jams: int      # jam index at which segment 0 ends (later segments: + k segment_avalanches)
     jam_dump_every: int
     grid: dict = field(default_factory=dict)
+    cuts: tuple = ()       # the deck cuts the run renders (config overhead.cuts.<engine>; decks/overhead.py)
 
     def to_dict(self) -> dict[str, Any]:
         return dataclasses.asdict(self)
@@ -537,6 +539,10 @@ def derive(cfg: dict, R: float, seed: int, step_guard: bool = True) -> RunParams
     kt = ct["kt_over_kn"] * kn
     v0 = _scales(d_ave, g)[1]
     engine = cfg.get("engine", "liggghts")
+    try:
+        cuts = kept_cuts(cfg, engine)
+    except ValueError as exc:
+        raise ConfigError(str(exc)) from None
     if engine == "lammps" and ct["normal_model"] == "hysteresis":
         raise ConfigError("contact.normal_model = hysteresis is LIGGGHTS' hooke/hysteresis, which LAMMPS does not have: "
                           "use engine: liggghts, or normal_model: dashpot")
@@ -589,5 +595,5 @@ def derive(cfg: dict, R: float, seed: int, step_guard: bool = True) -> RunParams
         max_wall_overlap=pr["max_wall_overlap"] * d_ave, v_blowup=min(pr["max_speed"] * v0, v_tunnel),
         max_null_taps=pr["max_null_taps"], avalanches=sw["avalanches"],
         segment_avalanches=per, n_segments=n_segments, last_jam=1 + sw["avalanches"], segment_jams=1 + per,
-        jam_dump_every=cfg["output"]["jam_dump_every"],
+        jam_dump_every=cfg["output"]["jam_dump_every"], cuts=cuts,
     )

@@ -12,6 +12,9 @@ same physics.  It is the SHA-256 of
   any rendered command or number changes it;
 - LIGGGHTS' version line (the banner it prints: release and build).
 
+The deck cuts that config.yaml keeps (overhead.cuts; decks/overhead.py) are set to none as well: each
+changes only what the engine spends besides the physics, and gives the same events for the same seed.
+
 The hole size R and the seed are not in the hash: they are what a data set varies.
 """
 
@@ -39,6 +42,8 @@ BOOKKEEPING = {
     "sweep": {"avalanches": 1, "segment_avalanches": 1},
     "output": {"jam_dump_every": 1},
     "protocol": {"max_time": 1.0e4, "max_null_taps": 100, "max_relax_time": 20.0},
+    # the deck cuts kept (decks/overhead.py): each keeps the events of a seed, so the hash renders without them
+    "overhead": {"cuts": {"liggghts": [], "lammps": []}},
 }
 # The limits that end a run (protocol.max_time [s], max_null_taps, max_relax_time [s]): bookkeeping, fixed
 # for the hash and free to differ between the runs of one data set, so each run's record holds its own.

@@ -21,6 +21,7 @@ from jinja2 import Environment, FileSystemLoader, StrictUndefined
 
 from . import geometry
 from settings.config import REPO, ConfigError, load_config
+from .overhead import check_cuts
 from .params import DECK_DIGITS, RunParams, derive
 
 TEMPLATES = REPO / "templates"
@@ -40,31 +41,9 @@ def fmt_exact(value) -> str:
     return f"{float(value):.17g}"
 
 
-# Candidate edits of the silo deck that decks/cuts.py prices against the deck as it is, name -> (what it
-# changes, the engines it applies to).  Every run's deck and the physics hash render without them.
-CUTS = {
-    "thermo_minimal": ("thermo prints the step and v_max only (the compute the checks read), not time, atoms "
-                       "and ke", ("liggghts", "lammps")),
-    "tap_constant": ("the walls' tap displacement is the constant 0 between taps and the sine only during one, "
-                     "instead of the sine times an on/off switch at every step", ("lammps",)),
-    "no_sort": ("the atoms are never sorted in memory by their position (atom_modify sort 0 0.0)",
-                ("liggghts", "lammps")),
-}
-
-
-def check_cuts(cuts, engine: str) -> frozenset:
-    """The set of cuts, each known (CUTS) and applicable to the engine, or a ValueError naming the first that is not."""
-    for cut in cuts:
-        if cut not in CUTS:
-            raise ValueError(f"unknown deck cut {cut!r}; the cuts are {', '.join(sorted(CUTS))}")
-        if engine not in CUTS[cut][1]:
-            raise ValueError(f"the deck cut {cut!r} applies to {' and '.join(CUTS[cut][1])}, not to {engine}")
-    return frozenset(cuts)
-
-
 def environment(cuts=frozenset()) -> Environment:
-    """The templates' environment; `cuts` (a set of CUTS names, checked by check_cuts) is a global every
-    template and macro sees, empty for every deck a run uses."""
+    """The templates' environment; `cuts` (a set of decks.overhead.CUTS, checked by check_cuts) is a global
+    every template and macro sees."""
     env = Environment(
         loader=FileSystemLoader(str(TEMPLATES)),
         undefined=StrictUndefined,
@@ -124,11 +103,12 @@ def render_data(env, title, n_types, box, density, atoms) -> str:
     return env.get_template("data.j2").render(title=title, n_types=n_types, box=box, density=density, atoms=atoms)
 
 
-def render_files(p: RunParams, profile: bool = False, cuts=frozenset()) -> dict[str, str]:
+def render_files(p: RunParams, profile: bool = False, cuts=None) -> dict[str, str]:
     """File name -> text of every file of the deck folder.  `profile` makes the engine write its log
-    (engine.log) with the timing breakdown of every run (decks/profile.py), and `cuts` renders the CUTS
-    named (decks/cuts.py); neither is in the decks of the runs or in the physics hash."""
-    env = environment(check_cuts(cuts, p.engine))
+    (engine.log) with the timing breakdown of every run (decks/profile.py); it is in no run's deck.
+    `cuts` (decks.overhead.CUTS) are the deck edits rendered: by default the run's own (p.cuts, from
+    config.yaml's overhead.cuts), which the physics hash renders without (decks.provenance)."""
+    env = environment(check_cuts(p.cuts if cuts is None else cuts, p.engine))
     packing = geometry.initial_packing(p)
     mesh = env.get_template("mesh.stl.j2")
     return {
@@ -144,7 +124,7 @@ def render_files(p: RunParams, profile: bool = False, cuts=frozenset()) -> dict[
     }
 
 
-def write_deck(p: RunParams, out: Path, profile: bool = False, cuts=frozenset()) -> Path:
+def write_deck(p: RunParams, out: Path, profile: bool = False, cuts=None) -> Path:
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))

@@ -100,6 +100,19 @@ properties:
     additionalProperties: false
     properties:
       jam_dump_every: {type: integer, minimum: 1, default: 1, description: "Dump every k-th jammed configuration."}
+  overhead:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: "Edits of the deck that change no physics (decks.render.PURE_OVERHEAD), which the runs render and the physics hash does not."
+    properties:
+      cuts:
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          liggghts: {type: array, items: {type: string}, uniqueItems: true, default: [], description: "The cuts LIGGGHTS' decks render."}
+          lammps: {type: array, items: {type: string}, uniqueItems: true, default: [], description: "The cuts LAMMPS' decks render."}
   analysis:
     type: object
     additionalProperties: false
@@ -171,4 +184,5 @@ properties:
         protocol: {type: object}
         sweep: {type: object}
         output: {type: object}
+        overhead: {type: object}
         analysis: {type: object}

@@ -20,7 +20,7 @@ import yaml
 
 REPO = Path(__file__).resolve().parent.parent
 SCHEMA_PATH = REPO / "schemas" / "config.schema.yaml"
-SECTIONS = ("engine", "disks", "contact", "silo", "time", "protocol", "sweep", "output", "analysis")
+SECTIONS = ("engine", "disks", "contact", "silo", "time", "protocol", "sweep", "output", "overhead", "analysis")
 
 
 class ConfigError(ValueError):

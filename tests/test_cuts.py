@@ -1,4 +1,4 @@
-"""The overhead cuts (decks/cuts.py, decks.render.CUTS): each cut edits only its own lines of the deck, a
+"""The overhead cuts (decks/cuts.py, decks.overhead.CUTS): each cut edits only its own lines of the deck, a
 cut that applies to no engine is refused by name, the speed page shows the committed table, and on the tiny
 silo a cut that changes only overhead gives the same events while one that reorders the arithmetic does not."""
 
@@ -11,16 +11,20 @@ import pytest
 from conftest import REPO, TINY_CONFIG
 from decks import cuts as C
 from decks.params import derive
-from decks.render import CUTS, render_files
+from decks.overhead import CUTS, PURE_OVERHEAD
+from decks.provenance import physics_hash
+from decks.render import render_files, write_deck
+from postproc.storage import ledger as L
 from prose import breaches
-from settings.config import deep_merge, load_config
+from settings.config import ConfigError, deep_merge, load_config, target_name
 
 
 def deck_diff(engine: str, cut: str) -> tuple[list[str], list[str]]:
-    """(lines removed, lines added) in in.silo by the cut, at `published`; every other file the same."""
+    """(lines removed, lines added) in in.silo by the cut, against the deck without cuts at `published`;
+    every other file the same."""
     cfg = load_config(REPO / "config.yaml", "published")
     p = derive(deep_merge(cfg, {"engine": engine}), 3.6, 1)
-    plain, cut_files = render_files(p), render_files(p, cuts={cut})
+    plain, cut_files = render_files(p, cuts=()), render_files(p, cuts={cut})
     assert {k: v for k, v in plain.items() if k != "in.silo"} == {k: v for k, v in cut_files.items() if k != "in.silo"}
     diff = list(difflib.unified_diff(plain["in.silo"].splitlines(), cut_files["in.silo"].splitlines(), n=0, lineterm=""))
     body = [line for line in diff if not line.startswith(("---", "+++", "@@"))]
@@ -54,6 +58,45 @@ def test_a_cut_is_refused_by_name_where_it_does_not_apply():
     assert C.cuts_of("liggghts") == [c for c in CUTS if c != "tap_constant"]
 
 
+def test_a_kept_cut_is_rendered_into_the_runs_decks_but_not_into_the_physics_hash():
+    cfg = deep_merge(load_config(REPO / "config.yaml", "published"), {"engine": "lammps"})
+    kept = deep_merge(cfg, {"overhead": {"cuts": {"lammps": ["tap_constant", "thermo_minimal"]}}})
+    none = deep_merge(cfg, {"overhead": {"cuts": {"lammps": []}}})
+    assert derive(kept, 3.6, 1).cuts == ("tap_constant", "thermo_minimal")
+    assert render_files(derive(kept, 3.6, 1))["in.silo"] == render_files(derive(none, 3.6, 1), cuts=kept["overhead"]["cuts"]["lammps"])["in.silo"]
+    assert render_files(derive(kept, 3.6, 1))["in.silo"] != render_files(derive(none, 3.6, 1))["in.silo"]
+    version = "LAMMPS (29 Sep 2021 - Update 2)"
+    assert physics_hash(kept, version) == physics_hash(none, version)
+
+
+@pytest.mark.parametrize("cuts, message", [
+    (["no_sort"], "overhead.cuts.lammps: 'no_sort' changes the events of a seed"),
+    (["faster"], "overhead.cuts.lammps: unknown deck cut 'faster'"),
+])
+def test_a_cut_that_is_not_pure_overhead_cannot_be_kept(cuts, message):
+    cfg = deep_merge(load_config(REPO / "config.yaml", "published"), {"engine": "lammps", "overhead": {"cuts": {"lammps": cuts}}})
+    with pytest.raises(ConfigError, match=message):
+        derive(cfg, 3.6, 1)
+
+
+def test_the_campaign_takes_a_runs_deck_of_other_kept_cuts_as_the_same_physics(tmp_path):
+    """A run rendered before a cut was kept (or after) is the data set's physics: the campaign's check of its
+    deck renders it with the run's own cuts.  A deck with a cut that changes the events is refused."""
+    from campaign.driver import Campaign
+    from campaign.plan import load_plan
+    from settings.config import read_raw
+
+    plan, cfg = load_plan(read_raw(REPO / "config.yaml"), "quick")
+    cfg = deep_merge(cfg, {"overhead": {"cuts": {"liggghts": ["thermo_minimal"]}}})
+    c = Campaign(plan=plan, cfg=cfg, workdir=tmp_path, ledger=tmp_path / "data" / "quick", jobs=1, hours=0.01)
+    p_none = derive(deep_merge(cfg, {"preset": target_name(cfg), "overhead": {"cuts": {"liggghts": []}}}), 3.0, 123)
+    write_deck(p_none, c.deck_dir("3.00", 123))
+    c.verify_deck("3.00", 123, whole=True)
+    write_deck(p_none, c.deck_dir("3.00", 123), cuts={"no_sort"})
+    with pytest.raises(L.LedgerError, match="not what the campaign's config renders"):
+        c.verify_deck("3.00", 123)
+
+
 def test_first_difference_names_the_line():
     assert C.first_difference("a\nb\n", "a\nb\n") is None
     assert C.first_difference("a\nb\n", "a\nc\n") == 2
@@ -71,17 +114,17 @@ def test_the_speed_page_shows_the_committed_cuts_table():
         (e, c) for e, engine in (("LIGGGHTS", "liggghts"), ("LAMMPS", "lammps")) for c in C.cuts_of(engine)}
 
 
-def test_on_the_tiny_silo_an_overhead_cut_keeps_the_events_and_sorting_does_not(tmp_path):
-    """Real LAMMPS runs, side by side: the constant tap variable gives the same events.txt through the taps
-    and costs less; switching off the sorting of atoms changes the order of the sums, so the flow differs."""
+def test_on_the_tiny_silo_each_pure_overhead_cut_keeps_the_events_and_sorting_does_not(tmp_path):
+    """Real runs of both engines, side by side: every cut of PURE_OVERHEAD gives the same events.txt through
+    jams and taps; switching off the sorting of atoms changes the order of the sums, so the flow differs."""
     assert C.main(["run", "--config", str(TINY_CONFIG), "--preset", "tiny", "--R", "2.8", "--sim-time", "1.5",
-                   "--repeats", "1", "--only", "tap_constant", "no_sort", "--out", str(tmp_path)]) == 0
+                   "--repeats", "1", "--out", str(tmp_path)]) == 0
     table = pd.read_csv(tmp_path / "table.csv").set_index(["engine", "cut"])
-    events = (tmp_path / "runs" / "lammps_tap_constant_0" / "cut" / "run" / "events.txt").read_text()
-    assert events.count("\ntapend ") >= 1, "the tiny silo must be tapped for the check to mean anything"
-    assert bool(table.loc[("LAMMPS", "tap_constant"), "events_identical"])
+    for (engine, cut), row in table.iterrows():
+        events = (tmp_path / "runs" / f"{engine.lower()}_{cut}_0" / "cut" / "run" / "events.txt").read_text()
+        assert events.count("\ntapend ") >= 1, "the tiny silo must be tapped for the check to mean anything"
+        assert bool(row.events_identical) == (cut in PURE_OVERHEAD), (engine, cut)
+        if cut not in PURE_OVERHEAD:
+            assert row.events_first_difference >= 2
     assert table.loc[("LAMMPS", "tap_constant"), "speedup"] > 1.0
-    for engine in ("LIGGGHTS", "LAMMPS"):
-        assert not bool(table.loc[(engine, "no_sort"), "events_identical"])
-        assert table.loc[(engine, "no_sort"), "events_first_difference"] >= 2
     assert C.PAGE_BEGIN in (tmp_path / "table.md").read_text()
