@@ -150,7 +150,7 @@ def run_main(args) -> int:
             "load_average": load, "note": args.note}
     table.to_csv(out / "table.csv", index=False)
     (out / "meta.json").write_text(json.dumps(meta, indent=2) + "\n", encoding="utf-8")
-    (out / "table.md").write_text(page_block(table, meta) + "\n", encoding="utf-8")
+    (out / "table.md").write_text(page_block(table, meta, kept_line(load_config(args.config))) + "\n", encoding="utf-8")
     print((out / "table.md").read_text(encoding="utf-8"))
     return 0
 
@@ -166,15 +166,23 @@ def _speedup(r) -> str:
     return f"{r.speedup:.3f} ± {err}"
 
 
-def page_block(table: pd.DataFrame, meta: dict) -> str:
-    """The speed page's section on the cuts: one row per engine and cut, then what each cut is."""
+def kept_line(cfg: dict) -> str:
+    """The sentence naming the cuts config.yaml keeps (overhead.cuts), per engine."""
+    kept = cfg["overhead"]["cuts"]
+    parts = [f"{ENGINE_NAME[e]} {', '.join(f'`{c}`' for c in kept.get(e, [])) or 'none'}" for e in ("liggghts", "lammps")]
+    return f"The runs keep (config.yaml, overhead.cuts): {'; '.join(parts)}."
+
+
+def page_block(table: pd.DataFrame, meta: dict, kept: str) -> str:
+    """The speed page's section on the cuts: one row per engine and cut, what each cut is, and `kept`
+    (kept_line: the cuts the runs render)."""
     lines = [PAGE_BEGIN, "",
              "| engine | cut | core-s per simulated s, as it is | with the cut | speed-up | events of one seed |",
              "|---|---|---|---|---|---|"]
     for _, r in table.iterrows():
         lines.append(f"| {r.engine} | `{r.cut}` | {r.today_core_s_per_s:.3g} | {r.cut_core_s_per_s:.3g} | "
                      f"{_speedup(r)} | {_events(r)} |")
-    lines += ["", "The cuts:", ""]
+    lines += ["", kept, "", "The cuts:", ""]
     lines += [f"- `{name}`: {CUTS[name][0]}." for name in dict.fromkeys(table.cut)]
     lines += ["",
               f"Measured {meta['date']} on {meta['machine'].split(',')[0]}: `{meta['preset']}` at R = {meta['R']:g}, "
@@ -195,7 +203,8 @@ def page_main(args) -> int:
     table = pd.read_csv(args.table)
     meta = json.loads(Path(args.meta).read_text(encoding="utf-8"))
     page = Path(args.page)
-    write_text_atomic(page, replace_block(page.read_text(encoding="utf-8"), page_block(table, meta)))
+    block = page_block(table, meta, kept_line(load_config(args.config)))
+    write_text_atomic(page, replace_block(page.read_text(encoding="utf-8"), block))
     return 0
 
 
@@ -217,6 +226,7 @@ def main(argv=None) -> int:
     g.add_argument("--table", default="docs/engines/cuts.csv")
     g.add_argument("--meta", default="docs/engines/cuts_meta.json")
     g.add_argument("--page", default="docs/speed.md")
+    g.add_argument("--config", default=str(REPO / "config.yaml"), help="whose overhead.cuts the page names as kept")
     args = ap.parse_args(argv)
     if args.command == "run" and args.repeats < 1:
         ap.error("--repeats must be at least 1")

@@ -145,7 +145,7 @@ rule cuts:
         " && mkdir -p docs/engines && cp results/cuts/table.csv docs/engines/cuts.csv"
         " && cp results/cuts/meta.json docs/engines/cuts_meta.json"
         " && python -m decks.cuts page --table docs/engines/cuts.csv --meta docs/engines/cuts_meta.json"
-        " --page docs/speed.md) > {log} 2>&1"
+        " --page docs/speed.md --config {input.config}) > {log} 2>&1"
 
 
 rule heldjam:

@@ -106,7 +106,7 @@ def test_first_difference_names_the_line():
 def test_the_speed_page_shows_the_committed_cuts_table():
     table = pd.read_csv(REPO / "docs" / "engines" / "cuts.csv")
     meta = json.loads((REPO / "docs" / "engines" / "cuts_meta.json").read_text())
-    block = C.page_block(table, meta)
+    block = C.page_block(table, meta, C.kept_line(load_config(REPO / "config.yaml")))
     page = (REPO / "docs" / "speed.md").read_text(encoding="utf-8")
     assert block in page, "docs/speed.md's cuts section is not what docs/engines/cuts.csv gives (snakemake --cores 2 cuts)"
     assert breaches(block, "docs/speed.md (cuts)") == []
