@@ -40,7 +40,6 @@ import numpy as np
 import pandas as pd
 
 from runfiles import blocks
-from runfiles.atomic import write_text_atomic
 from settings.config import REPO, load_config
 
 from .benchmark import _machine, slug
@@ -194,17 +193,10 @@ def page_block(table: pd.DataFrame, meta: dict, kept: str) -> str:
     return "\n".join(lines)
 
 
-def replace_block(page: str, block: str) -> str:
-    """The page with the text between its cuts markers replaced (an error without both markers)."""
-    return blocks.replace_block(page, PAGE_BEGIN, PAGE_END, block)
-
-
 def page_main(args) -> int:
     table = pd.read_csv(args.table)
     meta = json.loads(Path(args.meta).read_text(encoding="utf-8"))
-    page = Path(args.page)
-    block = page_block(table, meta, kept_line(load_config(args.config)))
-    write_text_atomic(page, replace_block(page.read_text(encoding="utf-8"), block))
+    blocks.write_block(args.page, PAGE_BEGIN, PAGE_END, page_block(table, meta, kept_line(load_config(args.config))))
     return 0
 
 

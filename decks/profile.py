@@ -49,7 +49,6 @@ import numpy as np
 import pandas as pd
 
 from runfiles import blocks
-from runfiles.atomic import write_text_atomic
 from runfiles.parsers import read_engine_log, read_events
 from settings.config import REPO, deep_merge, load_config
 
@@ -224,16 +223,10 @@ def _loop_share_note(table: pd.DataFrame) -> list[str]:
     return ["", f"LAMMPS counts its loops' own CPU share: {span(own.loop_cpu_share)}, against the process's {span(own.cpu_share)}."]
 
 
-def replace_block(page: str, block: str) -> str:
-    """The page with the text between its profile markers replaced (an error without both markers)."""
-    return blocks.replace_block(page, PAGE_BEGIN, PAGE_END, block)
-
-
 def page_main(args) -> int:
     table = pd.read_csv(args.table)
     meta = json.loads(Path(args.meta).read_text(encoding="utf-8"))
-    page = Path(args.page)
-    write_text_atomic(page, replace_block(page.read_text(encoding="utf-8"), page_block(table, meta)))
+    blocks.write_block(args.page, PAGE_BEGIN, PAGE_END, page_block(table, meta))
     return 0
 
 
