@@ -38,7 +38,7 @@ from pathlib import Path
 
 import yaml
 
-from decks.overhead import PURE_OVERHEAD
+from decks.overhead import PURE_OVERHEAD, check_cuts
 from decks.params import derive
 from decks.proc import die_with_parent, signal_tree
 from decks.provenance import HASHED_FILES, engine_version, machine, normalise, physics_hash, physics_record, project_commit
@@ -196,7 +196,9 @@ class Campaign:
         timeouts) are not physics and not in the hash, so a finished segment run under older guards is
         still the ledger's, but its next segment would run under them (Snakemake, with --rerun-triggers
         mtime, does not re-render a deck that exists).  Keys that only newer code writes into params.json
-        do not stop an older run: the hashed deck files decide its physics."""
+        do not stop an older run: the hashed deck files decide its physics.  A deck rendered with other
+        deck cuts than the config keeps (params.json's `cuts`) is checked against its own cuts, when each
+        is in decks.overhead.PURE_OVERHEAD: it is the same physics."""
         changed = ("the templates changed under the running campaign (the physics hash is not the one it started "
                    "with): stop it and start again, as a new data set if the physics changed")
         try:  # with the code this campaign runs: templates edited for newer code may not even render
@@ -212,11 +214,8 @@ class Campaign:
             raise PhysicsChanged(f"{changed} ({type(exc).__name__}: {exc})") from None
         deck = self.deck_dir(R, seed)
         # the deck cuts the run was rendered with (decks/overhead.py): another set of them is the same physics
-        run_cuts = tuple(json.loads((deck / "params.json").read_text(encoding="utf-8")).get("cuts", ()))
-        if run_cuts != p.cuts:
-            if not set(run_cuts) <= PURE_OVERHEAD:
-                raise L.LedgerError(f"{deck / 'params.json'}: the deck cuts {', '.join(run_cuts)} are not all in "
-                                    "decks.overhead.PURE_OVERHEAD, so nothing of the run is added")
+        run_cuts = self.run_cuts(deck / "params.json", p.engine)
+        if set(run_cuts) != set(p.cuts):
             want = render_files(p, cuts=run_cuts)
         for name in HASHED_FILES:
             have = (deck / name).read_text(encoding="utf-8")
@@ -232,6 +231,22 @@ class Campaign:
             if keys:
                 raise L.LedgerError(f"{deck / 'params.json'} is not what the campaign's config renders for R = {R}, "
                                     f"seed = {seed} (it differs in {', '.join(keys)}): the run is not continued")
+
+    @staticmethod
+    def run_cuts(params: Path, engine: str) -> tuple:
+        """The deck cuts a run's params.json records (none if it has no `cuts`, from before they existed),
+        or a LedgerError naming the file if they are not a list of decks.overhead.PURE_OVERHEAD."""
+        try:
+            cuts = json.loads(params.read_text(encoding="utf-8")).get("cuts", [])
+            if not isinstance(cuts, list):
+                raise ValueError(f"`cuts` is {cuts!r}, not a list")
+            check_cuts(cuts, engine)
+        except (OSError, ValueError) as exc:
+            raise L.LedgerError(f"{params}: {exc}; nothing of the run is added") from None
+        if not set(cuts) <= PURE_OVERHEAD:
+            raise L.LedgerError(f"{params}: the deck cuts {', '.join(cuts)} are not all in decks.overhead.PURE_OVERHEAD "
+                                "(they change the events of a seed), so nothing of the run is added")
+        return tuple(cuts)
 
     def harvest(self, R: str, seed: int) -> dict | None:
         chain = self.chain_dir(R, seed)

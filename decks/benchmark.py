@@ -123,7 +123,7 @@ def run_setting(name: str, cfg: dict, R: float, seed: int, out: Path, reuse: boo
             done = read_events(run / "events.txt").reason.iloc[-1] == "done"
         except (ParseError, IndexError):
             done = False
-        if done and json.loads((run / "params.json").read_text()) == p.to_dict():
+        if done and json.loads((run / "params.json").read_text()) == json.loads(p.to_json()):
             return {"name": name, "params": p, "run": run, "log": log, "wall": float("nan")}
     if work.exists():
         shutil.rmtree(work)

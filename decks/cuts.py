@@ -1,10 +1,10 @@
-"""Overhead cuts: candidate edits of the silo deck, each priced alone against the deck as it is.
+"""Overhead cuts: candidate edits of the silo deck, each priced alone against the deck without cuts.
 
     python -m decks.cuts run [--preset published] [--R 3.6] [--sim-time 3.0] [--repeats 3] --out results/cuts
     python -m decks.cuts page --table docs/engines/cuts.csv --meta docs/engines/cuts_meta.json --page docs/speed.md
 
 The cuts are decks.overhead.CUTS.  For each engine and each cut that applies to it, `run` renders the
-preset's deck at R twice, as it is and with the cut, and runs the two side by side, one process per
+preset's deck at R twice, without cuts and with the one cut, and runs the two side by side, one process per
 core, `--repeats` times.  Each run starts from the initial grid with the same seed, settles under the
 lid, discharges, jams and is tapped until `--sim-time` seconds of simulated time (the segment ends
 at protocol.max_time, as in decks/profile.py).  Both runs of a pair integrate the same simulated
@@ -12,9 +12,9 @@ time, so the ratio of their core-seconds is the ratio of their costs per simulat
 
 For each cut, table.csv gives:
 
-- the core-seconds per simulated second [core-s/s] of the deck as it is and with the cut, each the
+- the core-seconds per simulated second [core-s/s] of the deck without cuts and with the cut, each the
   mean over the repeats (CPU seconds of the engine's process, by `os.wait4`);
-- the speed-up: the mean over the pairs of (core-s as it is) / (core-s with the cut), with the
+- the speed-up: the mean over the pairs of (core-s without cuts) / (core-s with the cut), with the
   standard error of that mean.  Above 1 the cut saves time;
 - whether the cut's events.txt is the same text as the deck's, line by line.  A cut that changes
   nothing but overhead gives the same avalanches for the same seed.  Where the events differ,
@@ -102,16 +102,16 @@ def first_difference(a: str, b: str) -> int | None:
 
 
 def run_pair(label: str, p, cut: str, work: Path, jobs: int) -> tuple[dict, dict]:
-    """The deck as it is and with `cut`, side by side (jobs >= 2) or one after the other."""
+    """The deck without cuts and with `cut`, side by side (jobs >= 2) or one after the other."""
     if jobs >= 2:
         started = [start_case(p, (), work / "today"), start_case(p, (cut,), work / "cut")]
-        return tuple(finish_case(f"{label} ({which})", *s) for which, s in zip(("as it is", cut), started))
-    return (finish_case(f"{label} (as it is)", *start_case(p, (), work / "today")),
+        return tuple(finish_case(f"{label} ({which})", *s) for which, s in zip(("without cuts", cut), started))
+    return (finish_case(f"{label} (without cuts)", *start_case(p, (), work / "today")),
             finish_case(f"{label} ({cut})", *start_case(p, (cut,), work / "cut")))
 
 
 def cut_row(engine: str, cut: str, pairs: list[tuple[dict, dict]], sim_s: float) -> dict:
-    """The table's row of one cut from its pairs (as it is, with the cut)."""
+    """The table's row of one cut from its pairs (without cuts, with the cut)."""
     today = np.array([a["cpu_s"] for a, _ in pairs])
     cut_s = np.array([b["cpu_s"] for _, b in pairs])
     ratio = today / cut_s
@@ -126,7 +126,7 @@ def cut_row(engine: str, cut: str, pairs: list[tuple[dict, dict]], sim_s: float)
 
 def run_main(args) -> int:
     base = load_config(args.config, args.preset)
-    base["overhead"] = {"cuts": {}}  # as it is: the deck the physics hash renders, without the cuts kept
+    base["overhead"] = {"cuts": {}}  # the deck the physics hash renders, without the cuts the config keeps
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     cases = []
@@ -176,10 +176,10 @@ def page_block(table: pd.DataFrame, meta: dict, kept: str) -> str:
     """The speed page's section on the cuts: one row per engine and cut, what each cut is, and `kept`
     (kept_line: the cuts the runs render)."""
     lines = [PAGE_BEGIN, "",
-             "| engine | cut | core-s per simulated s, as it is | with the cut | speed-up | events of one seed |",
+             "| engine | cut | core-s per simulated s, without cuts | with the cut | speed-up | events of one seed |",
              "|---|---|---|---|---|---|"]
     for _, r in table.iterrows():
-        lines.append(f"| {r.engine} | `{r.cut}` | {r.today_core_s_per_s:.3g} | {r.cut_core_s_per_s:.3g} | "
+        lines.append(f"| {r.engine} | `{r.cut}` | {r.today_core_s_per_s:#.3g} | {r.cut_core_s_per_s:#.3g} | "
                      f"{_speedup(r)} | {_events(r)} |")
     lines += ["", kept, "", "The cuts:", ""]
     lines += [f"- `{name}`: {CUTS[name][0]}." for name in dict.fromkeys(table.cut)]
@@ -203,7 +203,7 @@ def page_main(args) -> int:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = ap.add_subparsers(dest="command", required=True)
-    r = sub.add_parser("run", help="price each cut against the deck as it is; write table.csv, table.md, meta.json")
+    r = sub.add_parser("run", help="price each cut against the deck without cuts; write table.csv, table.md, meta.json")
     r.add_argument("--config", default=str(REPO / "config.yaml"))
     r.add_argument("--preset", default="published")
     r.add_argument("--R", type=float, default=3.6)

@@ -19,7 +19,7 @@ CUTS = {
                 ("liggghts", "lammps")),
 }
 # the cuts that keep the events of a seed: thermo output is not read back by the integration, and the
-# switched-off sine was 0 × sine, so the walls' displacement is the same 0 (no_sort reorders the sums)
+# switched-off sine was 0 × sine, a zero (of either sign) as the constant is (no_sort reorders the sums)
 PURE_OVERHEAD = frozenset({"thermo_minimal", "tap_constant"})
 
 
@@ -34,8 +34,8 @@ def check_cuts(cuts, engine: str) -> frozenset:
 
 
 def kept_cuts(cfg: dict, engine: str) -> tuple[str, ...]:
-    """The cuts config.yaml's overhead.cuts.<engine> keeps, each applicable and in PURE_OVERHEAD, or a
-    ValueError naming the key and the cut at fault."""
+    """The cuts config.yaml's overhead.cuts.<engine> keeps, each applicable and in PURE_OVERHEAD, in CUTS'
+    order, or a ValueError naming the key and the cut at fault."""
     cuts = tuple(cfg.get("overhead", {}).get("cuts", {}).get(engine, []))
     try:
         check_cuts(cuts, engine)
@@ -46,4 +46,4 @@ def kept_cuts(cfg: dict, engine: str) -> tuple[str, ...]:
             raise ValueError(f"overhead.cuts.{engine}: {cut!r} changes the events of a seed (it is not in "
                              f"PURE_OVERHEAD: {', '.join(sorted(PURE_OVERHEAD))}), so it is physics for the ledger "
                              "and cannot be hidden from the physics hash")
-    return cuts
+    return tuple(c for c in CUTS if c in cuts)  # in CUTS' order, as params.json records them

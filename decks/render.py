@@ -11,6 +11,7 @@ deck is never taken as finished.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import shutil
 import sys
@@ -21,7 +22,7 @@ from jinja2 import Environment, FileSystemLoader, StrictUndefined
 
 from . import geometry
 from settings.config import REPO, ConfigError, load_config
-from .overhead import check_cuts
+from .overhead import CUTS, check_cuts
 from .params import DECK_DIGITS, RunParams, derive
 
 TEMPLATES = REPO / "templates"
@@ -108,7 +109,9 @@ def render_files(p: RunParams, profile: bool = False, cuts=None) -> dict[str, st
     (engine.log) with the timing breakdown of every run (decks/profile.py); it is in no run's deck.
     `cuts` (decks.overhead.CUTS) are the deck edits rendered: by default the run's own (p.cuts, from
     config.yaml's overhead.cuts), which the physics hash renders without (decks.provenance)."""
-    env = environment(check_cuts(p.cuts if cuts is None else cuts, p.engine))
+    if cuts is not None:  # params.json records the cuts rendered, in CUTS' order
+        p = dataclasses.replace(p, cuts=tuple(c for c in CUTS if c in check_cuts(cuts, p.engine)))
+    env = environment(check_cuts(p.cuts, p.engine))
     packing = geometry.initial_packing(p)
     mesh = env.get_template("mesh.stl.j2")
     return {

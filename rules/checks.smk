@@ -122,8 +122,8 @@ rule profile:
 
 
 rule cuts:
-    """Overhead cuts: each candidate edit of the deck (decks.overhead.CUTS) priced alone against the deck as it
-    is, side by side, with `published` at R = 3.6 in each engine: `snakemake --cores 2 cuts`.  Copies its
+    """Overhead cuts: each candidate edit of the deck (decks.overhead.CUTS) priced alone against the deck without
+    cuts, side by side, with `published` at R = 3.6 in each engine: `snakemake --cores 2 cuts`.  Copies its
     table and meta into docs/engines/ (cuts.csv, cuts_meta.json) and writes the speed page's section from
     them.  CUTS_NOTE, if set, is what else ran on the machine meanwhile (the page says it)."""
     input:

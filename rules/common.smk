@@ -6,7 +6,7 @@ import functools
 import json
 from pathlib import Path
 
-from settings.config import BEST, PHYSICS_SECTIONS, STATED, REPO, ConfigError, plan_dataset, resolve, target_config, target_name
+from settings.config import BEST, STATED, REPO, ConfigError, deck_parameters, plan_dataset, resolve, target_config, target_name
 from decks.params import derive, format_R, segment_plan
 from decks.provenance import deck_code_version, module_code
 from postproc.pages import files as results_pages
@@ -15,7 +15,6 @@ from postproc.stats.statistics import nearest
 DECK_CODE = deck_code_version()
 # the committed ledgers (./run campaign): data/<dataset>/dataset.json
 LEDGERS = sorted(p.parent.name for p in Path("data").glob("*/dataset.json"))
-DECK_SECTIONS = (*PHYSICS_SECTIONS, "output")
 BEST_LEDGER = plan_dataset(config, BEST)  # the data set the best point's plan fills (its Fig. 4 in docs/)
 
 
@@ -86,11 +85,7 @@ def sweep_outputs(preset):
 
 def deck_config(wildcards):
     """The parameters a deck depends on, as JSON (a change re-renders and reruns the runs)."""
-    cfg = preset_config(wildcards.preset)
-    out = {k: cfg[k] for k in DECK_SECTIONS}
-    out["sweep"] = {k: cfg["sweep"][k] for k in ("avalanches", "segment_avalanches")}
-    out["preset"] = target_name(cfg)  # the folder results/<preset>/ (P@ENGINE): the campaign renders it so too
-    return json.dumps(out, sort_keys=True)
+    return json.dumps(deck_parameters(preset_config(wildcards.preset)), sort_keys=True)
 
 
 @functools.cache

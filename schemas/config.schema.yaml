@@ -104,7 +104,7 @@ properties:
     type: object
     additionalProperties: false
     default: {}
-    description: "Edits of the deck that change no physics (decks.render.PURE_OVERHEAD), which the runs render and the physics hash does not."
+    description: "Edits of the deck that change no physics (decks.overhead.PURE_OVERHEAD), which the runs render and the physics hash does not."
     properties:
       cuts:
         type: object

@@ -236,6 +236,21 @@ def target_name(cfg: dict) -> str:
     return cfg["preset"] if engine == "liggghts" else f"{cfg['preset']}{ENGINE_MARK}{engine}"
 
 
+def deck_parameters(cfg: dict) -> dict:
+    """The parameters a deck of a resolved config depends on (rules/common.smk renders from them): the
+    physics sections and `output`, the run and segment length, the folder name as the preset, and the
+    deck cuts the config keeps for its engine, where it keeps any (so a config that keeps none gives the
+    parameters it gave before cuts existed, and its decks are not rendered again)."""
+    out = {k: cfg[k] for k in (*PHYSICS_SECTIONS, "output")}
+    out["sweep"] = {k: cfg["sweep"][k] for k in ("avalanches", "segment_avalanches")}
+    out["preset"] = target_name(cfg)  # the folder results/<preset>/ (P@ENGINE): the campaign renders it so too
+    engine = cfg.get("engine", "liggghts")
+    cuts = cfg.get("overhead", {}).get("cuts", {}).get(engine, [])
+    if cuts:
+        out["overhead"] = {"cuts": {engine: list(cuts)}}
+    return out
+
+
 def target_config(raw: dict, target: str) -> dict:
     """The parameters of results/<target>/: target is a preset P or P@ENGINE.  P@ENGINE is P run by that
     engine; plain P is P as config.yaml (and --config) resolve it, and must then be LIGGGHTS': a config

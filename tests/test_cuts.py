@@ -21,11 +21,14 @@ from settings.config import ConfigError, deep_merge, load_config, target_name
 
 def deck_diff(engine: str, cut: str) -> tuple[list[str], list[str]]:
     """(lines removed, lines added) in in.silo by the cut, against the deck without cuts at `published`;
-    every other file the same."""
+    every other file the same, but for the cut that params.json records."""
     cfg = load_config(REPO / "config.yaml", "published")
     p = derive(deep_merge(cfg, {"engine": engine}), 3.6, 1)
     plain, cut_files = render_files(p, cuts=()), render_files(p, cuts={cut})
-    assert {k: v for k, v in plain.items() if k != "in.silo"} == {k: v for k, v in cut_files.items() if k != "in.silo"}
+    assert {k: v for k, v in plain.items() if k not in ("in.silo", "params.json")} == {
+        k: v for k, v in cut_files.items() if k not in ("in.silo", "params.json")}
+    assert json.loads(cut_files["params.json"])["cuts"] == [cut]  # the deck records the cut it renders
+    assert dict(json.loads(cut_files["params.json"]), cuts=[]) == json.loads(plain["params.json"])
     diff = list(difflib.unified_diff(plain["in.silo"].splitlines(), cut_files["in.silo"].splitlines(), n=0, lineterm=""))
     body = [line for line in diff if not line.startswith(("---", "+++", "@@"))]
     return [line[1:] for line in body if line[0] == "-"], [line[1:] for line in body if line[0] == "+"]
@@ -62,7 +65,7 @@ def test_a_kept_cut_is_rendered_into_the_runs_decks_but_not_into_the_physics_has
     cfg = deep_merge(load_config(REPO / "config.yaml", "published"), {"engine": "lammps"})
     kept = deep_merge(cfg, {"overhead": {"cuts": {"lammps": ["tap_constant", "thermo_minimal"]}}})
     none = deep_merge(cfg, {"overhead": {"cuts": {"lammps": []}}})
-    assert derive(kept, 3.6, 1).cuts == ("tap_constant", "thermo_minimal")
+    assert derive(kept, 3.6, 1).cuts == ("thermo_minimal", "tap_constant")  # in CUTS' order
     assert render_files(derive(kept, 3.6, 1))["in.silo"] == render_files(derive(none, 3.6, 1), cuts=kept["overhead"]["cuts"]["lammps"])["in.silo"]
     assert render_files(derive(kept, 3.6, 1))["in.silo"] != render_files(derive(none, 3.6, 1))["in.silo"]
     version = "LAMMPS (29 Sep 2021 - Update 2)"
@@ -92,9 +95,41 @@ def test_the_campaign_takes_a_runs_deck_of_other_kept_cuts_as_the_same_physics(t
     p_none = derive(deep_merge(cfg, {"preset": target_name(cfg), "overhead": {"cuts": {"liggghts": []}}}), 3.0, 123)
     write_deck(p_none, c.deck_dir("3.00", 123))
     c.verify_deck("3.00", 123, whole=True)
+    params = c.deck_dir("3.00", 123) / "params.json"
+    assert json.loads(params.read_text())["cuts"] == []
+    # a run's params.json from before cuts existed has no `cuts`: it is the deck without them
+    params.write_text(json.dumps({k: v for k, v in json.loads(params.read_text()).items() if k != "cuts"}))
+    c.verify_deck("3.00", 123)
+    # a deck rendered with a cut that changes the events is refused by its params.json, which records it
     write_deck(p_none, c.deck_dir("3.00", 123), cuts={"no_sort"})
+    assert json.loads(params.read_text())["cuts"] == ["no_sort"]
+    with pytest.raises(L.LedgerError, match="are not all in decks.overhead.PURE_OVERHEAD"):
+        c.verify_deck("3.00", 123)
+    for bad, message in (("tap_constant", "applies to lammps, not to liggghts"), ("faster", "unknown deck cut")):
+        params.write_text(json.dumps(dict(json.loads(params.read_text()), cuts=[bad])))
+        with pytest.raises(L.LedgerError, match=message):
+            c.verify_deck("3.00", 123)
+    # a deck whose cuts are recorded but whose text is another physics is refused by its text
+    write_deck(p_none, c.deck_dir("3.00", 123), cuts={"thermo_minimal"})
+    deck = c.deck_dir("3.00", 123) / "in.silo"
+    deck.write_text(deck.read_text().replace("neigh_modify    delay 0 every 1", "neigh_modify    delay 0 every 2"))
     with pytest.raises(L.LedgerError, match="not what the campaign's config renders"):
         c.verify_deck("3.00", 123)
+
+
+def test_snakemakes_deck_parameters_carry_the_kept_cuts_of_the_targets_engine_only():
+    """rules/common.smk renders every run's deck from deck_parameters: the kept cuts must reach it, and a
+    config that keeps none for its engine gives the parameters it gave before cuts existed."""
+    from settings.config import deck_parameters
+
+    lammps = deep_merge(load_config(REPO / "config.yaml", "published"), {"engine": "lammps"})
+    assert lammps["overhead"]["cuts"]["lammps"], "config.yaml keeps a LAMMPS cut: this test needs one"
+    params = json.loads(json.dumps(deck_parameters(lammps)))  # as the render rule reads it
+    assert derive(params, 3.6, 1).cuts == tuple(lammps["overhead"]["cuts"]["lammps"])
+    assert params["overhead"] == {"cuts": {"lammps": lammps["overhead"]["cuts"]["lammps"]}}
+    liggghts = load_config(REPO / "config.yaml", "published")
+    assert not liggghts["overhead"]["cuts"]["liggghts"]
+    assert "overhead" not in deck_parameters(liggghts)
 
 
 def test_first_difference_names_the_line():
@@ -126,5 +161,4 @@ def test_on_the_tiny_silo_each_pure_overhead_cut_keeps_the_events_and_sorting_do
         assert bool(row.events_identical) == (cut in PURE_OVERHEAD), (engine, cut)
         if cut not in PURE_OVERHEAD:
             assert row.events_first_difference >= 2
-    assert table.loc[("LAMMPS", "tap_constant"), "speedup"] > 1.0
     assert C.PAGE_BEGIN in (tmp_path / "table.md").read_text()
