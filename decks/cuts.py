@@ -45,7 +45,7 @@ from settings.config import REPO, load_config
 from .benchmark import _machine, slug
 from .params import derive
 from .proc import ENGINE_NAME, die_with_parent
-from .profile import ENGINES, profile_config
+from .profile import ENGINES, case_arguments, page_arguments, profile_config
 from .overhead import CUTS
 from .render import write_deck
 from .run import DECK_FILES, RunError, liggghts_command, liggghts_environment, reap
@@ -204,20 +204,13 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = ap.add_subparsers(dest="command", required=True)
     r = sub.add_parser("run", help="price each cut against the deck without cuts; write table.csv, table.md, meta.json")
-    r.add_argument("--config", default=str(REPO / "config.yaml"))
-    r.add_argument("--preset", default="published")
+    case_arguments(r, "results/cuts")  # --jobs 2: the two runs of a pair side by side; 1: one after the other
     r.add_argument("--R", type=float, default=3.6)
-    r.add_argument("--seed", type=int, default=1)
     r.add_argument("--sim-time", type=float, default=3.0, help="simulated seconds [s] of each run, settling included")
     r.add_argument("--repeats", type=int, default=3, help="pairs per cut")
-    r.add_argument("--jobs", type=int, default=2, help="2: the two runs of a pair side by side; 1: one after the other")
     r.add_argument("--only", nargs="+", default=[], help="only these cuts")
-    r.add_argument("--note", default="", help="what else ran on the machine meanwhile (the page says it)")
-    r.add_argument("--out", default="results/cuts")
     g = sub.add_parser("page", help="write the speed page's section on the cuts from a committed table")
-    g.add_argument("--table", default="docs/engines/cuts.csv")
-    g.add_argument("--meta", default="docs/engines/cuts_meta.json")
-    g.add_argument("--page", default="docs/speed.md")
+    page_arguments(g, "cuts")
     g.add_argument("--config", default=str(REPO / "config.yaml"), help="whose overhead.cuts the page names as kept")
     args = ap.parse_args(argv)
     if args.command == "run" and args.repeats < 1:

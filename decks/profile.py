@@ -230,22 +230,31 @@ def page_main(args) -> int:
     return 0
 
 
+def case_arguments(parser, out: str) -> None:
+    """The options of a `run` that prices short segments of a preset's deck (here and decks/cuts.py)."""
+    parser.add_argument("--config", default=str(REPO / "config.yaml"))
+    parser.add_argument("--preset", default="published")
+    parser.add_argument("--seed", type=int, default=1)
+    parser.add_argument("--jobs", type=int, default=2, help="cases at a time")
+    parser.add_argument("--note", default="", help="what else ran on the machine meanwhile (the page says it)")
+    parser.add_argument("--out", default=out)
+
+
+def page_arguments(parser, stem: str) -> None:
+    """The options of a `page` that writes the speed page's section from docs/engines/<stem>.csv and its meta."""
+    parser.add_argument("--table", default=f"docs/engines/{stem}.csv")
+    parser.add_argument("--meta", default=f"docs/engines/{stem}_meta.json")
+    parser.add_argument("--page", default="docs/speed.md")
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = ap.add_subparsers(dest="command", required=True)
     r = sub.add_parser("run", help="profile the engines and write table.csv, table.md, meta.json")
-    r.add_argument("--config", default=str(REPO / "config.yaml"))
-    r.add_argument("--preset", default="published")
+    case_arguments(r, "results/profile")
     r.add_argument("--R", type=float, nargs="+", default=[3.6, 4.5])
-    r.add_argument("--seed", type=int, default=1)
     r.add_argument("--sim-time", type=float, default=1.6, help="simulated seconds [s] of each case, settling included")
-    r.add_argument("--jobs", type=int, default=2)
-    r.add_argument("--note", default="", help="what else ran on the machine meanwhile (the page's footnote says it)")
-    r.add_argument("--out", default="results/profile")
-    g = sub.add_parser("page", help="write the speed page's generated section from a committed table")
-    g.add_argument("--table", default="docs/engines/profile.csv")
-    g.add_argument("--meta", default="docs/engines/profile_meta.json")
-    g.add_argument("--page", default="docs/speed.md")
+    page_arguments(sub.add_parser("page", help="write the speed page's generated section from a committed table"), "profile")
     args = ap.parse_args(argv)
     return run_main(args) if args.command == "run" else page_main(args)
 
