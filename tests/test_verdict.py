@@ -95,24 +95,26 @@ def test_the_answer_says_a_divergence_is_decided_only_beyond_the_aic_that_decide
     assert verdict.divergence_text(four(100.0, 101.5)).startswith("The data do not decide")
 
 
-def test_the_readmes_brief_puts_the_nearest_prediction_first_and_counts_what_is_too_early():
-    """A summary with one R measured at exp_R2's prediction and one too early: the brief gives the divergence
-    and the bound first, then the first R's deviations nearest first, and says the second is too early."""
+def test_the_readmes_brief_tables_each_measured_R_against_every_model_and_marks_what_is_too_early():
+    """A summary with one R measured and one too early: the brief gives the models, the divergence and the
+    bound in short sentences, then a column per measured R with ⟨s⟩ and every model's σ."""
     s = {"at": {"4.75": {"n": 200, "runs": 4, "mean": 4300.0, "sem": 290.0,
                          "sigmas": {"power_law": -1.2, "exponential": 3.0, "exp_R2": 0.2, "essential": -1.1}},
                 "5.00": {"n": 20, "runs": 1, "mean": 9000.0, "sem": 2000.0, "sigmas": None}},
          "aic": {"power_law": 100.1, "essential": 100.0, "exp_R2": 101.2, "exponential": 138.4},
          "rc_bound": "6.53", "datasets": ["published"]}
-    head, _, laws, _, text = verdict.brief(s, "docs/beyond.md")
+    lines = verdict.brief(s, "docs/beyond.md")
+    head, _, text, _ = lines[:4]
     assert "`published`'s disks" in head and "([beyond.md](docs/beyond.md))." in head
-    assert laws.startswith("The models: `power_law` s0/(R_c − R)^γ, ")
-    assert ("At R = 4.75, ⟨s⟩ = 4300 ± 290 (200 avalanches) is +0.2σ from `exp_R2`'s prediction, -1.1σ from "
-            "`essential`'s, -1.2σ from `power_law`'s and +3.0σ from `exponential`'s.") in text
-    assert "At R = 5.00, ⟨s⟩ = 9000 ± 2000 (20 avalanches) is too early for a σ." in text
+    assert "prediction. The models are `power_law` s0/(R_c − R)^γ, " in head
     assert "`essential` and `exp_R2` differ by 1.2 in AIC." in text
     assert text.startswith("The data do not decide whether ⟨s⟩ diverges at a finite R_c: `essential` and `exp_R2`")
-    assert "in AIC. If ⟨s⟩ diverges as a power law, R_c ≥ 6.53 (one-sided 95 %). At R = 4.75" in text
-    assert max(len(x.split()) for x in text.split(". ")) < 40
+    assert text.endswith("in AIC. If ⟨s⟩ diverges as a power law, R_c ≥ 6.53 (one-sided 95 %).")
+    assert max(len(x.split()) for x in (head + " " + text).split(". ")) < 40
+    assert lines[4:] == ["|  | R = 4.75 | R = 5.00 |", "|---|---|---|",
+                         "| measured ⟨s⟩ (avalanches) | 4300 ± 290 (200) | 9000 ± 2000 (20) |",
+                         "| `power_law` | -1.2σ | too few |", "| `exponential` | +3.0σ | too few |",
+                         "| `exp_R2` | +0.2σ | too few |", "| `essential` | -1.1σ | too few |"]
 
 
 def test_the_conservation_table_sums_the_measured_runs_and_counts_the_unmeasured():

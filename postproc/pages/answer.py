@@ -128,7 +128,7 @@ def paper_range_count(p: dict) -> tuple[int, int]:
 
 def block(stated: dict, best: dict, stated_name: str, best_name: str, kn_paper: float, figure: str,
           detail: str) -> list[str]:
-    """The README's results (markdown lines): the table, the figure, the sentences and a link to the detail."""
+    """The README's results (markdown lines): the table, the sentences with a link to the detail, the figure."""
     tr = rows(stated, best)
     n = [paper_range_count(p) for p in (stated, best)]
     factor = best["kn"] / kn_paper
@@ -140,7 +140,7 @@ def block(stated: dict, best: dict, stated_name: str, best_name: str, kn_paper: 
     lo, hi = float(paper.R_RANGE.min()), float(paper.R_RANGE.max())
     out += [f"| avalanches, R = {lo:g}–{hi:g} | ≥ {paper.MIN_AVALANCHES * len(paper.R_RANGE)} | {n[0][0]} | {n[1][0]} |",
             f"| runs, R = {lo:g}–{hi:g} | not given | {n[0][1]} | {n[1][1]} |", ""]
-    out += [" ".join(sentences(tr, stated, best, stated_name, best_name, kn_paper)), "",
-            f"![Fig. 4: ⟨s⟩ against R for both physics, with the paper's power law]({figure})", "",
-            f"The detail is in [{detail.rsplit('/', 1)[-1]}]({detail})."]
+    out += [" ".join([*sentences(tr, stated, best, stated_name, best_name, kn_paper),
+                      f"The detail is in [{detail.rsplit('/', 1)[-1]}]({detail})."]), "",
+            f"![Fig. 4: ⟨s⟩ against R for both physics, with the paper's power law]({figure})"]
     return out

@@ -191,26 +191,25 @@ def summary(pred: dict, meas: dict, fitted: dict, bound: dict | None, top: float
 
 def brief(s: dict, link: str) -> list[str]:
     """The README's lines on the verdict from its `summary` (link: the verdict page, relative to the
-    README): whether ⟨s⟩ diverges and the bound on R_c, then one short sentence per measured R."""
+    README): the models, whether ⟨s⟩ diverges and the bound on R_c, then a table with a column per
+    measured R: ⟨s⟩, and each model's deviation from its frozen prediction."""
     out = [f"**Past R = 4.5**, where the paper has no data, each model's ⟨s⟩ on {and_list([f'`{d}`' for d in s['datasets']])}'s disks was frozen "
            f"before the runs ([{link.rsplit('/', 1)[-1]}]({link})). Each σ below is the distance from a frozen "
-           "prediction.", "",
-           "The models: " + and_list([f"`{k}` {models.FORMULAS[k]}" for k in models.MODELS]) + ".", ""]
+           "prediction. The models are " + and_list([f"`{k}` {models.FORMULAS[k]}" for k in models.MODELS]) + ".", ""]
     said = []
     if s["aic"]:
         said.append(divergence_text(s["aic"]))
     if s["rc_bound"] is not None:
         said.append(f"If ⟨s⟩ diverges as a power law, R_c ≥ {s['rc_bound']} (one-sided 95 %).")
-    for R, m in s["at"].items():
-        head = f"At R = {R}, ⟨s⟩ = {pm(m['mean'], m['sem'], None)} ({m['n']} avalanches)"
-        z = m["sigmas"]
-        if z is None:
-            said.append(f"{head} is too early for a σ.")
-            continue
-        near = nearest_first(z)
-        said.append(f"{head} is " + and_list([f"{z[near[0]]:+.1f}σ from `{near[0]}`'s prediction",
-                                              *(f"{z[k]:+.1f}σ from `{k}`'s" for k in near[1:])]) + ".")
-    return out + [" ".join(said)] if said else out[:1]
+    if said:
+        out += [" ".join(said), ""]
+    if not s["at"]:
+        return out[:1]
+    at = s["at"]
+    rows = [["measured ⟨s⟩ (avalanches)", *(f"{pm(m['mean'], m['sem'], None)} ({m['n']})" for m in at.values())]]
+    rows += [[f"`{k}`", *(f"{m['sigmas'][k]:+.1f}σ" if m["sigmas"] else "too few" for m in at.values())]
+             for k in models.MODELS]
+    return out + md(["", *(f"R = {R}" for R in at)], rows)
 
 
 def predictions_table(pred: dict, meas: dict) -> list[str]:
