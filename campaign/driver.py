@@ -201,22 +201,19 @@ class Campaign:
         is in decks.overhead.PURE_OVERHEAD: it is the same physics."""
         changed = ("the templates changed under the running campaign (the physics hash is not the one it started "
                    "with): stop it and start again, as a new data set if the physics changed")
+        deck = self.deck_dir(R, seed)
         try:  # with the code this campaign runs: templates edited for newer code may not even render
             if physics_hash(self.cfg, self.meta["liggghts_version"]) != self.meta["physics_hash"]:
                 raise PhysicsChanged(changed)
             # Snakemake renders results/<target>/decks/ with the target's name as the deck's preset
             # (rules/common.smk: deck_config), P@ENGINE for an engine other than LIGGGHTS
             p = derive(dict(self.cfg, preset=target_name(self.cfg)), float(R), seed)
-            want = render_files(p)
+            # with the deck cuts the run was rendered with (decks/overhead.py): other pure ones are the same physics
+            want = render_files(p, cuts=self.run_cuts(deck / "params.json", p.engine))
         except L.LedgerError:
             raise
         except Exception as exc:  # noqa: BLE001 - any failure to render is a changed template, not a crash
             raise PhysicsChanged(f"{changed} ({type(exc).__name__}: {exc})") from None
-        deck = self.deck_dir(R, seed)
-        # the deck cuts the run was rendered with (decks/overhead.py): another set of them is the same physics
-        run_cuts = self.run_cuts(deck / "params.json", p.engine)
-        if set(run_cuts) != set(p.cuts):
-            want = render_files(p, cuts=run_cuts)
         for name in HASHED_FILES:
             have = (deck / name).read_text(encoding="utf-8")
             if normalise(have) != normalise(want[name]):
@@ -225,7 +222,7 @@ class Campaign:
                                     "run or segment length in the plan), so nothing more of it is added")
         if whole:
             have, want = json.loads((deck / "params.json").read_text(encoding="utf-8")), json.loads(want["params.json"])
-            # a key the run's params.json lacks came with newer code; its deck files are checked above
+            # a key the run's params.json lacks came with newer code; its deck files, and its cuts, are checked above
             keys = sorted(k for k in have.keys() | want.keys()
                           if k in have and k != "cuts" and have.get(k) != want.get(k))
             if keys:

@@ -109,9 +109,9 @@ def render_files(p: RunParams, profile: bool = False, cuts=None) -> dict[str, st
     (engine.log) with the timing breakdown of every run (decks/profile.py); it is in no run's deck.
     `cuts` (decks.overhead.CUTS) are the deck edits rendered: by default the run's own (p.cuts, from
     config.yaml's overhead.cuts), which the physics hash renders without (decks.provenance)."""
-    if cuts is not None:  # params.json records the cuts rendered, in CUTS' order
-        p = dataclasses.replace(p, cuts=tuple(c for c in CUTS if c in check_cuts(cuts, p.engine)))
-    env = environment(check_cuts(p.cuts, p.engine))
+    chosen = check_cuts(p.cuts if cuts is None else cuts, p.engine)
+    p = dataclasses.replace(p, cuts=tuple(c for c in CUTS if c in chosen))  # params.json records them, in CUTS' order
+    env = environment(chosen)
     packing = geometry.initial_packing(p)
     mesh = env.get_template("mesh.stl.j2")
     return {
