@@ -9,6 +9,8 @@ without any cut (decks.provenance), so a kept cut leaves every data set's physic
 
 from __future__ import annotations
 
+from settings.config import overhead_cuts
+
 # name -> (what it changes, the engines it applies to)
 CUTS = {
     "thermo_minimal": ("thermo prints the step and v_max only (the compute the checks read), not time, atoms "
@@ -33,10 +35,10 @@ def check_cuts(cuts, engine: str) -> frozenset:
     return frozenset(cuts)
 
 
-def kept_cuts(cfg: dict, engine: str) -> tuple[str, ...]:
-    """The cuts config.yaml's overhead.cuts.<engine> keeps, each applicable and in PURE_OVERHEAD, in CUTS'
-    order, or a ValueError naming the key and the cut at fault."""
-    cuts = tuple(cfg.get("overhead", {}).get("cuts", {}).get(engine, []))
+def kept_cuts(cfg: dict) -> tuple[str, ...]:
+    """The cuts config.yaml's overhead.cuts.<engine> keeps for the config's engine, each applicable and in
+    PURE_OVERHEAD, in CUTS' order, or a ValueError naming the key and the cut at fault."""
+    engine, cuts = cfg.get("engine", "liggghts"), overhead_cuts(cfg)
     try:
         check_cuts(cuts, engine)
     except ValueError as exc:

@@ -540,7 +540,7 @@ def derive(cfg: dict, R: float, seed: int, step_guard: bool = True) -> RunParams
     v0 = _scales(d_ave, g)[1]
     engine = cfg.get("engine", "liggghts")
     try:
-        cuts = kept_cuts(cfg, engine)
+        cuts = kept_cuts(cfg)
     except ValueError as exc:
         raise ConfigError(str(exc)) from None
     if engine == "lammps" and ct["normal_model"] == "hysteresis":

@@ -236,6 +236,11 @@ def target_name(cfg: dict) -> str:
     return cfg["preset"] if engine == "liggghts" else f"{cfg['preset']}{ENGINE_MARK}{engine}"
 
 
+def overhead_cuts(cfg: dict) -> list[str]:
+    """The deck cuts a resolved config's overhead.cuts names for its engine (decks.overhead checks them)."""
+    return list(cfg.get("overhead", {}).get("cuts", {}).get(cfg.get("engine", "liggghts"), []))
+
+
 def deck_parameters(cfg: dict) -> dict:
     """The parameters a deck of a resolved config depends on (rules/common.smk renders from them): the
     physics sections and `output`, the run and segment length, the folder name as the preset, and the
@@ -244,10 +249,8 @@ def deck_parameters(cfg: dict) -> dict:
     out = {k: cfg[k] for k in (*PHYSICS_SECTIONS, "output")}
     out["sweep"] = {k: cfg["sweep"][k] for k in ("avalanches", "segment_avalanches")}
     out["preset"] = target_name(cfg)  # the folder results/<preset>/ (P@ENGINE): the campaign renders it so too
-    engine = cfg.get("engine", "liggghts")
-    cuts = cfg.get("overhead", {}).get("cuts", {}).get(engine, [])
-    if cuts:
-        out["overhead"] = {"cuts": {engine: list(cuts)}}
+    if cuts := overhead_cuts(cfg):
+        out["overhead"] = {"cuts": {cfg.get("engine", "liggghts"): cuts}}
     return out
 
 
