@@ -77,17 +77,24 @@ def profile_config(base: dict, override: dict, sim_time: float) -> dict:
     return cfg
 
 
-def run_profiled(name: str, cfg: dict, R: float, seed: int, work: Path) -> dict:
-    """Run one profiled deck in work/run: the engine's log, its wall and CPU seconds, and the wall second at
-    which the deck printed RELAXED."""
-    p = derive(cfg, R, seed)
+def staged_run(p, work: Path, **render) -> Path:
+    """A fresh work/deck rendered from `p` (write_deck's options: profile, cuts) and its files copied into a
+    fresh work/run, where the engine is to run: that run folder."""
     if work.exists():
         shutil.rmtree(work)
-    deck = write_deck(p, work / "deck", profile=True)
+    deck = write_deck(p, work / "deck", **render)
     run = work / "run"
     run.mkdir(parents=True)
     for f in DECK_FILES:
         shutil.copy2(deck / f, run / f)
+    return run
+
+
+def run_profiled(name: str, cfg: dict, R: float, seed: int, work: Path) -> dict:
+    """Run one profiled deck in work/run: the engine's log, its wall and CPU seconds, and the wall second at
+    which the deck printed RELAXED."""
+    p = derive(cfg, R, seed)
+    run = staged_run(p, work, profile=True)
     errors, relaxed = [], None
     proc = subprocess.Popen(liggghts_command(1, 0, p.engine), cwd=run, env=liggghts_environment(),
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, errors="replace",
