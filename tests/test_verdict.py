@@ -117,6 +117,14 @@ def test_the_readmes_brief_tables_each_measured_R_against_every_model_and_marks_
                          "| `exp_R2` | +0.2σ | too few |", "| `essential` | -1.1σ | too few |"]
 
 
+def test_the_brief_before_any_R_is_measured_gives_the_divergence_without_a_table():
+    s = {"at": {}, "aic": {"power_law": 100.1, "essential": 100.0, "exp_R2": 101.2, "exponential": 138.4},
+         "rc_bound": "6.53", "datasets": ["published"]}
+    lines = verdict.brief(s, "docs/beyond.md")
+    assert len(lines) == 3 and lines[2].startswith("The data do not decide") and not any(x.startswith("|") for x in lines)
+    assert verdict.brief(dict(s, aic={}, rc_bound=None), "docs/beyond.md") == lines[:1]
+
+
 def test_the_conservation_table_sums_the_measured_runs_and_counts_the_unmeasured():
     """Two runs measured at R = 5.00 and one older run without the measurement: the row counts three runs,
     two measured, sums their jams and problems, and gives the larger of the two longest avalanches."""

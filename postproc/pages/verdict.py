@@ -201,15 +201,17 @@ def brief(s: dict, link: str) -> list[str]:
         said.append(divergence_text(s["aic"]))
     if s["rc_bound"] is not None:
         said.append(f"If ⟨s⟩ diverges as a power law, R_c ≥ {s['rc_bound']} (one-sided 95 %).")
-    if said:
-        out += [" ".join(said), ""]
-    if not s["at"]:
+    if not said and not s["at"]:
         return out[:1]
+    if said:
+        out.append(" ".join(said))
     at = s["at"]
+    if not at:
+        return out
     rows = [["measured ⟨s⟩ (avalanches)", *(f"{pm(m['mean'], m['sem'], None)} ({m['n']})" for m in at.values())]]
     rows += [[f"`{k}`", *(f"{m['sigmas'][k]:+.1f}σ" if m["sigmas"] else "too few" for m in at.values())]
              for k in models.MODELS]
-    return out + md(["", *(f"R = {R}" for R in at)], rows)
+    return out + ([""] if said else []) + md(["", *(f"R = {R}" for R in at)], rows)
 
 
 def predictions_table(pred: dict, meas: dict) -> list[str]:
