@@ -231,7 +231,7 @@ class Campaign:
 
     @staticmethod
     def run_cuts(params: Path, engine: str) -> tuple:
-        """The deck cuts a run's params.json records (none if it has no `cuts`, from before they existed),
+        """The deck cuts a run's params.json records (none if it has no `cuts` key),
         or a LedgerError naming the file if they are not a list of decks.overhead.PURE_OVERHEAD."""
         try:
             cuts = json.loads(params.read_text(encoding="utf-8")).get("cuts", [])

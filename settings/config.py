@@ -244,8 +244,8 @@ def overhead_cuts(cfg: dict) -> list[str]:
 def deck_parameters(cfg: dict) -> dict:
     """The parameters a deck of a resolved config depends on (rules/common.smk renders from them): the
     physics sections and `output`, the run and segment length, the folder name as the preset, and the
-    deck cuts the config keeps for its engine, where it keeps any (so a config that keeps none gives the
-    parameters it gave before cuts existed, and its decks are not rendered again)."""
+    deck cuts the config keeps for its engine, only where it keeps any (a config that keeps none has no
+    `overhead` key here, so the cuts' code leaves its decks' parameters alone)."""
     out = {k: cfg[k] for k in (*PHYSICS_SECTIONS, "output")}
     out["sweep"] = {k: cfg["sweep"][k] for k in ("avalanches", "segment_avalanches")}
     out["preset"] = target_name(cfg)  # the folder results/<preset>/ (P@ENGINE): the campaign renders it so too

@@ -97,7 +97,7 @@ def test_the_campaign_takes_a_runs_deck_of_other_kept_cuts_as_the_same_physics(t
     c.verify_deck("3.00", 123, whole=True)
     params = c.deck_dir("3.00", 123) / "params.json"
     assert json.loads(params.read_text())["cuts"] == []
-    # a run's params.json from before cuts existed has no `cuts`: it is the deck without them
+    # a params.json without a `cuts` key is the deck without cuts
     params.write_text(json.dumps({k: v for k, v in json.loads(params.read_text()).items() if k != "cuts"}))
     c.verify_deck("3.00", 123)
     # a deck rendered with a cut that changes the events is refused by its params.json, which records it
@@ -119,7 +119,7 @@ def test_the_campaign_takes_a_runs_deck_of_other_kept_cuts_as_the_same_physics(t
 
 def test_snakemakes_deck_parameters_carry_the_kept_cuts_of_the_targets_engine_only():
     """rules/common.smk renders every run's deck from deck_parameters: the kept cuts must reach it, and a
-    config that keeps none for its engine gives the parameters it gave before cuts existed."""
+    config that keeps none for its engine gives no `overhead` key."""
     from settings.config import deck_parameters
 
     lammps = deep_merge(load_config(REPO / "config.yaml", "published"), {"engine": "lammps"})
