@@ -206,6 +206,8 @@ def fit_cli(tmp_path, text, name="t.csv"):
     (GOOD.replace("0,0.2,0.3,True", "0,0.2,0.3,False"), "line 3: null = 'False' with size = 0"),
     (GOOD.replace("3.7,1,1,9", "3.7,1,1,-2"), "line 4: size = '-2' is not a non-negative integer"),
     (GOOD.replace("3.7,1,1,9", "3.7,1.5,1,9"), "line 4: seed = '1.5' is not a non-negative integer"),
+    (GOOD.replace("0,0.2,0.3,True", "0,0.2"), "line 3: 5 fields, its header has 7"),
+    (GOOD[:-len("0.4,False\n")] + "0.4,False", "line 4: no end of line after it"),  # every value still parses
 ])
 def test_malformed_tables_are_refused_with_file_and_line(tmp_path, bad, message):
     path, out = fit_cli(tmp_path, bad)

@@ -3,6 +3,9 @@ refusal names the file and the line.  Every layer above reads its tables through
 
 from __future__ import annotations
 
+import csv
+import io
+
 import numpy as np
 import pandas as pd
 
@@ -20,12 +23,30 @@ def _where(path, row: int) -> str:
     return f"{path}, line {row + 2}"  # the header is line 1
 
 
+def _check_lines(path, text: str) -> None:
+    """Every line of a table's text complete: as many fields as its header, and an end of line after
+    the last (every table is written whole, so a missing one means the file was cut)."""
+    rows = list(csv.reader(io.StringIO(text)))
+    if not rows:
+        return
+    width = len(rows[0])
+    for i, row in enumerate(rows[1:]):
+        if len(row) != width:
+            raise TableError(f"{_where(path, i)}: {len(row)} fields, its header has {width} (a line cut short?)")
+    if not text.endswith("\n"):
+        raise TableError(f"{_where(path, len(rows) - 2)}: no end of line after it (the file was cut short?)")
+
+
 def read_table(path, columns=NEEDED) -> pd.DataFrame:
     """One avalanche table, checked: the `columns` asked for present and numeric (R a number, seed,
     index and size non-negative integers), no (R, seed, index) twice, and a `null` column, where
-    there is one, that says size == 0.  Errors name the file and line."""
+    there is one, that says size == 0.  A table cut short (its last line without its end of line, or a
+    line with fewer fields than the header) is refused too: a cut can leave numbers that still parse.
+    Errors name the file and line."""
     try:
-        df = pd.read_csv(path, dtype=str, keep_default_na=False)
+        text = open(path, encoding="utf-8", newline="").read()
+        _check_lines(path, text)
+        df = pd.read_csv(io.StringIO(text), dtype=str, keep_default_na=False)
     except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError, OSError) as exc:
         raise TableError(f"{path}: not an avalanche table ({exc})") from None
     missing = [c for c in columns if c not in df.columns]
