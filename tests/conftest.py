@@ -1,5 +1,6 @@
 import shutil
 import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -58,3 +59,8 @@ def copy_project(dst: Path) -> Path:
             target.chmod(src.stat().st_mode)
     (dst / ".venv").symlink_to(REPO / ".venv")
     return dst
+
+
+def seeded_campaign(stream: int, *args) -> list[str]:
+    """The command of a campaign (`python -m campaign ARGS`) whose new runs take seeds from a fixed stream."""
+    return [sys.executable, str(REPO / "tests" / "seeded_campaign.py"), str(stream), *args]

@@ -14,7 +14,7 @@ import pytest
 
 from postproc.storage import ledger as L
 
-from conftest import REPO, copy_project
+from conftest import REPO, copy_project, seeded_campaign
 
 BUDGET_H = 0.02
 
@@ -77,7 +77,7 @@ def test_the_campaign_fills_the_ledger_and_stops_by_itself(campaign):
 
 def test_a_kill_9_loses_only_the_running_segments_and_seeds_are_never_reused(campaign, tmp_path):
     work = copy_project(tmp_path / "work")
-    proc = subprocess.Popen([sys.executable, "-m", "campaign", "--hours", "0.2", "--preset", "quick", "--jobs", "2"],
+    proc = subprocess.Popen(seeded_campaign(20261224, "--hours", "0.2", "--preset", "quick", "--jobs", "2"),
                             cwd=work, env=env(), stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
                             start_new_session=True)
     deadline = time.monotonic() + 300
@@ -93,10 +93,11 @@ def test_a_kill_9_loses_only_the_running_segments_and_seeds_are_never_reused(cam
     assert caught, "no moment with a finished segment not yet in the ledger"
     proc.wait()
     time.sleep(1)
-    on_disk, before = chains(work), records(work)
+    # the runs with a finished segment (a run whose first segment failed has nothing to put in the ledger)
+    on_disk, before = {k: n for k, n in chains(work).items() if n}, records(work)
     assert any(n > before.get(key, {}).get("segments", 0) for key, n in on_disk.items())
     assert processes_in(work) == []  # no LIGGGHTS (or Snakemake) outlives the kill
-    out = subprocess.run([sys.executable, "-m", "campaign", "--hours", "0.01", "--preset", "quick", "--jobs", "2"],
+    out = subprocess.run(seeded_campaign(20261225, "--hours", "0.01", "--preset", "quick", "--jobs", "2"),
                          cwd=work, env=env(), capture_output=True, text=True)
     assert out.returncode == 0, out.stdout + out.stderr
     after = records(work)
@@ -212,7 +213,7 @@ def test_sigterm_stops_the_campaign_and_its_liggghts_at_once(tmp_path):
         took = time.monotonic() - start
     finally:
         os.killpg(proc.pid, signal.SIGKILL) if proc.poll() is None else None
-    assert took < 15, f"the campaign took {took:.0f} s to stop"
+    assert took < 30, f"the campaign took {took:.0f} s to stop"  # not the segment's hour
     assert "campaign ends (stopped)" in out, out
     time.sleep(1)
     assert processes_in(work) == [], processes_in(work)

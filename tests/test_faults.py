@@ -16,7 +16,7 @@ import yaml
 
 from postproc.storage import ledger as L
 
-from conftest import REPO, copy_project
+from conftest import REPO, copy_project, seeded_campaign
 
 PLAN = {"R": [2.6], "target": 4, "run_avalanches": 4, "segment_avalanches": 2}  # one run of two segments
 
@@ -29,11 +29,12 @@ def campaign(tmp_path_factory):
     cfg["campaign"]["plans"]["quick"] = dict(PLAN)
     (work / "config.yaml").write_text(yaml.safe_dump(cfg, sort_keys=False, allow_unicode=True))
     env = dict(os.environ, PATH=f"{Path(sys.executable).parent}:{os.environ['PATH']}", SILO_NICE="0")
-    out = subprocess.run(["./run", "campaign", "--hours", "0.05", "--preset", "quick", "--jobs", "1"],
+    # a budget well past the two segments' time: the campaign ends by itself when its target is met
+    out = subprocess.run(seeded_campaign(20261224, "--hours", "0.25", "--preset", "quick", "--jobs", "1"),
                          cwd=work, env=env, capture_output=True, text=True)
     assert out.returncode == 0, out.stdout + out.stderr
-    chain = next((work / "results" / "quick" / "runs").glob("R*/seed*"))
-    assert len(L.finished_segments(chain)) == 2, out.stdout
+    (chain,) = list((work / "results" / "quick" / "runs").glob("R*/seed*")) or [None]
+    assert chain is not None and len(L.finished_segments(chain)) == 2, out.stdout
     return work / "data" / "quick", chain
 
 

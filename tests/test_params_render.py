@@ -6,7 +6,7 @@ import subprocess
 import sys
 
 import numpy as np
-from hypothesis import given, strategies as st
+from hypothesis import given, settings, strategies as st
 
 from decks import geometry
 from settings.config import load_config
@@ -52,6 +52,7 @@ def test_tap_lasts_half_a_period_minus_one_step():
     assert p.tap_period == 2 * (p.tap_steps + 1) * p.dt  # closes the wiggle (tests/test_tap.py)
 
 
+@settings(deadline=None)  # a stall of the loaded machine is not a failure
 @given(st.integers(min_value=1, max_value=400))
 def test_slot_stride_visits_every_slot(n):
     s = _coprime_stride(n)

@@ -18,6 +18,7 @@ def test_cell_list_overlaps_equal_all_pairs(n, seed, spread):
     assert np.allclose(np.sort(pair_overlaps(xy, r)), np.sort(ov[ov > 0]))
 
 
+@settings(deadline=None)  # a stall of the loaded machine is not a failure
 @given(st.lists(st.integers(0, 300), min_size=1, max_size=200))
 def test_cumulative_is_the_survival_function_of_the_non_null_sizes(sizes):
     s, w = cumulative(sizes)
