@@ -174,7 +174,7 @@ def test_several_presets_share_the_job_slots_as_a_queue(tmp_path):
     cfg["campaign"]["plans"]["quick_mu"] = dict(small)
     cfg["presets"]["quick_mu"] = {"base": "quick", "contact": {"wall_friction": 0.25}}
     (work / "config.yaml").write_text(yaml.safe_dump(cfg, sort_keys=False, allow_unicode=True))
-    out = subprocess.run(["./run", "campaign", "--hours", "0.05", "--preset", "quick", "quick_mu", "--jobs", "2"],
+    out = subprocess.run(seeded_campaign(20261226, "--hours", "0.05", "--preset", "quick", "quick_mu", "--jobs", "2"),
                          cwd=work, env=env(), capture_output=True, text=True)
     assert out.returncode == 0, out.stdout + out.stderr
     assert out.stdout.count("campaign ends (every target met)") == 2, out.stdout
