@@ -75,7 +75,7 @@ def test_the_answer_names_the_nearest_prediction_first_and_what_the_aic_rules_ou
             "5.00": {"n": 20, "runs": 1, "mean": 9000.0, "sem": 2000.0, "enough": False}}
     fit = lambda aic: type("Fit", (), {"aic": aic})()  # noqa: E731
     fitted = {"power_law": fit(101.0), "exponential": fit(112.0), "exp_R2": fit(100.0), "essential": fit(104.0)}
-    s = verdict.summary(pred, meas, fitted, {"bound": 6.6, "at_top": False, "mle": 7.3}, 5.0, ["d"])
+    s = verdict.summary(pred, meas, fitted, {"bound": 6.6, "at_top": False, "mle": 7.3}, 3.4, 5.0, ["d"])
     text = " ".join(verdict.answer(s, 3.4))
     assert "give ⟨s⟩ = 4000 ± 300, +0.0σ from `exp_R2`'s frozen prediction; `essential`'s is" in text
     assert "`exponential`'s is +2.4σ." in text
@@ -84,7 +84,8 @@ def test_the_answer_names_the_nearest_prediction_first_and_what_the_aic_rules_ou
     assert text.startswith("The data do not decide whether ⟨s⟩ diverges at a finite R_c: `power_law` and `exp_R2` differ by 1.0")
     assert "A ΔAIC over 10 rules out `exponential`." in text
     assert "A ΔAIC under 2 does not tell `power_law` apart from `exp_R2`." in text
-    assert "in AIC. If ⟨s⟩ diverges as a power law, R_c ≥ 6.60 (one-sided 95 %, profile likelihood). At R = 4.75" in text
+    assert ("in AIC. If ⟨s⟩ diverges as a power law, its fit over R = 3.40–5.00 puts R_c ≥ 6.60 (one-sided 95 %, "
+            "profile likelihood). At R = 4.75") in text
 
 
 def test_the_answer_says_a_divergence_is_decided_only_beyond_the_aic_that_decides_it():
@@ -102,14 +103,15 @@ def test_the_readmes_brief_tables_each_measured_R_against_every_model_and_marks_
                          "sigmas": {"power_law": -1.2, "exponential": 3.0, "exp_R2": 0.2, "essential": -1.1}},
                 "5.00": {"n": 20, "runs": 1, "mean": 9000.0, "sem": 2000.0, "sigmas": None}},
          "aic": {"power_law": 100.1, "essential": 100.0, "exp_R2": 101.2, "exponential": 138.4},
-         "rc_bound": "6.53", "datasets": ["published"]}
+         "rc_bound": "6.53", "datasets": ["published"], "low": 3.4, "top": 5.0}
     lines = verdict.brief(s, "docs/beyond.md")
     head, _, text, _ = lines[:4]
     assert "`published`'s disks" in head and "([beyond.md](docs/beyond.md))." in head
     assert "prediction. The models are `power_law` s0/(R_c − R)^γ, " in head
     assert "`essential` and `exp_R2` differ by 1.2 in AIC." in text
     assert text.startswith("The data do not decide whether ⟨s⟩ diverges at a finite R_c: `essential` and `exp_R2`")
-    assert text.endswith("in AIC. If ⟨s⟩ diverges as a power law, R_c ≥ 6.53 (one-sided 95 %).")
+    assert text.endswith("in AIC. If ⟨s⟩ diverges as a power law, its fit over R = 3.40–5.00 puts R_c ≥ 6.53 "
+                         "(one-sided 95 %).")
     assert max(len(x.split()) for x in (head + " " + text).split(". ")) < 40
     assert lines[4:] == ["|  | R = 4.75 | R = 5.00 |", "|---|---|---|",
                          "| measured ⟨s⟩ (avalanches) | 4300 ± 290 (200) | 9000 ± 2000 (20) |",
@@ -119,7 +121,7 @@ def test_the_readmes_brief_tables_each_measured_R_against_every_model_and_marks_
 
 def test_the_brief_before_any_R_is_measured_gives_the_divergence_without_a_table():
     s = {"at": {}, "aic": {"power_law": 100.1, "essential": 100.0, "exp_R2": 101.2, "exponential": 138.4},
-         "rc_bound": "6.53", "datasets": ["published"]}
+         "rc_bound": "6.53", "datasets": ["published"], "low": 3.4, "top": 4.5}
     lines = verdict.brief(s, "docs/beyond.md")
     assert len(lines) == 3 and lines[2].startswith("The data do not decide") and not any(x.startswith("|") for x in lines)
     assert verdict.brief(dict(s, aic={}, rc_bound=None), "docs/beyond.md") == lines[:1]

@@ -89,7 +89,7 @@ def cell(v) -> str:
 def sigmas(z: float) -> str:
     """A deviation in σ, to two decimals where one would hide which side of TOO_FAR it lies."""
     d = 2 if abs(abs(z) - TOO_FAR) < 0.05 else 1
-    return f"{z:+.{d}f}σ"
+    return f"{0:.{d}f}σ" if round(z, d) == 0 else f"{z:+.{d}f}σ"
 
 
 def misses(table_rows: list[dict], which: int) -> list[str]:
@@ -127,13 +127,15 @@ def paper_range_count(p: dict) -> tuple[int, int]:
 
 
 def block(stated: dict, best: dict, stated_name: str, best_name: str, kn_paper: float, figure: str,
-          detail: str) -> list[str]:
-    """The README's results (markdown lines): the table, the sentences with a link to the detail, the figure."""
+          detail: str, targets: str) -> list[str]:
+    """The README's results (markdown lines): the table, the sentences with a link to the detail, the figure.
+    `targets` links to where the targets' errors and the deviations are explained."""
     tr = rows(stated, best)
     n = [paper_range_count(p) for p in (stated, best)]
     factor = best["kn"] / kn_paper
-    out = ["Under each of our values, its distance from the paper's in σ: (ours − the paper's) over the two errors "
-           "combined in quadrature.", "",
+    out = [f"Under each of our values is its distance from the paper's in σ, from both errors ([how]({targets})). "
+           "The paper gives no errors for R_0, the nulls or the growth: those shown are what its 1000 avalanches "
+           "per R imply.", "",
            f"| the paper's number | the paper | stated physics, `{stated_name}` | κ ×{factor:.3g}, `{best_name}` |",
            "|---|---|---|---|"]
     out += [f"| {r['label']} | {r['paper']} | {cell(r['ours'][0])} | {cell(r['ours'][1])} |" for r in tr]

@@ -27,6 +27,7 @@ END = "<!-- results:end -->"
 README_SOURCE = "README.in.md"  # the README as written by hand, its results block empty
 REPRO_FIGURE = "fig4_reproduction.png"  # in docs/: Fig. 4 of the stated and the reproducing physics
 BEYOND_PAGE = "beyond.md"  # in docs/: the verdict past the paper's range (postproc.pages.verdict)
+TARGETS_SECTION = "results/search.md#the-targets"  # in docs/: the targets, their errors and how a deviation is taken
 FIGURES = (("fig1", "histogram", "the distribution of avalanche sizes"),
            ("fig2", "cumulative", "the cumulative distribution"),
            ("fig3", "collapse", "the distributions collapsed by ⟨s⟩"),
@@ -144,7 +145,10 @@ def search(L: Ledger) -> list[str]:
             "nulls they are binomial, a lower bound since its nulls come in clusters. For the growth they are "
             "⟨s⟩/√1000 per R, and for R_0 the slope error of log10⟨s⟩ over its 12 R. Its R_c and γ errors, taken as "
             f"independent, would allow a growth from {g_wide['low']:.0f} to {g_wide['high']:.0f}. "
-            "Our errors are the larger of the binomial (or i.i.d.) and the block-bootstrap ones.", "",
+            "Our errors are the larger of the binomial (or i.i.d.) and the block-bootstrap ones. "
+            "A deviation divides the difference by both errors in quadrature. For a null probability, ours is "
+            "taken no smaller than the binomial error at the paper's value and our count (a score test), so that "
+            "0 nulls is not infinitely far. The growth is compared in ln.", "",
             "## Which point comes nearest", "", near, "", *R.verdict(L.judged), "",
             "## κ alone", "", R.kappa_text(S.kappa_scan(kpoints, L.kn_paper)), ""]
     for text in (R.windows_text(S.kappa_windows(kpoints, L.kn_paper)), R.chi2_text(S.kappa_chi2(kpoints, L.kn_paper)),
@@ -254,7 +258,8 @@ def build(data: Path, raw: dict, engines_csv: Path | None = None,
     def one_look(where: str, detail: str) -> list[str]:  # the answer, its links relative to `where`
         if L.best is None:
             return [f"No data set has `{BEST}`'s physics yet."]
-        out = answer.block(pts[STATED], L.best, STATED, BEST, L.kn_paper, f"{where}{REPRO_FIGURE}", detail)
+        out = answer.block(pts[STATED], L.best, STATED, BEST, L.kn_paper, f"{where}{REPRO_FIGURE}", detail,
+                           f"{where}{TARGETS_SECTION}")
         return out + ["", *verdict.brief(beyond, f"{where}{BEYOND_PAGE}")] if beyond is not None else out
 
     first = PAGES[0][0]
