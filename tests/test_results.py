@@ -652,11 +652,12 @@ def test_the_answer_gives_the_best_points_counts_and_largest_miss_and_what_kappa
             "far": dict.fromkeys(S.TARGETS, 3.0), "part": {"null_3.4": 0.1}, "knob": {"null_3.4": -4.0}}
     monkeypatch.setattr(S, "deviations", lambda p: devs[p["tag"]])
 
-    def pt(name, tag, per_R_n):
+    def pt(name, tag, per_R_n, past=()):  # past: the counts at R past the paper's, which the answer leaves out
         cfg = resolve(raw, name)
-        return {"name": name, "tag": tag, "cfg": cfg, "kn": cfg["contact"]["kn"], "n": sum(per_R_n),
-                "per_R": pd.DataFrame({"R": paper.R_RANGE[:len(per_R_n)], "n": per_R_n})}
-    best = pt("published", "best", [300] * 11 + [150])
+        Rs = [*paper.R_RANGE[:len(per_R_n)], *(4.75 + 0.25 * i for i in range(len(past)))]
+        return {"name": name, "tag": tag, "cfg": cfg, "kn": cfg["contact"]["kn"], "n": sum(per_R_n) + sum(past),
+                "per_R": pd.DataFrame({"R": Rs, "n": [*per_R_n, *past]})}
+    best = pt("published", "best", [300] * 11 + [150], past=[200])
     knob = pt("fast14_kn2e6_wmu1", "knob", [300])
     pts = {"fast14_kn2e6": pt("fast14_kn2e6", "far", [300] * 3), knob["name"]: knob}
     candidates = [best, pts["fast14_kn2e6"], pt("fast14_kn4e5", "part", [300]), knob]
@@ -666,7 +667,7 @@ def test_the_answer_gives_the_best_points_counts_and_largest_miss_and_what_kappa
     kn_paper = resolve(raw, "fast14")["contact"]["kn"]
     text = res.answer_text(best, candidates, kn_paper, apart, {"pairs": [{"p": 0.009}]})
     assert text.startswith(f"**The answer.** `{res.BEST}` is κ d_ave/(m g) ×0.325 of the paper's.")
-    assert ("It has 3450 avalanches, 300 or more at 11 of the paper's 12 R. It is short of the campaign's bar at "
+    assert ("It has 3450 avalanches at the paper's R, 300 or more at 11 of the paper's 12 R. It is short of the campaign's bar at "
             "R = 4.5 (150), so it is not yet final.") in text
     assert "Its largest miss is the nulls at R = 3.4, -2.5σ." in text  # each deviation is in the targets' table
     assert "Of the search's 2 physics that measured all 5 targets, none meets them all." in text
@@ -675,10 +676,10 @@ def test_the_answer_gives_the_best_points_counts_and_largest_miss_and_what_kappa
     assert "second knob" not in text  # the second knobs have their own table
     # once every R has its counts and the best point meets all five, the answer says so
     devs["best"]["null_3.4"] = -1.5
-    done = pt("published", "best", [300] * 12)
+    done = pt("published", "best", [300] * 12, past=[200, 30])
     agree = dict(apart, common={"x": 0.3, "err_ln": 0.1, "p": 0.5})
     text = res.answer_text(done, [done, pts["fast14_kn2e6"]], kn_paper, agree, None)
-    assert "It has 3600 avalanches, 300 or more at each of the paper's 12 R. That is the campaign's bar" in text
+    assert "It has 3600 avalanches at the paper's 12 R, 300 or more at each. That is the campaign's bar" in text
     assert "not yet final" not in text
     assert "It meets all 5 targets it measured within 2σ." in text and "`published` meets them all." in text
     assert "They agree (p = 0.5), at ×0.30" in text

@@ -167,11 +167,12 @@ def _counts_text(p: dict) -> str:
     have = {round(float(r.R), 2): int(r.n) for r in p["per_R"].itertuples()}
     counts = [(R, have.get(round(float(R), 2), 0)) for R in paper.R_RANGE]
     short = [(R, n) for R, n in counts if n < S.FULL_PER_R]
+    inside = sum(n for _, n in counts)  # its avalanches past the paper's R are on the verdict's page
     if not short:
-        return (f"It has {p['n']} avalanches, {min(n for _, n in counts)} or more at each of the paper's "
-                f"{len(paper.R_RANGE)} R. That is the campaign's bar for this answer (the paper had "
-                f"{paper.MIN_AVALANCHES}).")
-    return (f"It has {p['n']} avalanches, {S.FULL_PER_R} or more at {len(paper.R_RANGE) - len(short)} of the "
+        return (f"It has {inside} avalanches at the paper's {len(paper.R_RANGE)} R, "
+                f"{min(n for _, n in counts)} or more at each. That is the campaign's bar for this answer (the "
+                f"paper had {paper.MIN_AVALANCHES}).")
+    return (f"It has {inside} avalanches at the paper's R, {S.FULL_PER_R} or more at {len(paper.R_RANGE) - len(short)} of the "
             f"paper's {len(paper.R_RANGE)} R. It is short of the campaign's bar at " +
             ", ".join(f"R = {R:g} ({n})" for R, n in short) + ", so it is not yet final.")
 
