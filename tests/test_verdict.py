@@ -68,7 +68,7 @@ def test_the_answer_names_the_nearest_prediction_first_and_what_the_aic_rules_ou
     """A measurement exactly at exp_R2's frozen prediction, and fits whose AICs are known: the answer puts
     exp_R2 first at 0σ, rules out the model 12 above, and does not tell apart the one 1 above."""
     band = lambda m: {"mean": m, "bands": {"68": [0.9 * m, 1.1 * m]}}  # noqa: E731
-    pred = {"physics_hash": "h",
+    pred = {"physics_hash": "h", "fit_range": [3.4, 4.5],
             "models": {"power_law": {"at": {"4.75": band(5000.0)}}, "exponential": {"at": {"4.75": band(3000.0)}},
                        "exp_R2": {"at": {"4.75": band(4000.0)}}, "essential": {"at": {"4.75": band(4500.0)}}}}
     meas = {"4.75": {"n": 160, "runs": 4, "mean": 4000.0, "sem": 300.0, "enough": True},
@@ -103,11 +103,12 @@ def test_the_readmes_brief_tables_each_measured_R_against_every_model_and_marks_
                          "sigmas": {"power_law": -1.2, "exponential": 3.0, "exp_R2": 0.2, "essential": -1.1}},
                 "5.00": {"n": 20, "runs": 1, "mean": 9000.0, "sem": 2000.0, "sigmas": None}},
          "aic": {"power_law": 100.1, "essential": 100.0, "exp_R2": 101.2, "exponential": 138.4},
-         "rc_bound": "6.53", "datasets": ["published"], "low": 3.4, "top": 5.0}
+         "rc_bound": "6.53", "datasets": ["published"], "fit_range": [3.4, 4.5], "low": 3.4, "top": 5.0}
     lines = verdict.brief(s, "docs/beyond.md")
     head, _, text, _ = lines[:4]
-    assert "`published`'s disks" in head and "([beyond.md](docs/beyond.md))." in head
-    assert "prediction. The models are `power_law` s0/(R_c − R)^γ, " in head
+    assert "each model was fitted to `published` at R = 3.4–4.5 and its ⟨s⟩ frozen" in head
+    assert "([beyond.md](docs/beyond.md))." in head
+    assert "the prediction's 68 % band. The models are `power_law` s0/(R_c − R)^γ, " in head
     assert "`essential` and `exp_R2` differ by 1.2 in AIC." in text
     assert text.startswith("The data do not decide whether ⟨s⟩ diverges at a finite R_c: `essential` and `exp_R2`")
     assert text.endswith("in AIC. If ⟨s⟩ diverges as a power law, its fit over R = 3.40–5.00 puts R_c ≥ 6.53 "
@@ -121,7 +122,7 @@ def test_the_readmes_brief_tables_each_measured_R_against_every_model_and_marks_
 
 def test_the_brief_before_any_R_is_measured_gives_the_divergence_without_a_table():
     s = {"at": {}, "aic": {"power_law": 100.1, "essential": 100.0, "exp_R2": 101.2, "exponential": 138.4},
-         "rc_bound": "6.53", "datasets": ["published"], "low": 3.4, "top": 4.5}
+         "rc_bound": "6.53", "datasets": ["published"], "fit_range": [3.4, 4.5], "low": 3.4, "top": 4.5}
     lines = verdict.brief(s, "docs/beyond.md")
     assert len(lines) == 3 and lines[2].startswith("The data do not decide") and not any(x.startswith("|") for x in lines)
     assert verdict.brief(dict(s, aic={}, rc_bound=None), "docs/beyond.md") == lines[:1]

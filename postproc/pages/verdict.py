@@ -179,7 +179,8 @@ def divergence_text(aic: dict) -> str:
 def summary(pred: dict, meas: dict, fitted: dict, bound: dict | None, low: float, top: float,
             datasets: list[str]) -> dict:
     """What the README says of the verdict, as plain data (docs/beyond.json): per measured R its count,
-    ⟨s⟩ and, where there are enough avalanches, its deviation in σ from each model's frozen prediction;
+    ⟨s⟩ and, where there are enough avalanches, its deviation in σ from each model's frozen prediction
+    (fitted over the predictions' `fit_range`);
     each model's AIC over every R from `low` to `top`; the power law's lower bound on R_c (None without a
     fit); the data sets."""
     at = {}
@@ -187,7 +188,8 @@ def summary(pred: dict, meas: dict, fitted: dict, bound: dict | None, low: float
         z = ({k: deviation(pred["models"][k]["at"][R], m["mean"], m["sem"]) for k in models.MODELS}
              if m["enough"] else None)
         at[R] = {"n": m["n"], "runs": m["runs"], "mean": m["mean"], "sem": m["sem"], "sigmas": z}
-    return {"physics_hash": pred["physics_hash"], "datasets": datasets, "low": low, "top": top, "at": at,
+    return {"physics_hash": pred["physics_hash"], "datasets": datasets, "fit_range": list(pred["fit_range"]),
+            "low": low, "top": top, "at": at,
             "aic": {k: f.aic for k, f in fitted.items()},
             "rc_bound": None if bound is None else _rc_bound_text(bound, top)}
 
@@ -196,9 +198,12 @@ def brief(s: dict, link: str) -> list[str]:
     """The README's lines on the verdict from its `summary` (link: the verdict page, relative to the
     README): the models, whether ⟨s⟩ diverges and the bound on R_c, then a table with a column per
     measured R: ⟨s⟩, and each model's deviation from its frozen prediction."""
-    out = [f"**Past R = 4.5**, where the paper has no data, each model's ⟨s⟩ on {and_list([f'`{d}`' for d in s['datasets']])}'s disks was frozen "
-           f"before the runs ([{link.rsplit('/', 1)[-1]}]({link})). Each σ below is the distance from a frozen "
-           "prediction. The models are " + and_list([f"`{k}` {models.FORMULAS[k]}" for k in models.MODELS]) + ".", ""]
+    lo, hi = s["fit_range"]
+    out = [f"**Past R = 4.5**, where the paper has no data, each model was fitted to "
+           f"{and_list([f'`{d}`' for d in s['datasets']])} at R = {lo:g}–{hi:g} and its ⟨s⟩ frozen before the runs "
+           f"([{link.rsplit('/', 1)[-1]}]({link})). Each σ below is ln(measured / predicted) over both errors, ours "
+           "and the prediction's 68 % band. The models are "
+           + and_list([f"`{k}` {models.FORMULAS[k]}" for k in models.MODELS]) + ".", ""]
     said = []
     if s["aic"]:
         said.append(divergence_text(s["aic"]))
