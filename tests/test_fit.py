@@ -208,11 +208,19 @@ def fit_cli(tmp_path, text, name="t.csv"):
     (GOOD.replace("3.7,1,1,9", "3.7,1.5,1,9"), "line 4: seed = '1.5' is not a non-negative integer"),
     (GOOD.replace("0,0.2,0.3,True", "0,0.2"), "line 3: 5 fields, its header has 7"),
     (GOOD[:-len("0.4,False\n")] + "0.4,False", "line 4: no end of line after it"),  # every value still parses
+    (GOOD + "\n", "line 5: an empty line"),
+    (GOOD.replace("0.4,False", "0.4,False,7"), "line 4: 8 fields, its header has 7"),
 ])
 def test_malformed_tables_are_refused_with_file_and_line(tmp_path, bad, message):
     path, out = fit_cli(tmp_path, bad)
     assert out.returncode == 1 and "Traceback" not in out.stderr
     assert f"{path}, {message}" in out.stderr
+
+
+def test_a_file_of_nul_bytes_is_refused_by_name(tmp_path):
+    path, out = fit_cli(tmp_path, "R,seed,index,size\n" + "\0" * 200_000 + "\n")  # what a crash can leave
+    assert out.returncode == 1 and "Traceback" not in out.stderr
+    assert f"{path}: not an avalanche table" in out.stderr
 
 
 def test_the_fit_asks_only_for_the_columns_it_uses(tmp_path):

@@ -31,8 +31,12 @@ def _check_lines(path, text: str) -> None:
         return
     width = len(rows[0])
     for i, row in enumerate(rows[1:]):
-        if len(row) != width:
+        if not row:
+            raise TableError(f"{_where(path, i)}: an empty line (a table has none)")
+        if len(row) < width:
             raise TableError(f"{_where(path, i)}: {len(row)} fields, its header has {width} (a line cut short?)")
+        if len(row) > width:
+            raise TableError(f"{_where(path, i)}: {len(row)} fields, its header has {width}")
     if not text.endswith("\n"):
         raise TableError(f"{_where(path, len(rows) - 2)}: no end of line after it (the file was cut short?)")
 
@@ -41,13 +45,14 @@ def read_table(path, columns=NEEDED) -> pd.DataFrame:
     """One avalanche table, checked: the `columns` asked for present and numeric (R a number, seed,
     index and size non-negative integers), no (R, seed, index) twice, and a `null` column, where
     there is one, that says size == 0.  A table cut short (its last line without its end of line, or a
-    line with fewer fields than the header) is refused too: a cut can leave numbers that still parse.
-    Errors name the file and line."""
+    line with fewer fields than the header) is refused too, since a cut can leave numbers that still
+    parse; so are an empty line and a line of more fields than the header.  Errors name the file and line."""
     try:
-        text = open(path, encoding="utf-8", newline="").read()
+        with open(path, encoding="utf-8", newline="") as fh:
+            text = fh.read()
         _check_lines(path, text)
         df = pd.read_csv(io.StringIO(text), dtype=str, keep_default_na=False)
-    except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError, OSError) as exc:
+    except (pd.errors.ParserError, pd.errors.EmptyDataError, csv.Error, UnicodeDecodeError, OSError) as exc:
         raise TableError(f"{path}: not an avalanche table ({exc})") from None
     missing = [c for c in columns if c not in df.columns]
     if missing:
