@@ -1,7 +1,7 @@
 """`python -m campaign` with new runs' seeds from a fixed stream instead of `secrets`:
 `python tests/seeded_campaign.py STREAM [campaign args]`, run in a copy of the project (its cwd).
-A campaign test then runs the same real segments on every machine, so a seed whose run trips a guard
-fails here and in CI alike rather than once in a few hundred runs."""
+A campaign test then runs the same seeds on every machine: a seed whose run trips a guard on this build
+of the engine trips it in every run of the test."""
 
 import os
 import random

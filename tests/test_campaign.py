@@ -97,7 +97,8 @@ def test_a_kill_9_loses_only_the_running_segments_and_seeds_are_never_reused(cam
     on_disk, before = {k: n for k, n in chains(work).items() if n}, records(work)
     assert any(n > before.get(key, {}).get("segments", 0) for key, n in on_disk.items())
     assert processes_in(work) == []  # no LIGGGHTS (or Snakemake) outlives the kill
-    out = subprocess.run(seeded_campaign(20261225, "--hours", "0.01", "--preset", "quick", "--jobs", "2"),
+    # the same stream again: its first draws are the killed campaign's seeds, which it must skip
+    out = subprocess.run(seeded_campaign(20261224, "--hours", "0.01", "--preset", "quick", "--jobs", "2"),
                          cwd=work, env=env(), capture_output=True, text=True)
     assert out.returncode == 0, out.stdout + out.stderr
     after = records(work)
@@ -198,7 +199,7 @@ def test_sigterm_stops_the_campaign_and_its_liggghts_at_once(tmp_path):
     cfg = yaml.safe_load((work / "config.yaml").read_text())
     cfg["campaign"]["plans"]["quick"] = {"R": [3.0], "target": 200, "run_avalanches": 200, "segment_avalanches": 200}
     (work / "config.yaml").write_text(yaml.safe_dump(cfg, sort_keys=False, allow_unicode=True))
-    proc = subprocess.Popen([sys.executable, "-m", "campaign", "--hours", "0.5", "--preset", "quick", "--jobs", "1"],
+    proc = subprocess.Popen(seeded_campaign(20261227, "--hours", "0.5", "--preset", "quick", "--jobs", "1"),
                             cwd=work, env=env(), stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
                             start_new_session=True)
     try:
@@ -213,7 +214,7 @@ def test_sigterm_stops_the_campaign_and_its_liggghts_at_once(tmp_path):
         took = time.monotonic() - start
     finally:
         os.killpg(proc.pid, signal.SIGKILL) if proc.poll() is None else None
-    assert took < 30, f"the campaign took {took:.0f} s to stop"  # not the segment's hour
+    assert took < 30, f"the campaign took {took:.0f} s to stop"  # far below the 200-avalanche segment's run time
     assert "campaign ends (stopped)" in out, out
     time.sleep(1)
     assert processes_in(work) == [], processes_in(work)

@@ -33,8 +33,9 @@ def campaign(tmp_path_factory):
     out = subprocess.run(seeded_campaign(20261224, "--hours", "0.25", "--preset", "quick", "--jobs", "1"),
                          cwd=work, env=env, capture_output=True, text=True)
     assert out.returncode == 0, out.stdout + out.stderr
-    (chain,) = list((work / "results" / "quick" / "runs").glob("R*/seed*")) or [None]
-    assert chain is not None and len(L.finished_segments(chain)) == 2, out.stdout
+    chains = list((work / "results" / "quick" / "runs").glob("R*/seed*"))
+    assert len(chains) == 1 and len(L.finished_segments(chains[0])) == 2, out.stdout
+    chain = chains[0]
     return work / "data" / "quick", chain
 
 
