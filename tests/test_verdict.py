@@ -68,7 +68,7 @@ def test_the_answer_names_the_nearest_prediction_first_and_what_the_aic_rules_ou
     """A measurement exactly at exp_R2's frozen prediction, and fits whose AICs are known: the answer puts
     exp_R2 first at 0σ, rules out the model 12 above, and does not tell apart the one 1 above."""
     band = lambda m: {"mean": m, "bands": {"68": [0.9 * m, 1.1 * m]}}  # noqa: E731
-    pred = {"physics_hash": "h", "fit_range": [3.4, 4.5],
+    pred = {"physics_hash": "h", "fit_range": [3.4, 4.5], "avalanches": {"3.40": 600, "4.50": 300},
             "models": {"power_law": {"at": {"4.75": band(5000.0)}}, "exponential": {"at": {"4.75": band(3000.0)}},
                        "exp_R2": {"at": {"4.75": band(4000.0)}}, "essential": {"at": {"4.75": band(4500.0)}}}}
     meas = {"4.75": {"n": 160, "runs": 4, "mean": 4000.0, "sem": 300.0, "enough": True},
@@ -76,8 +76,8 @@ def test_the_answer_names_the_nearest_prediction_first_and_what_the_aic_rules_ou
     fit = lambda aic: type("Fit", (), {"aic": aic})()  # noqa: E731
     fitted = {"power_law": fit(101.0), "exponential": fit(112.0), "exp_R2": fit(100.0), "essential": fit(104.0)}
     s = verdict.summary(pred, meas, fitted, {"bound": 6.6, "at_top": False, "mle": 7.3}, 3.4, 5.0, ["d"])
-    text = " ".join(verdict.answer(s, 3.4))
-    assert "give ⟨s⟩ = 4000 ± 300, +0.0σ from `exp_R2`'s frozen prediction; `essential`'s is" in text
+    text = " ".join(verdict.answer(s))
+    assert "give ⟨s⟩ = 4000 ± 300, 0.0σ from `exp_R2`'s frozen prediction; `essential`'s is" in text
     assert "`exponential`'s is +2.4σ." in text
     assert "At R = 5.00, 20 avalanches in 1 run are too few for a σ" in text
     assert "Over R = 3.40–5.00, by maximum likelihood, `exp_R2` ranks first by AIC, and `power_law` is +1.0, `essential` is +4.0 and `exponential` is +12.0." in text
@@ -103,12 +103,13 @@ def test_the_readmes_brief_tables_each_measured_R_against_every_model_and_marks_
                          "sigmas": {"power_law": -1.2, "exponential": 3.0, "exp_R2": 0.2, "essential": -1.1}},
                 "5.00": {"n": 20, "runs": 1, "mean": 9000.0, "sem": 2000.0, "sigmas": None}},
          "aic": {"power_law": 100.1, "essential": 100.0, "exp_R2": 101.2, "exponential": 138.4},
-         "rc_bound": "6.53", "datasets": ["published"], "fit_range": [3.4, 4.5], "low": 3.4, "top": 5.0}
+         "rc_bound": "6.53", "rc_at_top": False, "datasets": ["published"], "fit_range": [3.4, 4.5],
+         "fit_avalanches": 3925, "low": 3.4, "top": 5.0}
     lines = verdict.brief(s, "docs/beyond.md")
     head, _, text, _ = lines[:4]
-    assert "each model was fitted to `published` at R = 3.4–4.5 and its ⟨s⟩ frozen" in head
+    assert "each model was fitted to the 3925 avalanches of `published`'s physics at R = 3.40–4.50, and its ⟨s⟩ frozen" in head
     assert "([beyond.md](docs/beyond.md))." in head
-    assert "the prediction's 68 % band. The models are `power_law` s0/(R_c − R)^γ, " in head
+    assert "the 68 % band on our side. The models are `power_law` s0/(R_c − R)^γ, " in head
     assert "`essential` and `exp_R2` differ by 1.2 in AIC." in text
     assert text.startswith("The data do not decide whether ⟨s⟩ diverges at a finite R_c: `essential` and `exp_R2`")
     assert text.endswith("in AIC. If ⟨s⟩ diverges as a power law, its fit over R = 3.40–5.00 puts R_c ≥ 6.53 "
@@ -120,9 +121,17 @@ def test_the_readmes_brief_tables_each_measured_R_against_every_model_and_marks_
                          "| `exp_R2` | +0.2σ | too few |", "| `essential` | -1.1σ | too few |"]
 
 
+def test_a_bound_at_the_top_of_the_range_is_said_to_be_none():
+    s = {"low": 3.4, "top": 5.25, "rc_bound": "none above R = 5.25", "rc_at_top": True}
+    assert verdict.bound_text(s, "one-sided 95 %") == ("If ⟨s⟩ diverges as a power law, its fit over R = 3.40–5.25 "
+                                                      "does not bound R_c above R = 5.25 (one-sided 95 %).")
+    assert verdict.bound_text(dict(s, rc_bound="6.90", rc_at_top=False), "x").endswith("puts R_c ≥ 6.90 (x).")
+
+
 def test_the_brief_before_any_R_is_measured_gives_the_divergence_without_a_table():
     s = {"at": {}, "aic": {"power_law": 100.1, "essential": 100.0, "exp_R2": 101.2, "exponential": 138.4},
-         "rc_bound": "6.53", "datasets": ["published"], "fit_range": [3.4, 4.5], "low": 3.4, "top": 4.5}
+         "rc_bound": "6.53", "rc_at_top": False, "datasets": ["published"], "fit_range": [3.4, 4.5],
+         "fit_avalanches": 3925, "low": 3.4, "top": 4.5}
     lines = verdict.brief(s, "docs/beyond.md")
     assert len(lines) == 3 and lines[2].startswith("The data do not decide") and not any(x.startswith("|") for x in lines)
     assert verdict.brief(dict(s, aic={}, rc_bound=None), "docs/beyond.md") == lines[:1]

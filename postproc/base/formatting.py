@@ -37,6 +37,11 @@ def pm(value, err, digits: int | None = 3) -> str:
     return f"{value:.{digits}f} ± {err:.{digits}f}"
 
 
+def sigma(z: float, digits: int = 1) -> str:
+    """A signed deviation in σ; one that rounds to zero has no sign ("0.0σ", not "-0.0σ")."""
+    return f"{0:.{digits}f}σ" if round(z, digits) == 0 else f"{z:+.{digits}f}σ"
+
+
 def md(head: list[str], rows: list[list[str]]) -> list[str]:
     """A markdown table, as lines."""
     return ["| " + " | ".join(head) + " |", "|" + "---|" * len(head), *("| " + " | ".join(r) + " |" for r in rows)]

@@ -11,7 +11,7 @@ from __future__ import annotations
 import math
 
 from postproc.base import paper
-from postproc.base.formatting import and_list
+from postproc.base.formatting import and_list, sigma
 from postproc.stats import search as S
 from postproc.stats.nulls import null_cell
 
@@ -89,7 +89,7 @@ def cell(v) -> str:
 def sigmas(z: float) -> str:
     """A deviation in σ, to two decimals where one would hide which side of TOO_FAR it lies."""
     d = 2 if abs(abs(z) - TOO_FAR) < 0.05 else 1
-    return f"{0:.{d}f}σ" if round(z, d) == 0 else f"{z:+.{d}f}σ"
+    return sigma(z, d)
 
 
 def misses(table_rows: list[dict], which: int) -> list[str]:
@@ -134,8 +134,8 @@ def block(stated: dict, best: dict, stated_name: str, best_name: str, kn_paper: 
     n = [paper_range_count(p) for p in (stated, best)]
     factor = best["kn"] / kn_paper
     out = [f"Under each of our values is its distance from the paper's in σ, from both errors ([how]({targets})). "
-           "The paper gives no errors for R_0, the nulls or the growth: those shown are what its 1000 avalanches "
-           "per R imply.", "",
+           "The paper gives no errors for R_0, the nulls or the growth. Those shown are what its \"at least 1000\" "
+           "avalanches per R imply, a lower bound for its clustered nulls.", "",
            f"| the paper's number | the paper | stated physics, `{stated_name}` | κ ×{factor:.3g}, `{best_name}` |",
            "|---|---|---|---|"]
     out += [f"| {r['label']} | {r['paper']} | {cell(r['ours'][0])} | {cell(r['ours'][1])} |" for r in tr]

@@ -147,8 +147,8 @@ def search(L: Ledger) -> list[str]:
             f"independent, would allow a growth from {g_wide['low']:.0f} to {g_wide['high']:.0f}. "
             "Our errors are the larger of the binomial (or i.i.d.) and the block-bootstrap ones. "
             "A deviation divides the difference by both errors in quadrature. For a null probability, ours is "
-            "taken no smaller than the binomial error at the paper's value and our count (a score test), so that "
-            "0 nulls is not infinitely far. The growth is compared in ln.", "",
+            "taken no smaller than the binomial error at the paper's value and our count (as in a score test), so "
+            "that 0 nulls is not infinitely far. The growth is compared in ln.", "",
             "## Which point comes nearest", "", near, "", *R.verdict(L.judged), "",
             "## κ alone", "", R.kappa_text(S.kappa_scan(kpoints, L.kn_paper)), ""]
     for text in (R.windows_text(S.kappa_windows(kpoints, L.kn_paper)), R.chi2_text(S.kappa_chi2(kpoints, L.kn_paper)),

@@ -26,6 +26,7 @@ from decks.benchmark import STRAIGHTFORWARD
 from settings.config import BEST, VARIANTS_BASE, plan_dataset, resolve
 
 from postproc.base import paper
+from postproc.base.formatting import sigma
 from postproc.pages import tables as T
 from postproc.stats import archstats
 from postproc.stats import beverloo as B
@@ -144,7 +145,7 @@ def clustered_text(p: dict) -> str:
     return (f"A sensitivity, not a target: the paper calls its nulls at small openings highly correlated. It gives "
             f"no errors for them, and the errors we give them are binomial (from its 1000 avalanches). Were its nulls "
             f"at R = {paper.CLUSTERING_R:g} as clustered as these, that error would be ×{factor:.2f} (this point's null "
-            f"error over its binomial one), and the deviation there {zv:+.1f}σ.")
+            f"error over its binomial one), and the deviation there {sigma(zv)}.")
 
 
 def verdict(points: list[dict]) -> list[str]:
@@ -158,7 +159,7 @@ def verdict(points: list[dict]) -> list[str]:
         miss = S.misses(p)
         worst = max(miss, key=lambda k: abs(miss[k]), default=None)
         rows.append([column_head(p), str(len(dev)), str(len(dev) - len(miss)),
-                     "none" if worst is None else f"{SHORT[worst]} ({miss[worst]:+.1f}σ)"])
+                     "none" if worst is None else f"{SHORT[worst]} ({sigma(miss[worst])})"])
     return T.md(["point", "targets measured", f"met within {MET_SIGMAS:g}σ", "its largest miss"], rows) if rows else []
 
 
@@ -178,7 +179,7 @@ def _counts_text(p: dict) -> str:
 
 
 def _misses(p: dict) -> list[str]:
-    return [f"{SHORT[k]} by {v:+.1f}σ" for k, v in S.misses(p).items()]
+    return [f"{SHORT[k]} by {sigma(v)}" for k, v in S.misses(p).items()]
 
 
 def _largest_miss_text(p: dict) -> str:
@@ -190,7 +191,7 @@ def _largest_miss_text(p: dict) -> str:
     if not miss:
         return f"It meets all {len(dev)} targets it measured within {MET_SIGMAS:g}σ."
     worst = max(miss, key=lambda k: abs(miss[k]))
-    return f"Its largest miss is {SHORT[worst]}, {miss[worst]:+.1f}σ."
+    return f"Its largest miss is {SHORT[worst]}, {sigma(miss[worst])}."
 
 
 def _kappa_answer(crossings: dict | None, boot: dict | None) -> list[str]:
@@ -274,7 +275,7 @@ def chi2_text(c: dict | None) -> str:
     if c is None:
         return ""
     b = c["best"]
-    zs = ", ".join(f"{SHORT[k]} {v:+.1f}σ" for k, v in b["z"].items())
+    zs = ", ".join(f"{SHORT[k]} {sigma(v)}" for k, v in b["z"].items())
     side = [f"×{x:.3g}" for x in (c["below"], c["above"]) if x is not None]
     where = (f"between its neighbours {' and '.join(side)}" if len(side) == 2
              else f"at the end of the scan, beside {side[0]}: the least χ² of κ alone may lie beyond it")
@@ -301,8 +302,8 @@ def nearest_text(ranked: list[tuple[dict, dict]], is_best) -> str:
     text = (f"The points with {S.MIN_AT_NULL_R} avalanches or more at each R of the null targets are ranked by the "
             f"χ² of the {fit['dof']} targets that are not fits of the same means (data sets of one physics pooled). "
             f"{names_md(near['name'])} comes nearest: {fit['chi2']:.1f} on {fit['dof']} dof (p = {fit['p']:.2g}).")
-    text += (f" Its largest deviation from any target is {SHORT[worst[0]]}, {worst[1]:+.1f}σ." if not lacks else
-             f" Its largest deviation from the targets it measured is {SHORT[worst[0]]}, {worst[1]:+.1f}σ. It did not "
+    text += (f" Its largest deviation from any target is {SHORT[worst[0]]}, {sigma(worst[1])}." if not lacks else
+             f" Its largest deviation from the targets it measured is {SHORT[worst[0]]}, {sigma(worst[1])}. It did not "
              f"measure {', '.join(lacks)}.")
     if not is_best(near["name"]):
         text += f" It is not the physics of `{BEST}`, which config.yaml names the best point: that preset is behind the data."
@@ -364,7 +365,7 @@ def crossings_text(k: dict | None, boot: dict | None = None) -> str:
     if c is None:
         return head + "\nFewer than two crossings are bounded, so none are set against each other."
     used = " and ".join(SHORT[key] for key in k["used"])
-    zs = ", ".join(f"{SHORT[key]} {z:+.1f}σ" for key, z in zip(k["used"], c["z"]))
+    zs = ", ".join(f"{SHORT[key]} {sigma(z)}" for key, z in zip(k["used"], c["z"]))
     if c["p"] < 0.05:
         text = (f"\nThe crossings of {used} disagree: χ² = {c['chi2']:.1f} on {c['dof']} dof about their weighted "
                 f"mean in ln κ (p = {c['p']:.2g}; {zs}). So κ alone does not meet them at one factor. That mean, "
@@ -703,7 +704,7 @@ def k_text(n: str, res: dict) -> str:
     """The two estimates' k set against each other, and what the flow time keeps of each avalanche."""
     k, (lo, hi) = B.k_spread(res), B.residual_overhead(res)
     slope = res["fit_slope"]
-    head = (f"`{n}`: the two estimates' k differ by {k['diff']:+.2f} ± {k['err']:.2f} ({k['sigmas']:+.1f}σ). The "
+    head = (f"`{n}`: the two estimates' k differ by {k['diff']:+.2f} ± {k['err']:.2f} ({sigma(k['sigmas'])}). The "
             "errors are taken as independent, though both come from the same avalanches")
     if abs(k["sigmas"]) <= MET_SIGMAS:
         return head + f". They agree within {MET_SIGMAS:g}σ."

@@ -28,7 +28,7 @@ import numpy as np
 
 from runfiles.atomic import write_text_atomic
 
-from postproc.base.formatting import and_list, md, pm
+from postproc.base.formatting import and_list, md, pm, sigma
 from postproc.pages import figures as F
 from postproc.stats import models
 from postproc.stats.compare import block_mean_error
@@ -119,16 +119,24 @@ def _rc_bound_text(bound: dict, top: float) -> str:
     return f"none above R = {top:g}" if bound["at_top"] else f"{bound['bound']:.2f}"
 
 
-def answer(s: dict, low: float) -> list[str]:
-    """The page's answer in short sentences, from the verdict's `summary` and the lowest R fitted: whether
-    ⟨s⟩ diverges and the power law's lower bound on R_c first, then each measured R against the frozen
-    predictions (nearest first), then the ranking of the models over the R fitted."""
+def bound_text(s: dict, how: str) -> str:
+    """The power law's lower bound on R_c of the verdict's `summary`, in a sentence; `how` says how it
+    was taken."""
+    fit = f"If ⟨s⟩ diverges as a power law, its fit over R = {s['low']:.2f}–{s['top']:.2f}"
+    if s["rc_at_top"]:
+        return f"{fit} does not bound R_c above R = {s['top']:.2f} ({how})."
+    return f"{fit} puts R_c ≥ {s['rc_bound']} ({how})."
+
+
+def answer(s: dict) -> list[str]:
+    """The page's answer in short sentences, from the verdict's `summary`: whether ⟨s⟩ diverges and the
+    power law's lower bound on R_c first, then each measured R against the frozen predictions (nearest
+    first), then the ranking of the models over the R fitted."""
     out = []
     if s["aic"]:
         out.append(divergence_text(s["aic"]))
     if s["rc_bound"] is not None:
-        out.append(f"If ⟨s⟩ diverges as a power law, its fit over R = {low:.2f}–{s['top']:.2f} puts "
-                   f"R_c ≥ {s['rc_bound']} (one-sided 95 %, profile likelihood).")
+        out.append(bound_text(s, "one-sided 95 %, profile likelihood"))
     for R, m in s["at"].items():
         runs = f"{m['runs']} run{'s' if m['runs'] != 1 else ''}"
         z = m["sigmas"]
@@ -138,14 +146,14 @@ def answer(s: dict, low: float) -> list[str]:
             continue
         near = nearest_first(z)
         out.append(f"At R = {R}, {m['n']} avalanches in {runs} give ⟨s⟩ = {pm(m['mean'], m['sem'], None)}, "
-                   f"{z[near[0]]:+.1f}σ from `{near[0]}`'s frozen prediction; "
-                   + and_list([f"`{k}`'s is {z[k]:+.1f}σ" for k in near[1:]]) + ".")
+                   f"{sigma(z[near[0]])} from `{near[0]}`'s frozen prediction; "
+                   + and_list([f"`{k}`'s is {sigma(z[k])}" for k in near[1:]]) + ".")
     if not s["aic"]:
         return out
     aic = s["aic"]
     order = sorted(aic, key=aic.get)
     d = {k: aic[k] - aic[order[0]] for k in order}
-    out.append(f"Over R = {low:.2f}–{s['top']:.2f}, by maximum likelihood, `{order[0]}` ranks first by AIC, and "
+    out.append(f"Over R = {s['low']:.2f}–{s['top']:.2f}, by maximum likelihood, `{order[0]}` ranks first by AIC, and "
                + and_list([f"`{k}` is {d[k]:+.1f}" for k in order[1:]]) + ".")
     out_of = [f"`{k}`" for k in order if d[k] > RULED_OUT]
     close = [f"`{k}`" for k in order[1:] if d[k] < NOT_APART]
@@ -189,9 +197,10 @@ def summary(pred: dict, meas: dict, fitted: dict, bound: dict | None, low: float
              if m["enough"] else None)
         at[R] = {"n": m["n"], "runs": m["runs"], "mean": m["mean"], "sem": m["sem"], "sigmas": z}
     return {"physics_hash": pred["physics_hash"], "datasets": datasets, "fit_range": list(pred["fit_range"]),
-            "low": low, "top": top, "at": at,
+            "fit_avalanches": sum(pred["avalanches"].values()), "low": low, "top": top, "at": at,
             "aic": {k: f.aic for k, f in fitted.items()},
-            "rc_bound": None if bound is None else _rc_bound_text(bound, top)}
+            "rc_bound": None if bound is None else _rc_bound_text(bound, top),
+            "rc_at_top": bound is not None and bool(bound["at_top"])}
 
 
 def brief(s: dict, link: str) -> list[str]:
@@ -199,17 +208,17 @@ def brief(s: dict, link: str) -> list[str]:
     README): the models, whether ⟨s⟩ diverges and the bound on R_c, then a table with a column per
     measured R: ⟨s⟩, and each model's deviation from its frozen prediction."""
     lo, hi = s["fit_range"]
-    out = [f"**Past R = 4.5**, where the paper has no data, each model was fitted to "
-           f"{and_list([f'`{d}`' for d in s['datasets']])} at R = {lo:g}–{hi:g} and its ⟨s⟩ frozen before the runs "
-           f"([{link.rsplit('/', 1)[-1]}]({link})). Each σ below is ln(measured / predicted) over both errors, ours "
-           "and the prediction's 68 % band. The models are "
+    names = and_list([f"`{d}`" for d in s["datasets"]])
+    out = [f"**Past R = 4.5**, where the paper has no data, each model was fitted to the {s['fit_avalanches']} "
+           f"avalanches of {names}'s physics at R = {lo:.2f}–{hi:.2f}, and its ⟨s⟩ frozen before the runs "
+           f"([{link.rsplit('/', 1)[-1]}]({link})). Each σ below is ln(measured / predicted) over the relative "
+           "errors of both in quadrature: ours, and the half of the 68 % band on our side. The models are "
            + and_list([f"`{k}` {models.FORMULAS[k]}" for k in models.MODELS]) + ".", ""]
     said = []
     if s["aic"]:
         said.append(divergence_text(s["aic"]))
     if s["rc_bound"] is not None:
-        said.append(f"If ⟨s⟩ diverges as a power law, its fit over R = {s['low']:.2f}–{s['top']:.2f} puts "
-                    f"R_c ≥ {s['rc_bound']} (one-sided 95 %).")
+        said.append(bound_text(s, "one-sided 95 %"))
     if not said and not s["at"]:
         return out[:1]
     if said:
@@ -218,7 +227,7 @@ def brief(s: dict, link: str) -> list[str]:
     if not at:
         return out
     rows = [["measured ⟨s⟩ (avalanches)", *(f"{pm(m['mean'], m['sem'], None)} ({m['n']})" for m in at.values())]]
-    rows += [[f"`{k}`", *(f"{m['sigmas'][k]:+.1f}σ" if m["sigmas"] else "too few" for m in at.values())]
+    rows += [[f"`{k}`", *(f"{sigma(m['sigmas'][k])}" if m["sigmas"] else "too few" for m in at.values())]
              for k in models.MODELS]
     return out + ([""] if said else []) + md(["", *(f"R = {R}" for R in at)], rows)
 
@@ -235,7 +244,7 @@ def predictions_table(pred: dict, meas: dict) -> list[str]:
         for R in Rs:
             p, m = pred["models"][model]["at"][R], meas.get(R)
             lo, hi = p["bands"]["68"]
-            dev = (f"<br>({m['sigmas'][model]:+.1f}σ)" if m and m["sigmas"] else
+            dev = (f"<br>({sigma(m['sigmas'][model])})" if m and m["sigmas"] else
                    "<br>(too few for a σ)" if m else "")
             cells.append(f"{p['mean']:.0f} ({lo:.0f}–{hi:.0f}){dev}")
         rows.append([f"`{model}`", *cells])
@@ -258,7 +267,7 @@ def conservation_table(records: list[dict], Rs) -> list[str]:
         cols[R] = [str(len(at)), str(len(done)), str(sum(c["jams"] for c in done)),
                    " or ".join(map(str, disks)) if disks else "not measured",
                    str(big["exits"]) if big else "not measured",
-                   f"{big['sigmas']:+.1f}σ" if big else "not measured",
+                   f"{sigma(big['sigmas'])}" if big else "not measured",
                    f"{max(c['fill_height_spread_d'] for c in done):.2f}" if done else "not measured",
                    str(sum(len(c["problems"]) for c in done))]
     if not cols:
@@ -295,7 +304,7 @@ def build(data: Path, pred: dict) -> tuple[str, dict]:
              f"{pred['dataset_digest']}). Do not edit.", ""]
     s = summary(pred, meas, fitted, bound, float(table["R"].min()), top, [p.name for p in folders])
     if meas:
-        lines += ["## The answer", "", " ".join(answer(s, s["low"])), ""]
+        lines += ["## The answer", "", " ".join(answer(s)), ""]
     else:
         lines += ["No avalanches at the predicted R yet. The frozen predictions:", ""]
     lines += ["## The measured ⟨s⟩ against the frozen predictions", "",
