@@ -188,9 +188,8 @@ def summary(pred: dict, meas: dict, fitted: dict, bound: dict | None, low: float
             datasets: list[str]) -> dict:
     """What the README says of the verdict, as plain data (docs/beyond.json): per measured R its count,
     ⟨s⟩ and, where there are enough avalanches, its deviation in σ from each model's frozen prediction
-    (fitted over the predictions' `fit_range`);
-    each model's AIC over every R from `low` to `top`; the power law's lower bound on R_c (None without a
-    fit); the data sets."""
+    (fitted over the predictions' `fit_range`); each model's AIC over every R from `low` to `top`; the power
+    law's lower bound on R_c (None without a fit); the data sets."""
     at = {}
     for R, m in meas.items():
         z = ({k: deviation(pred["models"][k]["at"][R], m["mean"], m["sem"]) for k in models.MODELS}
